@@ -1,0 +1,5 @@
+import sys
+
+from hqts.cli import main
+
+sys.exit(main())

@@ -1,0 +1,66 @@
+"""The ``hqts`` command line.
+
+Each sub-command lives in its own module with a ``register(subparsers)`` function that adds
+its parser and sets ``func`` (a callable ``args -> int`` exit code).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+from collections.abc import Sequence
+
+from hqts.errors import HQTSError
+
+#: Modules under ``hqts.cli`` that provide sub-commands, in help order.
+COMMANDS = ("solve", "check", "generate", "tsptw", "cqm", "bench", "experiment")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from hqts import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="hqts",
+        description="Hybrid Quantum Tabu Search for CVRPTW and TSPTW.",
+    )
+    parser.add_argument("--version", action="version", version=f"hqts {__version__}")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more logging")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"hqts.cli.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"hqts.cli.{name}":
+                continue  # a sub-command that is not part of this build
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``hqts`` console script; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(
+        level=logging.WARNING - 10 * min(args.verbose, 2),
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    if args.command is None:
+        # Plain `hqts` behaves like `hqts solve` on the bundled demo instance.
+        args = parser.parse_args(["solve", *(argv or sys.argv[1:])])
+    try:
+        return int(args.func(args))
+    except HQTSError as exc:
+        print(f"hqts: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("hqts: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

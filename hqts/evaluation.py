@@ -1,0 +1,240 @@
+"""The independent solution checker: a plain re-simulation of every route.
+
+This module deliberately shares no code with the search kernels (:mod:`hqts.search`), so
+that it can judge their answers. Times follow Solomon's convention: a vehicle that arrives
+before ``ready`` waits; service must *start* by ``due``; the vehicle must be back at the depot
+by the depot's due date.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from hqts.instance import Instance
+
+#: Slack allowed in time comparisons, so that float noise never flips a verdict.
+TIME_EPS = 1e-6
+
+
+@dataclass(frozen=True)
+class StopReport:
+    """Schedule at one stop of a route.
+
+    Attributes
+    ----------
+    customer
+        Customer number ``1..n`` (0 for the return to the depot).
+    arrival, wait, start, departure
+        Arrival time, waiting time before ``ready``, start of service, end of service.
+    lateness
+        ``max(0, start - due)``; zero on a feasible route.
+    load
+        Cumulative load after this stop.
+    """
+
+    customer: int
+    arrival: float
+    wait: float
+    start: float
+    departure: float
+    lateness: float
+    load: float
+
+
+@dataclass(frozen=True)
+class RouteReport:
+    """Evaluation of one route (depot → customers → depot).
+
+    Attributes
+    ----------
+    customers
+        The stops in order, without the depot.
+    distance
+        Total travel distance.
+    load
+        Total demand served.
+    overload
+        ``max(0, load - capacity)``.
+    stops
+        One :class:`StopReport` per customer, then one for the return to the depot.
+    lateness
+        Sum of all lateness, the return to the depot included.
+    """
+
+    customers: tuple[int, ...]
+    distance: float
+    load: float
+    overload: float
+    stops: tuple[StopReport, ...]
+    lateness: float
+
+    @property
+    def time_feasible(self) -> bool:
+        """No stop (nor the return to the depot) starts after its due date."""
+        return self.lateness <= TIME_EPS
+
+    @property
+    def feasible(self) -> bool:
+        """Time windows and capacity both hold."""
+        return self.time_feasible and self.overload <= TIME_EPS
+
+    @property
+    def late_stops(self) -> list[StopReport]:
+        """Stops that start after their due date."""
+        return [s for s in self.stops if s.lateness > TIME_EPS]
+
+
+@dataclass(frozen=True)
+class CheckReport:
+    """Verdict on a whole solution.
+
+    Attributes
+    ----------
+    routes
+        One :class:`RouteReport` per non-empty route.
+    distance
+        Total distance of all routes.
+    missing, duplicated, unknown
+        Customers never visited, visited more than once, and numbers that are not customers.
+    too_many_routes
+        Routes above the instance's vehicle limit (0 when within it).
+    """
+
+    routes: tuple[RouteReport, ...]
+    distance: float
+    missing: tuple[int, ...] = ()
+    duplicated: tuple[int, ...] = ()
+    unknown: tuple[int, ...] = ()
+    too_many_routes: int = 0
+    violations: tuple[str, ...] = field(default=())
+
+    @property
+    def feasible(self) -> bool:
+        """Every customer once, every route feasible, within the vehicle limit."""
+        return not self.violations
+
+    @property
+    def num_routes(self) -> int:
+        return len(self.routes)
+
+
+def evaluate_route(instance: Instance, customers: Sequence[int]) -> RouteReport:
+    """Simulate one route and report its schedule, load and violations.
+
+    Parameters
+    ----------
+    instance
+        The problem data.
+    customers
+        Customer numbers in visiting order (depot not included).
+
+    Returns
+    -------
+    RouteReport
+    """
+    dist = instance.distance
+    time = float(instance.ready[0])
+    prev = 0
+    load = 0.0
+    total = 0.0
+    lateness = 0.0
+    stops: list[StopReport] = []
+    for c in (*customers, 0):
+        c = int(c)
+        travel = float(dist[prev, c])
+        total += travel
+        arrival = time + travel
+        start = max(arrival, float(instance.ready[c])) if c != 0 else arrival
+        wait = start - arrival
+        late = max(0.0, start - float(instance.due[c]))
+        lateness += late
+        load += float(instance.demand[c])
+        departure = start + float(instance.service[c])
+        stops.append(StopReport(c, arrival, wait, start, departure, late, load))
+        time = departure
+        prev = c
+    overload = max(0.0, load - instance.capacity)
+    return RouteReport(tuple(int(c) for c in customers), total, load, overload, tuple(stops), lateness)
+
+
+def route_distance(instance: Instance, customers: Sequence[int]) -> float:
+    """Travel distance of depot → ``customers`` → depot."""
+    dist = instance.distance
+    prev, total = 0, 0.0
+    for c in (*customers, 0):
+        total += float(dist[prev, c])
+        prev = int(c)
+    return total
+
+
+def check_solution(instance: Instance, routes: Sequence[Sequence[int]]) -> CheckReport:
+    """Check a whole solution independently of how it was found.
+
+    Parameters
+    ----------
+    instance
+        The problem data.
+    routes
+        Routes as lists of customer numbers ``1..n``; empty routes are ignored.
+
+    Returns
+    -------
+    CheckReport
+        With a human-readable line per violation in ``violations``.
+    """
+    n = instance.num_customers
+    seen: dict[int, int] = {}
+    unknown: list[int] = []
+    reports: list[RouteReport] = []
+    violations: list[str] = []
+    for route in routes:
+        if len(route) == 0:
+            continue
+        bad = [int(c) for c in route if not 1 <= int(c) <= n]
+        if bad:
+            unknown.extend(bad)
+            continue
+        for c in route:
+            seen[int(c)] = seen.get(int(c), 0) + 1
+        reports.append(evaluate_route(instance, route))
+    missing = tuple(c for c in range(1, n + 1) if c not in seen)
+    duplicated = tuple(sorted(c for c, k in seen.items() if k > 1))
+    for k, rep in enumerate(reports, start=1):
+        if rep.overload > TIME_EPS:
+            violations.append(
+                f"route {k}: load {rep.load:g} exceeds capacity {instance.capacity:g} "
+                f"by {rep.overload:g}"
+            )
+        for s in rep.late_stops:
+            who = "depot (return)" if s.customer == 0 else f"customer {s.customer}"
+            violations.append(
+                f"route {k}: {who} starts service at {s.start:.1f}, "
+                f"after its due date {instance.due[s.customer]:g} (late by {s.lateness:.1f})"
+            )
+    if unknown:
+        violations.append(f"not customers of this instance (1..{n}): {sorted(set(unknown))}")
+    if missing:
+        violations.append(f"{len(missing)} customers not visited: {list(missing)}")
+    if duplicated:
+        violations.append(f"customers visited more than once: {list(duplicated)}")
+    too_many = max(0, len(reports) - instance.num_vehicles)
+    if too_many:
+        violations.append(
+            f"{len(reports)} routes, but the instance allows at most {instance.num_vehicles}"
+        )
+    total = sum(r.distance for r in reports)
+    return CheckReport(
+        routes=tuple(reports),
+        distance=total,
+        missing=missing,
+        duplicated=duplicated,
+        unknown=tuple(sorted(set(unknown))),
+        too_many_routes=too_many,
+        violations=tuple(violations),
+    )
+
+
+def round_cost(instance: Instance, value: float) -> float:
+    """Round a total the way it is reported: one decimal under DIMACS, else 4 decimals."""
+    return round(value, 1) if instance.rounding == "dimacs" else round(value, 4)

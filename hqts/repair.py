@@ -1,0 +1,165 @@
+"""The Fix-Route heuristic of the paper (Algorithm 1).
+
+A route returned by a router may break a time window. Fix-Route tries, in order, simple
+swap, 2-opt and 3-opt on that route; the first that reaches a time-window-feasible order wins.
+When none does, the route as it was *before* routing is kept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+from hqts.instance import Instance
+
+RepairStep = Literal["feasible", "swap", "2-opt", "3-opt", "none"]
+_EPS = 1e-6
+
+
+def route_lateness(instance: Instance, route: Sequence[int]) -> tuple[float, float]:
+    """Total lateness (service started after due, return included) and distance of a route.
+
+    A late vehicle keeps going (it is not reset to the due date), so lateness accumulates:
+    this is the measure the repair drives to zero.
+    """
+    dist = instance.distance
+    ready = instance.ready
+    due = instance.due
+    service = instance.service
+    t = float(ready[0])
+    prev = 0
+    late = 0.0
+    total = 0.0
+    for c in route:
+        d = dist[prev, c]
+        total += d
+        t = max(t + d, ready[c])
+        if t > due[c]:
+            late += t - due[c]
+        t += service[c]
+        prev = c
+    d = dist[prev, 0]
+    total += d
+    t += d
+    if t > due[0]:
+        late += t - due[0]
+    return float(late), float(total)
+
+
+Move = Callable[[list[int]], "list[list[int]]"]
+
+
+def _swap_neighbours(r: list[int]) -> list[list[int]]:
+    out = []
+    for i in range(len(r) - 1):
+        for j in range(i + 1, len(r)):
+            s = r.copy()
+            s[i], s[j] = s[j], s[i]
+            out.append(s)
+    return out
+
+
+def _two_opt_neighbours(r: list[int]) -> list[list[int]]:
+    out = []
+    for i in range(len(r) - 1):
+        for j in range(i + 2, len(r) + 1):
+            out.append(r[:i] + r[i:j][::-1] + r[j:])
+    return out
+
+
+def _three_opt_neighbours(r: list[int]) -> list[list[int]]:
+    # The reconnection of three cut edges that keeps every segment's direction: exchange the
+    # two middle segments (a b c d -> a c b d). Reversing variants are covered by 2-opt.
+    out = []
+    m = len(r)
+    for i in range(m - 1):
+        for j in range(i + 1, m):
+            for k in range(j + 1, m + 1):
+                out.append(r[:i] + r[j:k] + r[i:j] + r[k:])
+    return out
+
+
+_STEPS: tuple[tuple[RepairStep, Move], ...] = (
+    ("swap", _swap_neighbours),
+    ("2-opt", _two_opt_neighbours),
+    ("3-opt", _three_opt_neighbours),
+)
+
+
+def _descend(instance: Instance, route: list[int], moves: Move, max_passes: int) -> list[int]:
+    """Best-improvement descent on (lateness, distance), lexicographically."""
+    best = route
+    best_key = route_lateness(instance, best)
+    for _ in range(max_passes):
+        if best_key[0] <= _EPS:
+            break
+        improved = False
+        for cand in moves(best):
+            key = route_lateness(instance, cand)
+            if key[0] < best_key[0] - _EPS or (
+                abs(key[0] - best_key[0]) <= _EPS and key[1] < best_key[1] - _EPS
+            ):
+                best, best_key, improved = cand, key, True
+        if not improved:
+            break
+    return best
+
+
+@dataclass(frozen=True)
+class RepairOutcome:
+    """What Fix-Route did to one route.
+
+    Attributes
+    ----------
+    route
+        The route to keep.
+    step
+        ``"feasible"`` (the router's route needed nothing), ``"swap"``, ``"2-opt"`` or
+        ``"3-opt"`` (the step that made it feasible), or ``"none"`` (no step did: ``route`` is
+        the route before routing).
+    feasible_before
+        Whether the router's route kept every time window.
+    """
+
+    route: tuple[int, ...]
+    step: RepairStep
+    feasible_before: bool
+
+
+def fix_route(
+    instance: Instance,
+    routed: Sequence[int],
+    before: Sequence[int],
+    max_passes: int = 50,
+) -> RepairOutcome:
+    """Apply the Fix-Route heuristic (paper Algorithm 1).
+
+    Parameters
+    ----------
+    instance
+        Problem data.
+    routed
+        The router's (e.g. the CQM's) route.
+    before
+        The same stops in the order they had before routing.
+    max_passes
+        Bound on the improvement passes of each step.
+
+    Returns
+    -------
+    RepairOutcome
+
+    References
+    ----------
+    Paper §IV, Algorithm 1 "Fix Route Heuristic".
+    """
+    r = [int(c) for c in routed]
+    if route_lateness(instance, r)[0] <= _EPS:
+        return RepairOutcome(tuple(r), "feasible", True)
+    for step, moves in _STEPS:
+        # Each step starts from the router's route, as in Algorithm 1.
+        fixed = _descend(instance, r, moves, max_passes)
+        if route_lateness(instance, fixed)[0] <= _EPS:
+            return RepairOutcome(tuple(fixed), step, False)
+    return RepairOutcome(tuple(int(c) for c in before), "none", False)
