@@ -1,0 +1,109 @@
+"""The outcome of one HQTS run."""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import asdict, dataclass, field
+
+from hqts.solution import Routes
+
+
+@dataclass
+class RunStats:
+    """Where the time went and what the routing phase did.
+
+    Attributes
+    ----------
+    construction_s, tabu_s, routing_s, repair_s
+        Wall-clock time per phase (paper §IV: construction, assignment by tabu search,
+        routing, Fix-Route repair).
+    router_calls
+        Calls made to the router (cache hits excluded).
+    cache_hits
+        Routing-phase look-ups answered by the route cache.
+    repairs
+        Count of Fix-Route outcomes by step: ``feasible`` (nothing to do), ``swap``,
+        ``2-opt``, ``3-opt``, ``none``.
+    routing_improvements
+        Routes the routing phase made shorter.
+    calls
+        One record per router call: router, formulation, sampler, solve time,
+        time-window-feasible before repair, repair step, cache hit.
+    """
+
+    construction_s: float = 0.0
+    tabu_s: float = 0.0
+    routing_s: float = 0.0
+    repair_s: float = 0.0
+    router_calls: int = 0
+    cache_hits: int = 0
+    repairs: dict[str, int] = field(
+        default_factory=lambda: {"feasible": 0, "swap": 0, "2-opt": 0, "3-opt": 0, "none": 0}
+    )
+    routing_improvements: int = 0
+    calls: list[dict[str, object]] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass
+class Result:
+    """Best solution of a run and how it was found.
+
+    Attributes
+    ----------
+    instance
+        Instance name.
+    routes
+        Non-empty routes as tuples of customer numbers ``1..n``.
+    distance
+        Total distance per the independent checker.
+    feasible
+        Verdict of the independent checker (:func:`hqts.evaluation.check_solution`).
+    runtime_s
+        Wall-clock seconds of the run.
+    iterations
+        Tabu iterations done.
+    seed
+        The seed of the run's ``numpy.random.Generator``.
+    router
+        Name of the router used in the routing phase.
+    stats
+        :class:`RunStats`.
+    history
+        ``(elapsed_s, iteration, best_distance)`` each time the best feasible solution improved.
+    interrupted
+        True when the run was ended early (Ctrl-C).
+    """
+
+    instance: str
+    routes: Routes
+    distance: float
+    feasible: bool
+    runtime_s: float
+    iterations: int
+    seed: int
+    router: str
+    stats: RunStats = field(default_factory=RunStats)
+    history: list[tuple[float, int, float]] = field(default_factory=list)
+    interrupted: bool = False
+
+    @property
+    def num_routes(self) -> int:
+        return len(self.routes)
+
+    def stats_table(self) -> list[dict[str, object]]:
+        """The history as rows (elapsed_s, iteration, best_distance)."""
+        return [
+            {"elapsed_s": t, "iteration": it, "best_distance": d} for t, it, d in self.history
+        ]
+
+    def history_csv(self) -> str:
+        """The statistics table as CSV text (round-trips through :func:`csv.DictReader`)."""
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=["elapsed_s", "iteration", "best_distance"])
+        w.writeheader()
+        w.writerows(self.stats_table())
+        return buf.getvalue()

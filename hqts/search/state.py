@@ -1,0 +1,111 @@
+"""The array state of the tabu search and the granular neighbour lists."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hqts.instance import Instance
+from hqts.search.kernels import update_route
+from hqts.search.segments import NFIELDS
+
+
+def granular_neighbours(instance: Instance, k: int) -> NDArray[np.int64]:
+    """The ``k`` customers most related to each customer (row 0 unused).
+
+    Relatedness is distance plus the time the vehicle would wait or warp when the two are
+    visited one after the other in their better direction (Vidal et al. 2013, §4.3), so that
+    customers far apart in time are not treated as neighbours.
+    """
+    d = instance.distance
+    n1 = instance.num_nodes
+    ready, due, service = instance.ready, instance.due, instance.service
+    # u -> v: waiting if we arrive before v opens, warp if we arrive after it closes.
+    arr = ready[:, None] + service[:, None] + d
+    wait = np.maximum(ready[None, :] - (due[:, None] + service[:, None] + d), 0.0)
+    warp = np.maximum(arr - due[None, :], 0.0)
+    cost_uv = d + 0.2 * wait + 1.0 * warp
+    rel = np.minimum(cost_uv, cost_uv.T)
+    rel[:, 0] = np.inf
+    np.fill_diagonal(rel, np.inf)
+    k = max(1, min(k, n1 - 2))
+    out = np.zeros((n1, k), dtype=np.int64)
+    if n1 > 2:
+        out[1:] = np.argsort(rel[1:], axis=1, kind="stable")[:, :k]
+    return out
+
+
+@dataclass
+class SearchState:
+    """Arrays of one solution in the layout of :mod:`hqts.search.kernels`."""
+
+    routes: NDArray[np.int64]
+    rlen: NDArray[np.int64]
+    route_of: NDArray[np.int64]
+    pos_of: NDArray[np.int64]
+    fw: NDArray[np.float64]
+    bw: NDArray[np.float64]
+
+    @classmethod
+    def from_routes(
+        cls, instance: Instance, routes: Sequence[Sequence[int]], slots: int
+    ) -> SearchState:
+        """Lay out ``routes`` in ``slots`` route slots (empty slots stay empty)."""
+        routes = [list(r) for r in routes if len(r)]
+        if len(routes) > slots:
+            raise ValueError(f"{len(routes)} routes do not fit in {slots} slots")
+        n1 = instance.num_nodes
+        width = n1 + 1
+        st = cls(
+            routes=np.zeros((slots, width), dtype=np.int64),
+            rlen=np.zeros(slots, dtype=np.int64),
+            route_of=np.full(n1, -1, dtype=np.int64),
+            pos_of=np.zeros(n1, dtype=np.int64),
+            fw=np.zeros((slots, width, NFIELDS)),
+            bw=np.zeros((slots, width, NFIELDS)),
+        )
+        for r, route in enumerate(routes):
+            st.routes[r, 1 : len(route) + 1] = route
+            st.rlen[r] = len(route)
+        for r in range(slots):
+            st.refresh(instance, r)
+        return st
+
+    def refresh(self, instance: Instance, r: int) -> None:
+        update_route(
+            r, self.routes, self.rlen, self.route_of, self.pos_of, self.fw, self.bw,
+            instance.distance, instance.ready, instance.due, instance.service, instance.demand,
+        )  # fmt: skip
+
+    def set_route(self, instance: Instance, r: int, customers: Sequence[int]) -> None:
+        """Replace the order of slot ``r`` (used by the routing phase)."""
+        self.routes[r, :] = 0
+        self.routes[r, 1 : len(customers) + 1] = customers
+        self.rlen[r] = len(customers)
+        self.refresh(instance, r)
+
+    def route_list(self) -> list[tuple[int, ...]]:
+        """All slots as tuples of customers (empty ones included)."""
+        return [
+            tuple(int(c) for c in self.routes[r, 1 : self.rlen[r] + 1])
+            for r in range(len(self.rlen))
+        ]
+
+    def copy(self) -> SearchState:
+        return SearchState(
+            self.routes.copy(), self.rlen.copy(), self.route_of.copy(), self.pos_of.copy(),
+            self.fw.copy(), self.bw.copy(),
+        )  # fmt: skip
+
+    def totals(self, capacity: float) -> tuple[float, float, float]:
+        """(distance, capacity excess, time warp) of the whole solution."""
+        idx = self.rlen + 1
+        last = self.fw[np.arange(len(self.rlen)), idx]
+        return (
+            float(last[:, 4].sum()),
+            float(np.maximum(last[:, 5] - capacity, 0.0).sum()),
+            float(last[:, 1].sum()),
+        )

@@ -1,0 +1,140 @@
+"""The assignment-phase tabu search engine (paper §IV).
+
+The engine only wires parts together: the state arrays (:mod:`hqts.search.state`), the
+compiled iterations (:mod:`hqts.search.kernels`), and a hook called between chunks of
+iterations, which the pipeline uses for the routing phase and for progress reports.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hqts.instance import Instance
+from hqts.search.kernels import tabu_iterations
+from hqts.search.state import SearchState, granular_neighbours
+
+
+@dataclass(frozen=True)
+class TabuParams:
+    """Parameters of the tabu search.
+
+    Attributes
+    ----------
+    neighbours
+        Size of the granular neighbour lists.
+    tenure
+        Mean tabu tenure; ``None`` gives Cordeau et al.'s ``7.5 log10(n)``. Each iteration
+        draws its tenure uniformly from ``[tenure/2, 3 tenure/2]``.
+    penalty_step
+        Factor ``delta`` of the penalty-weight updates ``w *= 1 + delta`` (infeasible) or
+        ``w /= 1 + delta`` (feasible).
+    diversification
+        ``lambda`` of the long-term frequency penalty on non-improving moves.
+    restart_after
+        Iterations without a new best after which the search restarts from the best
+        solution (intensification); ``None`` gives ``max(1000, 15 n)``.
+    """
+
+    neighbours: int = 20
+    tenure: float | None = None
+    penalty_step: float = 0.5
+    diversification: float = 0.015
+    restart_after: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.neighbours < 1:
+            raise ValueError("neighbours must be >= 1")
+        if not 0 < self.penalty_step < 10:
+            raise ValueError("penalty_step must be in (0, 10)")
+
+
+class TabuEngine:
+    """Runs tabu iterations on one solution, in compiled chunks.
+
+    Parameters
+    ----------
+    instance
+        Problem data.
+    initial
+        Starting routes (may be infeasible; at most ``slots`` routes).
+    params
+        :class:`TabuParams`.
+    rng
+        The run's seeded generator (tenures and perturbations are drawn from it).
+    slots
+        Route slots; the best solution must use at most ``instance.num_vehicles`` of them.
+    """
+
+    def __init__(
+        self,
+        instance: Instance,
+        initial: list[tuple[int, ...]],
+        params: TabuParams,
+        rng: np.random.Generator,
+        slots: int,
+    ) -> None:
+        self.instance = instance
+        self.params = params
+        self.rng = rng
+        n = instance.num_customers
+        self.state = SearchState.from_routes(instance, initial, slots)
+        self.best = self.state.copy()
+        dist, ex, tw = self.state.totals(instance.capacity)
+        used = int((self.state.rlen > 0).sum())
+        feasible = ex <= 1e-7 and tw <= 1e-7 and used <= instance.num_vehicles
+        self.best_cost = np.array([dist if feasible else math.inf])
+        self.nbrs = granular_neighbours(instance, params.neighbours)
+        self.tabu = np.zeros((instance.num_nodes, slots), dtype=np.int64)
+        self.freq = np.zeros((instance.num_nodes, slots))
+        self.tenure = params.tenure or max(5.0, 7.5 * math.log10(max(n, 2)))
+        self.restart_after = params.restart_after or max(1000, 15 * n)
+        self.weights = np.array(
+            [1.0, 1.0, params.penalty_step, params.diversification, math.sqrt(n * slots)]
+        )
+        self.iteration = 0
+        self.last_improvement = 0
+
+    @property
+    def best_routes(self) -> list[tuple[int, ...]]:
+        return [r for r in self.best.route_list() if r]
+
+    def run(self, iterations: int) -> int:
+        """Run up to ``iterations`` iterations; returns how many improved the best."""
+        if iterations <= 0:
+            return 0
+        lo = max(1, int(round(self.tenure / 2)))
+        hi = max(lo + 1, int(round(1.5 * self.tenure)) + 1)
+        tenures = self.rng.integers(lo, hi, size=iterations).astype(np.int64)
+        inst = self.instance
+        st, best = self.state, self.best
+        improvements = tabu_iterations(
+            iterations, self.iteration + 1, st.routes, st.rlen, st.route_of, st.pos_of,
+            st.fw, st.bw, best.routes, best.rlen, self.best_cost, self.tabu, self.freq,
+            self.weights, tenures, self.nbrs, inst.distance, inst.ready, inst.due,
+            inst.service, inst.demand, inst.capacity, inst.num_vehicles,
+        )  # fmt: skip
+        self.iteration += iterations
+        if improvements:
+            self.last_improvement = self.iteration
+            # The best's derived arrays were not maintained by the kernel: rebuild them.
+            for r in range(len(best.rlen)):
+                best.refresh(inst, r)
+        elif self.iteration - self.last_improvement >= self.restart_after:
+            self.restart()
+        return int(improvements)
+
+    def restart(self) -> None:
+        """Go back to the best solution with fresh penalty weights (intensification)."""
+        if math.isfinite(self.best_cost[0]):
+            self.state = self.best.copy()
+        self.weights[0] = 1.0
+        self.weights[1] = 1.0
+        self.last_improvement = self.iteration
+
+    def replace_best_route(self, slot: int, customers: tuple[int, ...], distance: float) -> None:
+        """Put a shorter order of the same customers into the best solution (routing phase)."""
+        self.best.set_route(self.instance, slot, customers)
+        self.best_cost[0] = self.best.totals(self.instance.capacity)[0]

@@ -1,0 +1,291 @@
+"""The HQTS pipeline (paper §IV): construction → tabu search → routing phase → repair → cache.
+
+:func:`solve` only wires the parts together. The router is a strategy passed in (classical
+by default; the CQM routers of :mod:`hqts.routing.registry` plug in the same way).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from hqts.cache import RouteCache
+from hqts.construction import clarke_wright
+from hqts.evaluation import check_solution, route_distance
+from hqts.instance import Instance
+from hqts.repair import fix_route, route_lateness
+from hqts.result import Result, RunStats
+from hqts.routing.classical import ClassicalRouter
+from hqts.routing.protocol import Router
+from hqts.search.tabu import TabuEngine, TabuParams
+from hqts.solution import normalize_routes
+from hqts.stop import StoppingCriterion, iteration_budget
+
+log = logging.getLogger(__name__)
+
+#: Wall-clock seconds one compiled chunk of tabu iterations should last: short enough for
+#: prompt Ctrl-C, progress and time-limit checks, long enough to hide the call overhead.
+CHUNK_SECONDS = 0.05
+
+
+@dataclass(frozen=True)
+class Progress:
+    """What a progress callback receives after each chunk of iterations."""
+
+    iteration: int
+    elapsed_s: float
+    best_distance: float
+    num_routes: int
+    feasible: bool
+
+
+ProgressCallback = Callable[[Progress], None]
+
+
+def _insertion_cost(instance: Instance, route: list[int], pos: int, c: int) -> float:
+    cand = route[:pos] + [c] + route[pos:]
+    late, dist = route_lateness(instance, cand)
+    load = sum(instance.demand[x] for x in cand)
+    return dist + 1000.0 * late + 1000.0 * max(0.0, load - instance.capacity)
+
+
+def fit_to_fleet(instance: Instance, routes: Sequence[Sequence[int]]) -> list[list[int]]:
+    """Make every customer appear once in at most ``num_vehicles`` routes.
+
+    Customers missing from ``routes`` are inserted, repeated ones dropped after their first
+    visit, and the smallest routes dissolved into the others while there are too many. Each
+    insertion takes the cheapest position under a heavy penalty for lateness and overload;
+    the result may be infeasible, which the penalized tabu search then repairs.
+    """
+    seen: set[int] = set()
+    out: list[list[int]] = []
+    for r in routes:
+        kept = [int(c) for c in r if 1 <= int(c) <= instance.num_customers and int(c) not in seen]
+        seen.update(kept)
+        if kept:
+            out.append(kept)
+    pending = [c for c in range(1, instance.num_customers + 1) if c not in seen]
+    while len(out) > instance.num_vehicles:
+        smallest = min(range(len(out)), key=lambda k: (len(out[k]), k))
+        pending.extend(out.pop(smallest))
+    for c in pending:
+        if len(out) < instance.num_vehicles and not out:
+            out.append([c])
+            continue
+        best = (math.inf, -1, -1)
+        for k, r in enumerate(out):
+            base = _insertion_cost(instance, r, 0, c) - _insertion_cost(instance, r, 0, c)
+            for pos in range(len(r) + 1):
+                cost = _insertion_cost(instance, r, pos, c) + base
+                if cost < best[0]:
+                    best = (cost, k, pos)
+        if len(out) < instance.num_vehicles:
+            own = _insertion_cost(instance, [], 0, c)
+            if own < best[0] - _route_penalised(instance, out[best[1]]):
+                out.append([c])
+                continue
+        _, k, pos = best
+        out[k].insert(pos, c)
+    return out
+
+
+def _route_penalised(instance: Instance, route: list[int]) -> float:
+    late, dist = route_lateness(instance, route)
+    load = sum(instance.demand[x] for x in route)
+    return dist + 1000.0 * late + 1000.0 * max(0.0, load - instance.capacity)
+
+
+class RoutingPhase:
+    """Send routes of the best solution to the router, repair them, and cache them.
+
+    Implements the routing phase of paper §IV with the Fix-Route heuristic (Algorithm 1) and
+    the route cache: a set of customers is routed once; later look-ups are cache hits.
+    """
+
+    def __init__(self, instance: Instance, router: Router, rng: np.random.Generator) -> None:
+        self.instance = instance
+        self.router = router
+        self.rng = rng
+        self.cache = RouteCache()
+        self.stats = RunStats()
+
+    def improve(self, engine: TabuEngine, time_left_s: float) -> int:
+        """Route every route of the engine's best solution; return how many got shorter."""
+        inst = self.instance
+        best = engine.best
+        improved = 0
+        deadline = time.perf_counter() + time_left_s
+        for slot in range(len(best.rlen)):
+            if best.rlen[slot] < 2:
+                continue
+            if time.perf_counter() >= deadline:
+                break
+            before = tuple(int(c) for c in best.routes[slot, 1 : best.rlen[slot] + 1])
+            current = route_distance(inst, before)
+            hit = self.cache.get(before)
+            if hit is not None:
+                self.stats.cache_hits += 1
+                candidate = hit
+            else:
+                t0 = time.perf_counter()
+                res = self.router.route(
+                    inst, before, self.rng, time_limit_s=max(0.0, deadline - t0)
+                )
+                t1 = time.perf_counter()
+                if sorted(res.route) != sorted(before):
+                    log.warning("router %s returned a route with other stops; ignored", res.router)
+                    continue
+                outcome = fix_route(inst, res.route, before)
+                t2 = time.perf_counter()
+                self.stats.router_calls += 1
+                self.stats.routing_s += t1 - t0
+                self.stats.repair_s += t2 - t1
+                self.stats.repairs[outcome.step] += 1
+                feasible = route_lateness(inst, outcome.route)[0] <= 1e-6
+                self.stats.calls.append(
+                    {
+                        "router": res.router,
+                        "formulation": res.formulation,
+                        "sampler": res.sampler,
+                        "stops": len(before),
+                        "solve_time_s": round(res.solve_time_s, 6),
+                        "feasible_before_repair": outcome.feasible_before,
+                        "repair_step": outcome.step,
+                        "cache_hit": False,
+                    }
+                )
+                candidate = self.cache.put(outcome.route, route_distance(inst, outcome.route), feasible)
+            if candidate.feasible and candidate.distance < current - 1e-6:
+                engine.replace_best_route(slot, candidate.route, candidate.distance)
+                improved += 1
+        self.stats.routing_improvements += improved
+        return improved
+
+
+def solve(
+    instance: Instance,
+    stop: StoppingCriterion,
+    seed: int = 0,
+    router: Router | None = None,
+    initial: Sequence[Sequence[int]] | None = None,
+    progress: ProgressCallback | None = None,
+    params: TabuParams | None = None,
+) -> Result:
+    """Solve a CVRPTW instance with Hybrid Quantum Tabu Search.
+
+    Parameters
+    ----------
+    instance
+        Problem data.
+    stop
+        Stopping criterion (built fresh for this run). A :class:`hqts.stop.MaxRuntime`
+        covers construction, tabu search, routing and repair.
+    seed
+        Seed of the run's single ``numpy.random.Generator``.
+    router
+        Routing-phase strategy; default :class:`hqts.routing.classical.ClassicalRouter`.
+    initial
+        Warm start. A feasible start is never returned worse; an infeasible one (missing
+        customers, too many routes, late or overloaded routes) is repaired by the search.
+    progress
+        Called after every chunk of iterations with a :class:`Progress`.
+    params
+        Tabu-search parameters.
+
+    Returns
+    -------
+    Result
+        The best feasible solution found (checked by :func:`hqts.evaluation.check_solution`),
+        or the least infeasible one if none was found. Ctrl-C ends the search early and still
+        returns the best solution (``interrupted=True``).
+
+    References
+    ----------
+    Paper §IV (assignment and routing phases, Algorithm 1).
+    """
+    rng = np.random.default_rng(seed)
+    router = router or ClassicalRouter()
+    params = params or TabuParams()
+    stop.start()
+    t_run = time.perf_counter()
+    phase = RoutingPhase(instance, router, rng)
+    stats = phase.stats
+    history: list[tuple[float, int, float]] = []
+    interrupted = False
+    engine: TabuEngine | None = None
+    start_routes: list[list[int]] = []
+    try:
+        t0 = time.perf_counter()
+        if initial is not None:
+            start_routes = fit_to_fleet(instance, normalize_routes(initial))
+        else:
+            start_routes = fit_to_fleet(instance, clarke_wright(instance))
+        slots = max(instance.num_vehicles, len(start_routes))
+        engine = TabuEngine(instance, [tuple(r) for r in start_routes], params, rng, slots)
+        stats.construction_s = time.perf_counter() - t0
+        if math.isfinite(engine.best_cost[0]):
+            history.append((time.perf_counter() - t_run, 0, float(engine.best_cost[0])))
+        chunk = 10
+        while True:
+            budget = iteration_budget(stop)
+            remaining = stop.remaining_s()
+            if budget <= 0 or remaining <= 0:
+                break
+            n_it = min(chunk, budget)
+            t1 = time.perf_counter()
+            improvements = engine.run(n_it)
+            dt = time.perf_counter() - t1
+            stats.tabu_s += dt
+            # Size the next chunk to CHUNK_SECONDS, and never past the time limit.
+            per_it = max(dt / n_it, 1e-7)
+            target = min(CHUNK_SECONDS, max(0.0, stop.remaining_s()) * 0.5)
+            chunk = int(min(max(1, target / per_it), 2 * chunk + 1))
+            done = False
+            for _ in range(n_it):
+                if stop(float(engine.best_cost[0])):
+                    done = True
+            if improvements:
+                phase.improve(engine, max(0.0, stop.remaining_s()))
+                history.append(
+                    (time.perf_counter() - t_run, engine.iteration, float(engine.best_cost[0]))
+                )
+            if progress is not None:
+                progress(
+                    Progress(
+                        engine.iteration,
+                        time.perf_counter() - t_run,
+                        float(engine.best_cost[0]),
+                        len(engine.best_routes),
+                        math.isfinite(engine.best_cost[0]),
+                    )
+                )
+            if done:
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+        log.warning("interrupted: returning the best solution found so far")
+    if engine is not None and math.isfinite(engine.best_cost[0]):
+        routes = normalize_routes(engine.best_routes)
+    elif engine is not None:
+        routes = normalize_routes(engine.state.route_list())
+    else:
+        routes = normalize_routes(start_routes)
+    report = check_solution(instance, routes)
+    return Result(
+        instance=instance.name,
+        routes=routes,
+        distance=report.distance,
+        feasible=report.feasible,
+        runtime_s=time.perf_counter() - t_run,
+        iterations=0 if engine is None else engine.iteration,
+        seed=seed,
+        router=getattr(router, "name", type(router).__name__),
+        stats=stats,
+        history=history,
+        interrupted=interrupted,
+    )
