@@ -107,3 +107,31 @@ class Result:
         w.writeheader()
         w.writerows(self.stats_table())
         return buf.getvalue()
+
+
+def result_to_dict(
+    result: Result, bks: float | None, gap: float | None, extra: dict[str, object] | None = None
+) -> dict[str, object]:
+    """The JSON document written by ``hqts solve --json``."""
+    doc: dict[str, object] = {
+        "instance": result.instance,
+        "distance": round(result.distance, 6),
+        "num_routes": result.num_routes,
+        "routes": [list(r) for r in result.routes],
+        "feasible": result.feasible,
+        "runtime_s": round(result.runtime_s, 3),
+        "iterations": result.iterations,
+        "seed": result.seed,
+        "router": result.router,
+        "bks": bks,
+        "gap_pct": None if gap is None else round(gap, 4),
+        "interrupted": result.interrupted,
+        "stats": result.stats.to_dict(),
+        "history": [
+            {"elapsed_s": round(t, 4), "iteration": it, "best_distance": d}
+            for t, it, d in result.history
+        ],
+    }
+    if extra:
+        doc.update(extra)
+    return doc

@@ -1,0 +1,66 @@
+"""``hqts check``: independent check of a solution file."""
+
+from __future__ import annotations
+
+import argparse
+
+from hqts.cli.common import add_rounding
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "check",
+        help="check a .sol file against an instance (exit 0 feasible, 1 not, 2 bad input)",
+        description="Recompute every route of a solution: schedule, load, lateness, overload.",
+    )
+    p.add_argument("instance", help="instance file")
+    p.add_argument("solution", help="VRPLIB .sol file")
+    p.add_argument("--summary", action="store_true", help="one line per route, no schedules")
+    add_rounding(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    from hqts.evaluation import check_solution, round_cost
+    from hqts.instance_io import read_instance
+    from hqts.solution import read_solution
+
+    out = Console(highlight=False)
+    instance = read_instance(args.instance, rounding=args.rounding)
+    sol = read_solution(args.solution)
+    report = check_solution(instance, sol.routes)
+    cap = instance.capacity
+    for k, rep in enumerate(report.routes, start=1):
+        flag = "ok" if rep.feasible else "INFEASIBLE"
+        out.print(
+            f"Route #{k}: {len(rep.customers)} stops  distance {rep.distance:.1f}  "
+            f"load {rep.load:g}/{cap:g}  overload {rep.overload:g}  "
+            f"lateness {rep.lateness:.1f}  {flag}"
+        )
+        if args.summary:
+            continue
+        table = Table(box=None, pad_edge=False, show_edge=False)
+        for col in ("stop", "ready", "due", "arrival", "wait", "start", "late", "load"):
+            table.add_column(col, justify="right")
+        for s in rep.stops:
+            name = str(s.customer) if s.customer else "depot"
+            table.add_row(
+                name, f"{instance.ready[s.customer]:g}", f"{instance.due[s.customer]:g}",
+                f"{s.arrival:.1f}", f"{s.wait:.1f}", f"{s.start:.1f}",
+                f"{s.lateness:.1f}" if s.lateness > 0 else "", f"{s.load:g}",
+            )  # fmt: skip
+        out.print(table)
+    total = round_cost(instance, report.distance)
+    out.print(f"Total distance {total}  routes {report.num_routes}/{instance.num_vehicles}")
+    if sol.cost is not None and abs(sol.cost - total) > 1e-6:
+        out.print(f"note: the file's Cost line says {sol.cost:g}, recomputed {total:g}")
+    if report.feasible:
+        out.print("FEASIBLE")
+        return 0
+    out.print("INFEASIBLE:")
+    for v in report.violations:
+        out.print(f"  - {v}")
+    return 1

@@ -1,0 +1,192 @@
+"""``hqts solve``: solve one CVRPTW instance with the HQTS pipeline."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from hqts.bks import find_bks, gap_pct
+from hqts.cli.common import (
+    add_rounding,
+    demo_path,
+    nonneg_int,
+    positive_float,
+    writable,
+    write_json,
+)
+from hqts.evaluation import check_solution, round_cost
+from hqts.result import result_to_dict
+from hqts.solution import read_solution, write_solution
+from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
+
+ROUTER_CHOICES = ("classical", "cqm", "qubo")
+FORMULATION_CHOICES = ("tsptw-paper", "tsptw-corrected", "tsptw-arrival")
+SAMPLER_CHOICES = ("highs", "leap", "anneal", "qpu")
+
+#: Time limit when no stopping option is given: the demo answers in a few seconds.
+DEFAULT_TIME_LIMIT = 5.0
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "solve",
+        help="solve a CVRPTW instance (default: the bundled demo instance)",
+        description="Solve a CVRPTW instance (VRPLIB or Solomon .txt) with HQTS.",
+    )
+    p.add_argument("instance", nargs="?", help="instance file (default: bundled demo)")
+    p.add_argument(
+        "--time-limit",
+        type=positive_float,
+        metavar="S",
+        help=f"wall-clock seconds for everything (default {DEFAULT_TIME_LIMIT:g} when no "
+        "other stopping option is given)",
+    )
+    p.add_argument("--iterations", type=nonneg_int, metavar="N", help="stop after N iterations")
+    p.add_argument(
+        "--no-improvement", type=nonneg_int, metavar="N",
+        help="stop after N iterations without a better solution",
+    )  # fmt: skip
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--initial", metavar="FILE.sol", help="warm start from this solution")
+    p.add_argument("--bks", metavar="VALUE|FILE.sol", help="best-known distance for the gap")
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument("--sol", metavar="FILE", help="write the best solution as a VRPLIB .sol")
+    p.add_argument("--plot", metavar="FILE.png", help="write a PNG of the routes")
+    p.add_argument("--router", choices=ROUTER_CHOICES, default="classical",
+                   help="routing-phase router (default classical)")  # fmt: skip
+    p.add_argument("--formulation", choices=FORMULATION_CHOICES,
+                   help="CQM model for --router cqm (default tsptw-arrival)")  # fmt: skip
+    p.add_argument("--sampler", choices=SAMPLER_CHOICES,
+                   help="solver of the router's model: highs|leap for cqm, anneal|qpu for qubo")  # fmt: skip
+    p.add_argument("--fallback", choices=("highs",),
+                   help="with --sampler leap: solve locally when the cloud cannot be reached")  # fmt: skip
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    add_rounding(p)
+    p.set_defaults(func=run)
+
+
+def _stop(args: argparse.Namespace, started_at: float):  # type: ignore[no-untyped-def]
+    criteria: list = []  # type: ignore[type-arg]
+    limit = args.time_limit
+    if limit is None and args.iterations is None and args.no_improvement is None:
+        limit = DEFAULT_TIME_LIMIT
+    if limit is not None:
+        # Leave a margin for writing results, so the command returns within the limit.
+        criteria.append(MaxRuntime(max(0.0, limit - 0.15), started_at=started_at))
+    if args.iterations is not None:
+        criteria.append(MaxIterations(args.iterations))
+    if args.no_improvement is not None:
+        criteria.append(NoImprovement(args.no_improvement))
+    return criteria[0] if len(criteria) == 1 else MultipleCriteria(criteria)
+
+
+def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: ignore[no-untyped-def]
+    if args.router == "classical" and args.formulation is None and args.sampler is None:
+        from hqts.routing.classical import ClassicalRouter
+
+        return ClassicalRouter()
+    from hqts.routing.registry import make_router
+
+    return make_router(
+        router=args.router,
+        formulation=args.formulation,
+        sampler=args.sampler,
+        fallback=args.fallback,
+        time_limit_s=time_limit,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    started = time.perf_counter()
+    from rich.console import Console
+
+    from hqts.instance_io import read_instance
+    from hqts.solver import Progress, solve
+
+    console = Console(stderr=True)
+    out = Console()
+    path = args.instance or str(demo_path())
+    for target in (args.json, args.sol, args.plot):
+        if target:
+            writable(target)
+    instance = read_instance(path, rounding=args.rounding)
+    bks = find_bks(path, args.bks)
+    stop = _stop(args, started)
+    router = _make_router(args, None)
+
+    initial = None
+    if args.initial:
+        sol = read_solution(args.initial, instance)
+        report = check_solution(instance, sol.routes)
+        if report.feasible:
+            console.print(
+                f"warm start: feasible, distance {round_cost(instance, report.distance)}, "
+                f"{report.num_routes} routes"
+            )
+        else:
+            console.print(f"warm start {args.initial} is infeasible; repairing it:")
+            for v in report.violations:
+                console.print(f"  - {v}")
+        initial = sol.routes
+
+    live = None
+    callback = None
+    if not args.quiet and console.is_terminal:
+        from rich.live import Live
+        from rich.text import Text
+
+        live = Live(Text("starting..."), console=console, refresh_per_second=8, transient=True)
+        live.start()
+
+        def callback(p: Progress) -> None:
+            best = f"{p.best_distance:.1f}" if p.feasible else "none feasible yet"
+            gap = gap_pct(p.best_distance, bks) if p.feasible else None
+            gtxt = f"  gap {gap:.2f}%" if gap is not None else ""
+            live.update(
+                Text(
+                    f"iter {p.iteration:>8}  {p.elapsed_s:6.1f}s  best {best}{gtxt}"
+                    f"  routes {p.num_routes}"
+                )
+            )
+
+    try:
+        result = solve(
+            instance, stop, seed=args.seed, router=router, initial=initial, progress=callback
+        )
+    finally:
+        if live is not None:
+            live.stop()
+
+    gap = gap_pct(result.distance, bks) if result.feasible else None
+    if args.sol:
+        write_solution(args.sol, result.routes, round_cost(instance, result.distance))
+    if args.json:
+        write_json(
+            args.json,
+            result_to_dict(
+                result, bks, gap,
+                {"rounding": instance.rounding, "source": str(path),
+                 "time_limit_s": args.time_limit},
+            ),
+        )  # fmt: skip
+    if args.plot:
+        from hqts.plot import plot_routes
+
+        title = f"{instance.name}: distance {round_cost(instance, result.distance)}"
+        title += f", {result.num_routes} routes"
+        if gap is not None:
+            title += f", gap {gap:.2f}% to BKS {bks:g}"
+        if not result.feasible:
+            title += " (INFEASIBLE)"
+        plot_routes(instance, result.routes, args.plot, title)
+
+    status = "feasible" if result.feasible else "INFEASIBLE"
+    gtxt = f"  gap {gap:.2f}% (BKS {bks:g})" if gap is not None else ""
+    note = "  (interrupted)" if result.interrupted else ""
+    out.print(
+        f"{instance.name}: distance {round_cost(instance, result.distance)}  "
+        f"routes {result.num_routes}  {status}{gtxt}  "
+        f"{result.runtime_s:.1f}s  {result.iterations} iterations  router {result.router}{note}",
+        highlight=False,
+    )
+    return 0 if result.feasible else 1
