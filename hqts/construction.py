@@ -45,14 +45,50 @@ def _savings_kernel(dist, ready, due, service, demand, cap, order_i, order_j):
             if seg[ri, 5] + seg[rj, 5] > cap + 1e-9:
                 continue
             s = merge(
-                seg[ri, 0], seg[ri, 1], seg[ri, 2], seg[ri, 3], seg[ri, 4], seg[ri, 5],
-                seg[rj, 0], seg[rj, 1], seg[rj, 2], seg[rj, 3], seg[rj, 4], seg[rj, 5],
+                seg[ri, 0],
+                seg[ri, 1],
+                seg[ri, 2],
+                seg[ri, 3],
+                seg[ri, 4],
+                seg[ri, 5],
+                seg[rj, 0],
+                seg[rj, 1],
+                seg[rj, 2],
+                seg[rj, 3],
+                seg[rj, 4],
+                seg[rj, 5],
                 dist[i, j],
-            )  # fmt: skip
-            full = merge(dep[0], dep[1], dep[2], dep[3], dep[4], dep[5],
-                         s[0], s[1], s[2], s[3], s[4], s[5], dist[0, first[ri]])  # fmt: skip
-            full = merge(full[0], full[1], full[2], full[3], full[4], full[5],
-                         dep[0], dep[1], dep[2], dep[3], dep[4], dep[5], dist[last[rj], 0])  # fmt: skip
+            )
+            full = merge(
+                dep[0],
+                dep[1],
+                dep[2],
+                dep[3],
+                dep[4],
+                dep[5],
+                s[0],
+                s[1],
+                s[2],
+                s[3],
+                s[4],
+                s[5],
+                dist[0, first[ri]],
+            )
+            full = merge(
+                full[0],
+                full[1],
+                full[2],
+                full[3],
+                full[4],
+                full[5],
+                dep[0],
+                dep[1],
+                dep[2],
+                dep[3],
+                dep[4],
+                dep[5],
+                dist[last[rj], 0],
+            )
             if full[1] > 1e-7:
                 continue
             # Merge rj into ri.
@@ -101,9 +137,15 @@ def clarke_wright(instance: Instance) -> Routes:
     # Stable sort on (-saving, i, j) keeps the construction deterministic.
     order = np.lexsort((ju, iu, -sav))
     rid, first, succ, last = _savings_kernel(
-        d, instance.ready, instance.due, instance.service, instance.demand,
-        instance.capacity, iu[order].astype(np.int64), ju[order].astype(np.int64),
-    )  # fmt: skip
+        d,
+        instance.ready,
+        instance.due,
+        instance.service,
+        instance.demand,
+        instance.capacity,
+        iu[order].astype(np.int64),
+        ju[order].astype(np.int64),
+    )
     routes: list[tuple[int, ...]] = []
     for r in range(1, n1):
         if rid[r] != r or first[r] != r:

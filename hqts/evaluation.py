@@ -155,7 +155,9 @@ def evaluate_route(instance: Instance, customers: Sequence[int]) -> RouteReport:
         time = departure
         prev = c
     overload = max(0.0, load - instance.capacity)
-    return RouteReport(tuple(int(c) for c in customers), total, load, overload, tuple(stops), lateness)
+    return RouteReport(
+        tuple(int(c) for c in customers), total, load, overload, tuple(stops), lateness
+    )
 
 
 def route_distance(instance: Instance, customers: Sequence[int]) -> float:

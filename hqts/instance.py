@@ -19,7 +19,9 @@ Rounding = Literal["dimacs", "exact"]
 ROUNDINGS: tuple[Rounding, ...] = ("dimacs", "exact")
 
 
-def distance_matrix(coords: NDArray[np.float64], rounding: Rounding = "dimacs") -> NDArray[np.float64]:
+def distance_matrix(
+    coords: NDArray[np.float64], rounding: Rounding = "dimacs"
+) -> NDArray[np.float64]:
     """Pairwise travel distances (= travel times) between all nodes.
 
     Parameters
@@ -86,7 +88,7 @@ class Instance:
     capacity: float
     num_vehicles: int
     rounding: Rounding = "dimacs"
-    distance: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[assignment]
+    distance: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[arg-type]
     source: Path | None = None
 
     def __post_init__(self) -> None:

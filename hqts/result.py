@@ -96,9 +96,7 @@ class Result:
 
     def stats_table(self) -> list[dict[str, object]]:
         """The history as rows (elapsed_s, iteration, best_distance)."""
-        return [
-            {"elapsed_s": t, "iteration": it, "best_distance": d} for t, it, d in self.history
-        ]
+        return [{"elapsed_s": t, "iteration": it, "best_distance": d} for t, it, d in self.history]
 
     def history_csv(self) -> str:
         """The statistics table as CSV text (round-trips through :func:`csv.DictReader`)."""

@@ -159,7 +159,9 @@ class RoutingPhase:
                         "cache_hit": False,
                     }
                 )
-                candidate = self.cache.put(outcome.route, route_distance(inst, outcome.route), feasible)
+                candidate = self.cache.put(
+                    outcome.route, route_distance(inst, outcome.route), feasible
+                )
             if candidate.feasible and candidate.distance < current - 1e-6:
                 engine.replace_best_route(slot, candidate.route, candidate.distance)
                 improved += 1

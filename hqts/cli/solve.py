@@ -43,23 +43,38 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument("--iterations", type=nonneg_int, metavar="N", help="stop after N iterations")
     p.add_argument(
-        "--no-improvement", type=nonneg_int, metavar="N",
+        "--no-improvement",
+        type=nonneg_int,
+        metavar="N",
         help="stop after N iterations without a better solution",
-    )  # fmt: skip
+    )
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--initial", metavar="FILE.sol", help="warm start from this solution")
     p.add_argument("--bks", metavar="VALUE|FILE.sol", help="best-known distance for the gap")
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
     p.add_argument("--sol", metavar="FILE", help="write the best solution as a VRPLIB .sol")
     p.add_argument("--plot", metavar="FILE.png", help="write a PNG of the routes")
-    p.add_argument("--router", choices=ROUTER_CHOICES, default="classical",
-                   help="routing-phase router (default classical)")  # fmt: skip
-    p.add_argument("--formulation", choices=FORMULATION_CHOICES,
-                   help="CQM model for --router cqm (default tsptw-arrival)")  # fmt: skip
-    p.add_argument("--sampler", choices=SAMPLER_CHOICES,
-                   help="solver of the router's model: highs|leap for cqm, anneal|qpu for qubo")  # fmt: skip
-    p.add_argument("--fallback", choices=("highs",),
-                   help="with --sampler leap: solve locally when the cloud cannot be reached")  # fmt: skip
+    p.add_argument(
+        "--router",
+        choices=ROUTER_CHOICES,
+        default="classical",
+        help="routing-phase router (default classical)",
+    )
+    p.add_argument(
+        "--formulation",
+        choices=FORMULATION_CHOICES,
+        help="CQM model for --router cqm (default tsptw-arrival)",
+    )
+    p.add_argument(
+        "--sampler",
+        choices=SAMPLER_CHOICES,
+        help="solver of the router's model: highs|leap for cqm, anneal|qpu for qubo",
+    )
+    p.add_argument(
+        "--fallback",
+        choices=("highs",),
+        help="with --sampler leap: solve locally when the cloud cannot be reached",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress line")
     add_rounding(p)
     p.set_defaults(func=run)
@@ -164,11 +179,16 @@ def run(args: argparse.Namespace) -> int:
         write_json(
             args.json,
             result_to_dict(
-                result, bks, gap,
-                {"rounding": instance.rounding, "source": str(path),
-                 "time_limit_s": args.time_limit},
+                result,
+                bks,
+                gap,
+                {
+                    "rounding": instance.rounding,
+                    "source": str(path),
+                    "time_limit_s": args.time_limit,
+                },
             ),
-        )  # fmt: skip
+        )
     if args.plot:
         from hqts.plot import plot_routes
 

@@ -243,7 +243,9 @@ def _inter_segments(mtype, a, i, b, j, routes, rlen, fw, bw, dist, ready, due, s
         x = routes[a, i + 1]
         pair = _cat(nu, _node(x, ready, due, service, demand), dist[u, x])
         sa = _cat(_fw(fw, a, i - 1), _bw(bw, a, i + 2), dist[routes[a, i - 1], routes[a, i + 2]])
-        sb = _cat(_cat(_fw(fw, b, j), pair, dist[v, u]), _bw(bw, b, j + 1), dist[x, routes[b, j + 1]])
+        sb = _cat(
+            _cat(_fw(fw, b, j), pair, dist[v, u]), _bw(bw, b, j + 1), dist[x, routes[b, j + 1]]
+        )
         return True, sa, sb
     return False, nu, nu
 
@@ -449,7 +451,9 @@ def tabu_iterations(
             for k in range(nmid):
                 routes[a, lo + k] = scratch[k]
             tabu[bu, a] = it + max(1, tenure // 2)
-            update_route(a, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand)
+            update_route(
+                a, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand
+            )
         else:
             la = rlen[a]
             lb = rlen[b]
@@ -513,8 +517,12 @@ def tabu_iterations(
             for p in range(nb_):
                 routes[b, p] = newb[p]
             rlen[b] = nb_ - 2
-            update_route(a, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand)
-            update_route(b, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand)
+            update_route(
+                a, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand
+            )
+            update_route(
+                b, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand
+            )
 
         # New totals; best-solution and penalty-weight updates.
         tot_c = 0.0

@@ -1,0 +1,185 @@
+"""``hqts tsptw``: solve one TSPTW (one route) with any router, then Fix-Route.
+
+The instance is a CVRPTW file (VRPLIB / Solomon; pick the stops with ``--customers`` or
+``--from-sol FILE --route K``) or a TSPTW benchmark file (López-Ibáñez & Blum layout, detected
+by content; all customers are the stops by default). Exit code 0 when the final route keeps
+every time window, 1 when it does not, 2 for bad input or a missing token.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from hqts.cli.common import add_rounding, positive_float, writable, write_json
+from hqts.errors import InputError
+from hqts.instance import Instance
+from hqts.routing.registry import FALLBACKS, FORMULATIONS, ROUTERS, SAMPLERS
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "tsptw",
+        help="solve one route (TSPTW) with a router, then Fix-Route "
+        "(exit 0 feasible, 1 not, 2 bad input)",
+        description="Order the stops of one route with the chosen router, repair it with "
+        "Fix-Route (paper Algorithm 1) and print its schedule.",
+    )
+    p.add_argument("instance", help="CVRPTW instance (.vrp / Solomon) or TSPTW benchmark file")
+    p.add_argument(
+        "--customers",
+        metavar="C1,C2,...",
+        help="the stops, in their starting order (default for TSPTW files: all)",
+    )
+    p.add_argument(
+        "--from-sol", metavar="FILE.sol", help="take the stops from a route of this .sol"
+    )
+    p.add_argument(
+        "--route",
+        type=int,
+        default=1,
+        metavar="K",
+        help="which route of --from-sol (1-based, default 1)",
+    )
+    p.add_argument(
+        "--router", choices=ROUTERS, default="classical", help="classical (default), cqm or qubo"
+    )
+    p.add_argument("--formulation", choices=FORMULATIONS, help="cqm model (default tsptw-arrival)")
+    p.add_argument(
+        "--sampler",
+        choices=SAMPLERS,
+        help="cqm: highs (default) or leap; qubo: anneal (default) or qpu",
+    )
+    p.add_argument(
+        "--fallback", choices=FALLBACKS, help="cqm/leap: solve locally if Leap is unreachable"
+    )
+    p.add_argument("--time-limit", type=positive_float, metavar="S", help="router time limit (s)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    add_rounding(p)
+    p.set_defaults(func=run)
+
+
+def _load(args: argparse.Namespace) -> tuple[Instance, list[int]]:
+    from hqts.instance_io import read_instance
+    from hqts.solution import read_solution
+    from hqts.tsptw_io import looks_like_tsptw, read_tsptw
+
+    tsptw = looks_like_tsptw(args.instance)
+    instance = read_tsptw(args.instance) if tsptw else read_instance(args.instance, args.rounding)
+    n = instance.num_customers
+    if args.customers and args.from_sol:
+        raise InputError("give --customers or --from-sol, not both")
+    if args.customers:
+        try:
+            stops = [int(t) for t in args.customers.replace(" ", "").split(",") if t]
+        except ValueError:
+            raise InputError(
+                f"--customers {args.customers!r}: expected integers like 5,3,7"
+            ) from None
+    elif args.from_sol:
+        sol = read_solution(args.from_sol, instance)
+        if not 1 <= args.route <= len(sol.routes):
+            raise InputError(
+                f"--route {args.route}: the file has routes 1..{len(sol.routes)}", args.from_sol
+            )
+        stops = list(sol.routes[args.route - 1])
+    elif tsptw:
+        stops = list(range(1, n + 1))
+    else:
+        raise InputError("which stops? give --customers C1,C2,... or --from-sol FILE --route K")
+    if not stops:
+        raise InputError("no stops given")
+    bad = [c for c in stops if not 1 <= c <= n]
+    if bad:
+        raise InputError(f"--customers: {bad} not in 1..{n}")
+    if len(set(stops)) != len(stops):
+        raise InputError(
+            f"--customers: repeated stops {sorted({c for c in stops if stops.count(c) > 1})}"
+        )
+    return instance, stops
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    from hqts.evaluation import evaluate_route, round_cost
+    from hqts.repair import fix_route
+    from hqts.routing.registry import make_router
+
+    if args.json:
+        writable(args.json)
+    instance, stops = _load(args)
+    router = make_router(
+        args.router, args.formulation, args.sampler, args.fallback, args.time_limit
+    )
+    rng = np.random.default_rng(args.seed)
+    started = time.perf_counter()
+    result = router.route(instance, stops, rng, args.time_limit)
+    outcome = fix_route(instance, result.route, stops)
+    runtime = time.perf_counter() - started
+    report = evaluate_route(instance, outcome.route)
+    cost = round_cost(instance, report.distance)
+
+    out = Console(highlight=False)
+    label = result.router + "".join(f"/{x}" for x in (result.formulation, result.sampler) if x)
+    if result.info.get("fallback_used"):
+        label += f" (fell back from {result.info.get('requested_sampler')})"
+    out.print(f"{instance.name}: {len(stops)} stops, router {label}")
+    out.print(
+        f"router {result.solve_time_s:.3f}s, status {result.info.get('status', '-')}, "
+        f"feasible before repair: {'yes' if outcome.feasible_before else 'no'}, "
+        f"repair: {outcome.step}"
+    )
+    table = Table(box=None, pad_edge=False, show_edge=False)
+    for col in ("stop", "ready", "due", "arrival", "wait", "start", "late"):
+        table.add_column(col, justify="right")
+    for s in report.stops:
+        table.add_row(
+            str(s.customer) if s.customer else "depot",
+            f"{instance.ready[s.customer]:g}", f"{instance.due[s.customer]:g}",
+            f"{s.arrival:.1f}", f"{s.wait:.1f}", f"{s.start:.1f}",
+            f"{s.lateness:.1f}" if s.lateness > 0 else "",
+        )  # fmt: skip
+    out.print(table)
+    feasible = report.time_feasible
+    out.print(f"route {' '.join(map(str, outcome.route))}")
+    out.print(f"distance {cost}  feasible {'yes' if feasible else 'NO'}  time {runtime:.3f}s")
+    if args.json:
+        write_json(
+            args.json,
+            {
+                "instance": instance.name,
+                "stops": stops,
+                "route": list(outcome.route),
+                "distance": cost,
+                "feasible": feasible,
+                "runtime_s": runtime,
+                "router_time_s": result.solve_time_s,
+                "router": result.router,
+                "formulation": result.formulation,
+                "sampler": result.sampler,
+                "feasible_before_repair": outcome.feasible_before,
+                "repair_step": outcome.step,
+                "routed": list(result.route),
+                "info": _jsonable(result.info),
+                "seed": args.seed,
+            },
+        )
+    return 0 if feasible else 1
+
+
+def _jsonable(info: dict[str, object]) -> dict[str, object]:
+    """Router info with anything JSON cannot hold turned into a string."""
+    out: dict[str, object] = {}
+    for k, v in info.items():
+        if v is None or isinstance(v, bool | int | float | str):
+            out[k] = v
+        elif isinstance(v, np.generic):
+            out[k] = v.item()
+        else:
+            out[k] = str(v)
+    return out

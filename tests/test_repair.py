@@ -1,0 +1,77 @@
+"""Fix-Route (paper Algorithm 1)."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from hqts.evaluation import evaluate_route
+from hqts.instance import Instance
+from hqts.repair import fix_route, route_lateness
+
+
+def _line_instance() -> Instance:
+    # Customers on a line with windows that force the order 1, 2, 3, 4.
+    coords = [(0, 0), (10, 0), (20, 0), (30, 0), (40, 0)]
+    return Instance(
+        name="line",
+        coords=coords,
+        demand=[0, 1, 1, 1, 1],
+        ready=[0, 10, 20, 30, 40],
+        due=[200, 12, 22, 32, 42],
+        service=[0, 0, 0, 0, 0],
+        capacity=10,
+        num_vehicles=1,
+    )
+
+
+def test_feasible_route_is_kept_as_is() -> None:
+    inst = _line_instance()
+    out = fix_route(inst, [1, 2, 3, 4], [4, 3, 2, 1])
+    assert out.step == "feasible" and out.feasible_before
+    assert out.route == (1, 2, 3, 4)
+
+
+def test_one_swap_away_is_fixed_by_swap() -> None:
+    inst = _line_instance()
+    out = fix_route(inst, [2, 1, 3, 4], [1, 2, 3, 4])
+    assert out.step == "swap" and not out.feasible_before
+    assert evaluate_route(inst, out.route).time_feasible
+
+
+def test_every_order_of_a_feasible_set_gets_fixed() -> None:
+    inst = _line_instance()
+    for perm in itertools.permutations([1, 2, 3, 4]):
+        out = fix_route(inst, perm, [1, 2, 3, 4])
+        assert evaluate_route(inst, out.route).time_feasible
+        assert sorted(out.route) == [1, 2, 3, 4]
+
+
+def test_unfixable_route_falls_back_to_the_route_before_routing() -> None:
+    # Customer 2 can never be reached in time after 1 and vice versa, and both must be
+    # served: no order is feasible, so Fix-Route returns the pre-routing order.
+    inst = Instance(
+        name="impossible",
+        coords=[(0, 0), (10, 0), (-10, 0)],
+        demand=[0, 1, 1],
+        ready=[0, 10, 10],
+        due=[100, 11, 11],
+        service=[0, 0, 0],
+        capacity=10,
+        num_vehicles=2,
+    )
+    out = fix_route(inst, [1, 2], [2, 1])
+    assert out.step == "none"
+    assert out.route == (2, 1)
+
+
+def test_lateness_agrees_with_checker_on_random_routes() -> None:
+    rng = np.random.default_rng(3)
+    inst = _line_instance()
+    for _ in range(30):
+        r = list(rng.permutation([1, 2, 3, 4]))
+        late, dist = route_lateness(inst, r)
+        rep = evaluate_route(inst, r)
+        assert abs(dist - rep.distance) < 1e-9
+        assert (late <= 1e-6) == rep.time_feasible

@@ -1,0 +1,121 @@
+"""The HQTS pipeline: feasibility, reproducibility, warm starts, interruption, routers."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pytest
+
+from hqts.evaluation import check_solution
+from hqts.instance import Instance
+from hqts.instance_io import read_instance
+from hqts.routing.protocol import RouteResult
+from hqts.solution import read_solution
+from hqts.solver import Progress, fit_to_fleet, solve
+from hqts.stop import MaxIterations, MaxRuntime, NoImprovement
+from tests._paths import solomon
+
+
+@pytest.fixture(scope="module")
+def r101() -> Instance:
+    return read_instance(solomon("R101.vrp"))
+
+
+@pytest.fixture(scope="module")
+def r101_small(r101: Instance) -> Instance:
+    return r101.subset(list(range(1, 41)), name="R101-40")
+
+
+def test_result_is_checked_and_complete(r101_small: Instance) -> None:
+    res = solve(r101_small, MaxIterations(300), seed=1)
+    rep = check_solution(r101_small, res.routes)
+    assert res.feasible and rep.feasible
+    assert abs(res.distance - rep.distance) < 1e-9
+    assert sorted(c for r in res.routes for c in r) == list(range(1, 41))
+    assert res.iterations == 300
+
+
+def test_same_seed_same_routes(r101_small: Instance) -> None:
+    a = solve(r101_small, MaxIterations(400), seed=7)
+    b = solve(r101_small, MaxIterations(400), seed=7)
+    assert a.routes == b.routes and a.distance == b.distance
+
+
+def test_tabu_improves_on_construction(r101_small: Instance) -> None:
+    from hqts.construction import clarke_wright
+
+    start = check_solution(r101_small, clarke_wright(r101_small))
+    res = solve(r101_small, MaxIterations(500), seed=0)
+    assert res.distance < start.distance
+
+
+def test_feasible_warm_start_is_never_made_worse(r101: Instance) -> None:
+    bks = read_solution(solomon("R101.sol"))
+    res = solve(r101, MaxIterations(200), seed=3, initial=bks.routes)
+    assert res.feasible
+    assert res.distance <= check_solution(r101, bks.routes).distance + 1e-9
+
+
+def test_infeasible_warm_start_is_repaired(r101: Instance) -> None:
+    bks = read_solution(solomon("R101.sol")).routes
+    # Drop customers, merge two routes into a late one, and exceed the fleet.
+    broken = [list(bks[0]) + list(bks[1]), *[[c] for c in bks[2]], *map(list, bks[3:])]
+    broken[-1] = broken[-1][1:]
+    assert not check_solution(r101, broken).feasible
+    res = solve(r101, MaxIterations(3000), seed=0, initial=broken)
+    assert res.feasible, check_solution(r101, res.routes).violations
+
+
+def test_fit_to_fleet_respects_vehicle_limit(r101: Instance) -> None:
+    singles = [[c] for c in range(1, 101)]
+    fitted = fit_to_fleet(r101, singles)
+    assert len(fitted) <= r101.num_vehicles
+    assert sorted(c for r in fitted for c in r) == list(range(1, 101))
+
+
+def test_time_limit_is_held(r101: Instance) -> None:
+    solve(r101, MaxIterations(5), seed=0)  # compile outside the timed run
+    res = solve(r101, MaxRuntime(1.0), seed=0)
+    assert res.runtime_s < 1.5
+    assert res.feasible
+
+
+def test_interrupt_returns_best_so_far(r101_small: Instance) -> None:
+    calls = {"n": 0}
+
+    def progress(p: Progress) -> None:
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise KeyboardInterrupt
+
+    res = solve(r101_small, NoImprovement(10**9), seed=0, progress=progress)
+    assert res.interrupted
+    assert res.feasible and len(res.routes) > 0
+
+
+class ReversingRouter:
+    """A deliberately bad router: returns the stops reversed, which often breaks windows."""
+
+    name = "reverse"
+
+    def route(
+        self,
+        instance: Instance,
+        stops: Sequence[int],
+        rng: np.random.Generator,
+        time_limit_s: float | None = None,
+    ) -> RouteResult:
+        return RouteResult(tuple(reversed(stops)), self.name, 0.0, None, "reverse")
+
+
+def test_router_is_a_strategy_and_repairs_are_counted(r101_small: Instance) -> None:
+    res = solve(r101_small, MaxIterations(300), seed=0, router=ReversingRouter())
+    st = res.stats
+    assert res.router == "reverse"
+    assert st.router_calls == len(st.calls) > 0
+    assert sum(st.repairs.values()) == st.router_calls
+    # Reversed routes of a tight-window instance break windows: Fix-Route must have run.
+    assert st.repairs["feasible"] < st.router_calls
+    assert all(c["router"] == "reverse" for c in st.calls)
+    assert res.feasible
