@@ -93,7 +93,7 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
                 stops.append(c)
             routes.append(tuple(stops))
         elif low.startswith("cost"):
-            parts = line.split()
+            parts = line.replace(":", " ").split()
             if len(parts) < 2:
                 raise SolutionFileError("missing value", p, lineno, "Cost")
             try:

@@ -1,0 +1,251 @@
+"""Solomon-style random CVRPTW instances that are feasible by construction.
+
+Customers lie on integer coordinates of a 100 x 100 grid with the depot in the middle,
+spread uniformly (``"random"``, like Solomon's R sets), around a few centres
+(``"clustered"``, like C) or half and half (``"mixed"``, like RC). Demands are integers
+1..40; service takes 10 time units (90 for clustered instances, as in Solomon's C sets).
+
+Time windows are built *around a plan*: a nearest-neighbour construction fills vehicles up
+to capacity, each route gets a random departure time within the horizon, the plan is
+simulated, and each customer's integer window is placed around its planned start of service
+(narrow for ``"tight"``, wide for ``"loose"``). The plan is therefore a feasible solution,
+returned beside the instance, and the depot's due date (the horizon) covers it.
+
+The plan is simulated with *exact* Euclidean distances. DIMACS distances (truncated to one
+decimal) are never longer, and an early vehicle only waits until a ``ready`` time that is at
+most the planned start, so the plan stays feasible under both roundings.
+
+The bundled demo instance ``hqts/data/demo.vrp`` was made with::
+
+    hqts generate --customers 40 --kind mixed --windows tight --seed 2024 \\
+        --name HQTS-M40-demo -o hqts/data/demo.vrp
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from importlib.resources import files
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hqts.instance import Instance, Rounding, distance_matrix
+from hqts.instance_io import find_problem
+
+logger = logging.getLogger(__name__)
+
+Kind = Literal["random", "clustered", "mixed"]
+Windows = Literal["tight", "loose"]
+KINDS: tuple[Kind, ...] = ("random", "clustered", "mixed")
+WINDOWS: tuple[Windows, ...] = ("tight", "loose")
+
+#: Side of the square the customers lie in.
+GRID = 100
+#: Where the depot stands.
+DEPOT = (50, 50)
+#: Largest customer demand.
+MAX_DEMAND = 40
+#: Service time of customers in random / mixed instances, and in clustered ones.
+SERVICE_RANDOM = 10
+SERVICE_CLUSTERED = 90
+#: Window width as a fraction of the horizon, drawn uniformly from these ranges.
+WIDTH_FRACTION: dict[Windows, tuple[float, float]] = {
+    "tight": (0.03, 0.08),
+    "loose": (0.25, 0.50),
+}
+#: Narrowest window, so that tight windows on a short horizon are not points.
+MIN_WIDTH = 10
+#: The horizon is this many times the longest planned route, leaving room to shift routes.
+HORIZON_FACTOR = 1.5
+
+
+@dataclass(frozen=True)
+class GeneratedInstance:
+    """A generated instance with the plan its time windows were built around.
+
+    Attributes
+    ----------
+    instance
+        The CVRPTW instance.
+    plan
+        Feasible routes (customer numbers ``1..n``), one per vehicle used by the plan.
+    """
+
+    instance: Instance
+    plan: tuple[tuple[int, ...], ...]
+
+
+def demo_instance_path() -> Path:
+    """Path of the bundled 40-customer demo instance ``hqts/data/demo.vrp``."""
+    return Path(str(files("hqts").joinpath("data", "demo.vrp")))
+
+
+def _coordinates(n: int, kind: Kind, rng: np.random.Generator) -> NDArray[np.float64]:
+    if kind == "random":
+        return rng.integers(0, GRID + 1, size=(n, 2)).astype(np.float64)
+    if kind == "mixed":
+        # Solomon's RC sets: part clustered, part uniform.
+        n_clustered = n // 2
+        return np.vstack(
+            [
+                _coordinates(n_clustered, "clustered", rng),
+                _coordinates(n - n_clustered, "random", rng),
+            ]
+        )
+    num_centres = int(np.clip(round(math.sqrt(n)), 2, 12)) if n > 1 else 1
+    centres = rng.uniform(10, GRID - 10, size=(num_centres, 2))
+    which = rng.integers(0, num_centres, size=n)
+    pts = centres[which] + rng.normal(0.0, 5.0, size=(n, 2))
+    return np.clip(np.rint(pts), 0, GRID)
+
+
+def _nearest_neighbour_plan(
+    dist: NDArray[np.float64], demand: NDArray[np.float64], capacity: float
+) -> list[list[int]]:
+    """Routes that each go to the nearest unvisited customer that still fits."""
+    n = len(demand) - 1
+    unvisited = np.ones(n + 1, dtype=bool)
+    unvisited[0] = False
+    routes: list[list[int]] = []
+    while unvisited.any():
+        route: list[int] = []
+        load, here = 0.0, 0
+        while True:
+            fits = unvisited & (demand <= capacity - load)
+            if not fits.any():
+                break
+            cand = np.where(fits, dist[here], np.inf)
+            nxt = int(np.argmin(cand))
+            route.append(nxt)
+            unvisited[nxt] = False
+            load += float(demand[nxt])
+            here = nxt
+        routes.append(route)
+    return routes
+
+
+def _route_times(
+    route: list[int], dist: NDArray[np.float64], service: NDArray[np.float64], depart: float
+) -> tuple[list[float], float]:
+    """Start of service at each stop when nobody waits, and the return time."""
+    t, prev = depart, 0
+    starts: list[float] = []
+    for c in route:
+        t += float(dist[prev, c])
+        starts.append(t)
+        t += float(service[c])
+        prev = c
+    return starts, t + float(dist[prev, 0])
+
+
+def generate_instance(
+    num_customers: int,
+    kind: Kind = "mixed",
+    windows: Windows = "tight",
+    capacity: float = 200,
+    *,
+    rng: np.random.Generator,
+    name: str | None = None,
+    rounding: Rounding = "dimacs",
+) -> GeneratedInstance:
+    """Generate a feasible Solomon-style CVRPTW instance and the plan behind its windows.
+
+    Parameters
+    ----------
+    num_customers
+        Number of customers ``n`` (at least 1).
+    kind
+        ``"random"``, ``"clustered"`` or ``"mixed"`` customer locations.
+    windows
+        ``"tight"`` (width 3-8 % of the horizon, at least 10) or ``"loose"`` (25-50 %).
+    capacity
+        Vehicle capacity; demands never exceed it.
+    rng
+        The only source of randomness: the same generator state gives the same instance.
+    name
+        Instance name; default ``HQTS-<R|C|M><n>``.
+    rounding
+        Distance convention of the returned :class:`~hqts.instance.Instance`. The plan is
+        feasible under both conventions.
+
+    Returns
+    -------
+    GeneratedInstance
+        The instance (``num_vehicles`` is the plan's route count plus a quarter, at least
+        one spare) and the plan.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``kind`` or ``windows``, ``num_customers < 1`` or ``capacity < 1``.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"unknown kind {kind!r}; choose from {KINDS}")
+    if windows not in WINDOWS:
+        raise ValueError(f"unknown windows {windows!r}; choose from {WINDOWS}")
+    if num_customers < 1:
+        raise ValueError(f"num_customers must be at least 1, got {num_customers}")
+    if capacity < 1:
+        raise ValueError(f"capacity must be at least 1, got {capacity}")
+    n = int(num_customers)
+    coords = np.vstack([np.asarray([DEPOT], dtype=np.float64), _coordinates(n, kind, rng)])
+    max_demand = min(MAX_DEMAND, int(capacity))
+    demand = np.concatenate([[0.0], rng.integers(1, max_demand + 1, size=n).astype(np.float64)])
+    service_time = SERVICE_CLUSTERED if kind == "clustered" else SERVICE_RANDOM
+    service = np.full(n + 1, float(service_time))
+    service[0] = 0.0
+
+    exact = distance_matrix(coords, "exact")
+    plan = _nearest_neighbour_plan(exact, demand, float(capacity))
+    durations = [_route_times(r, exact, service, 0.0)[1] for r in plan]
+    horizon = float(math.ceil(HORIZON_FACTOR * max(durations)))
+
+    ready = np.zeros(n + 1)
+    due = np.zeros(n + 1)
+    latest_return = 0.0
+    lo, hi = WIDTH_FRACTION[windows]
+    for route, duration in zip(plan, durations, strict=True):
+        # Spread the routes over the horizon, so that windows do not all sit near time 0.
+        depart = float(rng.integers(0, int(horizon - duration) + 1))
+        starts, back = _route_times(route, exact, service, depart)
+        latest_return = max(latest_return, back)
+        for c, t in zip(route, starts, strict=True):
+            width = max(float(MIN_WIDTH), rng.uniform(lo, hi) * horizon)
+            offset = rng.uniform(0.0, 1.0) * width
+            ready[c] = max(0.0, math.floor(t - offset))
+            due[c] = min(horizon, max(math.ceil(t), math.ceil(ready[c] + width)))
+    # Serving a customer alone may end later than on its planned route only when the
+    # triangle inequality fails, which it cannot for exact distances; the max is a guard.
+    alone = np.maximum(exact[0], ready) + service + exact[:, 0]
+    due[0] = float(math.ceil(max(horizon, latest_return, float(alone[1:].max()))))
+
+    letter = {"random": "R", "clustered": "C", "mixed": "M"}[kind]
+    num_vehicles = len(plan) + max(1, math.ceil(0.25 * len(plan)))
+    instance = Instance(
+        name=name or f"HQTS-{letter}{n}",
+        coords=coords,
+        demand=demand,
+        ready=ready,
+        due=due,
+        service=service,
+        capacity=float(capacity),
+        num_vehicles=num_vehicles,
+        rounding=rounding,
+    )
+    problem = find_problem(instance)
+    if problem is not None:  # pragma: no cover - would be a bug in the construction above
+        raise RuntimeError(f"generated an infeasible instance: {problem.message}")
+    logger.info(
+        "generated %s: %d customers (%s, %s windows), plan of %d routes, horizon %g",
+        instance.name,
+        n,
+        kind,
+        windows,
+        len(plan),
+        due[0],
+    )
+    return GeneratedInstance(instance, tuple(tuple(r) for r in plan))

@@ -1,0 +1,67 @@
+"""Shared fixtures: a tiny hand-made instance and two real Solomon instances with their .sol."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hqts.instance import Instance
+from hqts.instance_io import read_instance
+from hqts.solution import SolutionFile, read_solution
+
+#: The Solomon set in VRPLIB layout with best-known solutions, beside the repository.
+SOLOMON_DIR = Path(__file__).resolve().parents[2] / "shared" / "instances" / "solomon"
+
+
+@pytest.fixture(scope="session")
+def solomon_dir() -> Path:
+    """The Solomon instance directory; skips the test when it is absent."""
+    if not SOLOMON_DIR.is_dir() or not any(SOLOMON_DIR.glob("*.vrp")):
+        pytest.skip(f"Solomon instances not found in {SOLOMON_DIR}")
+    return SOLOMON_DIR
+
+
+@pytest.fixture
+def tiny_instance() -> Instance:
+    """Five customers around a depot at the origin, capacity 10, three vehicles.
+
+    Distances (DIMACS): every neighbour on the axes is 10 apart, the diagonal 0-5 is 14.1.
+    ``[[1, 2, 3], [4, 5]]`` is feasible with distance 40 + 34.1 = 74.1 (customer 5 waits
+    from 25 to 30); ``[5, 4]`` reaches customer 4 at 45 > due 40 (late by 5);
+    ``[1, 2, 3, 4]`` carries 15 > 10 (overload 5).
+    """
+    return Instance(
+        name="tiny",
+        coords=[(0, 0), (0, 10), (10, 10), (10, 0), (-10, 0), (-10, -10)],
+        demand=[0, 3, 4, 3, 5, 2],
+        ready=[0, 0, 10, 20, 0, 30],
+        due=[100, 50, 60, 80, 40, 90],
+        service=[0, 5, 5, 5, 5, 5],
+        capacity=10,
+        num_vehicles=3,
+    )
+
+
+@pytest.fixture(scope="session")
+def c101(solomon_dir: Path) -> Instance:
+    """Solomon's C101 (DIMACS rounding)."""
+    return read_instance(solomon_dir / "C101.vrp")
+
+
+@pytest.fixture(scope="session")
+def c101_solution(solomon_dir: Path, c101: Instance) -> SolutionFile:
+    """The best-known solution of C101 (cost 827.3)."""
+    return read_solution(solomon_dir / "C101.sol", c101)
+
+
+@pytest.fixture(scope="session")
+def r101(solomon_dir: Path) -> Instance:
+    """Solomon's R101 (DIMACS rounding)."""
+    return read_instance(solomon_dir / "R101.vrp")
+
+
+@pytest.fixture(scope="session")
+def r101_solution(solomon_dir: Path, r101: Instance) -> SolutionFile:
+    """The best-known solution of R101 (cost 1637.7)."""
+    return read_solution(solomon_dir / "R101.sol", r101)

@@ -1,0 +1,119 @@
+"""Tests of the independent checker, hqts.evaluation."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hqts.evaluation import check_solution, evaluate_route, round_cost, route_distance
+from hqts.generator import generate_instance
+from hqts.instance import Instance
+from hqts.instance_io import read_instance
+from hqts.solution import read_solution
+
+SOLOMON_DIR = Path(__file__).resolve().parents[2] / "shared" / "instances" / "solomon"
+SOLOMON_NAMES = sorted(p.stem for p in SOLOMON_DIR.glob("*.vrp"))
+
+TINY_ROUTES = ((1, 2, 3), (4, 5))
+
+
+@pytest.mark.solomon
+@pytest.mark.parametrize("stem", SOLOMON_NAMES or ["C101"])
+def test_best_known_solution_recomputes_exactly(solomon_dir: Path, stem: str) -> None:
+    inst = read_instance(solomon_dir / f"{stem}.vrp")
+    sol = read_solution(solomon_dir / f"{stem}.sol", inst)
+    report = check_solution(inst, sol.routes)
+    assert report.feasible, report.violations
+    assert sol.cost is not None
+    assert round_cost(inst, report.distance) == sol.cost
+
+
+@pytest.mark.solomon
+def test_c101_fixture_solution(c101: Instance, c101_solution) -> None:  # type: ignore[no-untyped-def]
+    report = check_solution(c101, c101_solution.routes)
+    assert report.num_routes == 10
+    assert round_cost(c101, report.distance) == 827.3
+
+
+def test_tiny_feasible(tiny_instance: Instance) -> None:
+    report = check_solution(tiny_instance, TINY_ROUTES)
+    assert report.feasible, report.violations
+    assert round_cost(tiny_instance, report.distance) == 74.1
+    # Customer 5 arrives at 25 and waits until it opens at 30.
+    stop5 = report.routes[1].stops[1]
+    assert (stop5.customer, stop5.arrival, stop5.wait, stop5.start) == (5, 25.0, 5.0, 30.0)
+
+
+def test_late_customer_is_named_with_its_lateness(tiny_instance: Instance) -> None:
+    report = check_solution(tiny_instance, [(1, 2, 3), (5, 4)])
+    assert not report.feasible
+    late = report.routes[1].late_stops
+    assert [(s.customer, s.lateness) for s in late] == [(4, pytest.approx(5.0))]
+    assert any(
+        "customer 4" in v and "late by 5.0" in v and "route 2" in v for v in report.violations
+    )
+
+
+def test_late_return_to_depot(tiny_instance: Instance) -> None:
+    early_close = dataclasses.replace(
+        tiny_instance, due=np.r_[50.0, tiny_instance.due[1:]], distance=None
+    )
+    report = check_solution(early_close, TINY_ROUTES)
+    assert not report.feasible
+    assert any("depot (return)" in v and "late by 5.0" in v for v in report.violations)
+
+
+def test_overload_is_reported_with_its_amount(tiny_instance: Instance) -> None:
+    report = check_solution(tiny_instance, [(1, 2, 3, 4), (5,)])
+    assert report.routes[0].overload == 5
+    assert not report.routes[0].feasible
+    assert any("route 1" in v and "by 5" in v for v in report.violations)
+
+
+def test_missing_duplicate_unknown_and_too_many_routes(tiny_instance: Instance) -> None:
+    missing = check_solution(tiny_instance, [(1, 2, 3)])
+    assert missing.missing == (4, 5) and not missing.feasible
+    dup = check_solution(tiny_instance, [(1, 2, 3), (4, 5, 1)])
+    assert dup.duplicated == (1,) and not dup.feasible
+    unknown = check_solution(tiny_instance, [(1, 2, 3), (4, 5, 9)])
+    assert unknown.unknown == (9,) and not unknown.feasible
+    many = check_solution(tiny_instance, [(1,), (2,), (3,), (4,), (5,)])
+    assert many.too_many_routes == 2
+    assert any("at most 3" in v for v in many.violations)
+
+
+def test_empty_routes_are_ignored(tiny_instance: Instance) -> None:
+    report = check_solution(tiny_instance, [(), (1, 2, 3), (), (4, 5)])
+    assert report.feasible and report.num_routes == 2
+
+
+def test_round_cost() -> None:
+    gen = generate_instance(5, "random", "loose", rng=np.random.default_rng(0))
+    assert round_cost(gen.instance, 1.26) == 1.3
+    assert round_cost(gen.instance.with_rounding("exact"), 1.234567) == 1.2346
+
+
+_PROPERTY_INSTANCE = generate_instance(30, "mixed", "loose", rng=np.random.default_rng(9)).instance
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    route=st.lists(st.integers(1, 30), unique=True, max_size=30),
+    exact=st.booleans(),
+)
+def test_route_distance_is_the_sum_of_matrix_entries(route: list[int], exact: bool) -> None:
+    inst = _PROPERTY_INSTANCE.with_rounding("exact") if exact else _PROPERTY_INSTANCE
+    path = [0, *route, 0]
+    expected = sum(float(inst.distance[a, b]) for a, b in zip(path, path[1:], strict=False))
+    report = evaluate_route(inst, route)
+    assert report.distance == expected
+    assert route_distance(inst, route) == expected
+    assert report.load == sum(float(inst.demand[c]) for c in route)
+    for s in report.stops[:-1]:
+        assert s.start >= s.arrival and s.start >= inst.ready[s.customer]
+        assert s.departure == s.start + inst.service[s.customer]

@@ -1,0 +1,162 @@
+"""Tests of hqts.generator and the ``hqts generate`` command."""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hqts.cli import main
+from hqts.evaluation import check_solution, round_cost
+from hqts.generator import (
+    KINDS,
+    MAX_DEMAND,
+    SERVICE_CLUSTERED,
+    SERVICE_RANDOM,
+    WINDOWS,
+    GeneratedInstance,
+    demo_instance_path,
+    generate_instance,
+)
+from hqts.instance_io import find_problem, read_instance, write_instance
+from hqts.solution import read_solution
+
+
+def make(
+    n: int = 30, kind: str = "mixed", windows: str = "tight", seed: int = 1
+) -> GeneratedInstance:
+    return generate_instance(n, kind, windows, rng=np.random.default_rng(seed))  # type: ignore[arg-type]
+
+
+def test_same_seed_gives_identical_file(tmp_path: Path) -> None:
+    a, b = tmp_path / "a.vrp", tmp_path / "b.vrp"
+    write_instance(a, make(seed=7).instance)
+    write_instance(b, make(seed=7).instance)
+    assert a.read_bytes() == b.read_bytes()
+    assert make(seed=7).plan == make(seed=7).plan
+
+
+def test_different_seeds_differ() -> None:
+    assert not np.array_equal(make(seed=1).instance.coords, make(seed=2).instance.coords)
+
+
+def test_rng_is_required() -> None:
+    with pytest.raises(TypeError):
+        generate_instance(10)  # type: ignore[call-arg]
+
+
+@pytest.mark.parametrize(("kind", "windows"), list(itertools.product(KINDS, WINDOWS)))
+@pytest.mark.parametrize("rounding", ["dimacs", "exact"])
+def test_plan_is_feasible(kind: str, windows: str, rounding: str) -> None:
+    gen = make(50, kind, windows, seed=3)
+    report = check_solution(gen.instance.with_rounding(rounding), gen.plan)  # type: ignore[arg-type]
+    assert report.feasible, report.violations
+    assert sorted(c for r in gen.plan for c in r) == list(range(1, 51))
+
+
+@pytest.mark.parametrize(("kind", "windows"), list(itertools.product(KINDS, WINDOWS)))
+def test_round_trip_passes_the_reader_validation(tmp_path: Path, kind: str, windows: str) -> None:
+    gen = make(40, kind, windows, seed=11)
+    path = tmp_path / "gen.vrp"
+    write_instance(path, gen.instance)
+    for rounding in ("dimacs", "exact"):
+        back = read_instance(path, rounding=rounding)  # type: ignore[arg-type]
+        assert find_problem(back) is None
+        for name in ("coords", "demand", "ready", "due", "service"):
+            np.testing.assert_array_equal(getattr(back, name), getattr(gen.instance, name))
+        assert check_solution(back, gen.plan).feasible
+
+
+@pytest.mark.parametrize("n", [1, 25, 100, 400, 1000])
+def test_sizes(tmp_path: Path, n: int) -> None:
+    gen = make(n, "mixed", "tight", seed=n)
+    inst = gen.instance
+    assert inst.num_customers == n
+    assert check_solution(inst, gen.plan).feasible
+    path = tmp_path / f"n{n}.vrp"
+    write_instance(path, inst)
+    assert read_instance(path).num_customers == n
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_solomon_style_data(kind: str) -> None:
+    inst = make(60, kind, "tight", seed=5).instance
+    assert tuple(inst.coords[0]) == (50, 50)
+    customers = inst.coords[1:]
+    assert np.all(customers == np.rint(customers))
+    assert customers.min() >= 0 and customers.max() <= 100
+    assert inst.demand[0] == 0
+    assert inst.demand[1:].min() >= 1 and inst.demand[1:].max() <= MAX_DEMAND
+    assert inst.service[0] == 0
+    expected = SERVICE_CLUSTERED if kind == "clustered" else SERVICE_RANDOM
+    assert set(inst.service[1:]) == {expected}
+    for arr in (inst.ready, inst.due):
+        assert np.all(arr == np.rint(arr))
+    assert inst.ready[0] == 0
+    assert np.all(inst.due[1:] <= inst.due[0])
+    assert inst.num_vehicles > 0
+
+
+def test_tight_windows_are_narrower_than_loose() -> None:
+    tight, loose = make(80, windows="tight").instance, make(80, windows="loose").instance
+    assert np.mean(tight.due[1:] - tight.ready[1:]) < 0.5 * np.mean(loose.due[1:] - loose.ready[1:])
+
+
+def test_small_capacity_caps_demand() -> None:
+    gen = generate_instance(20, "random", "loose", capacity=15, rng=np.random.default_rng(0))
+    assert gen.instance.demand.max() <= 15
+    assert check_solution(gen.instance, gen.plan).feasible
+
+
+def test_bad_arguments() -> None:
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError, match="kind"):
+        generate_instance(5, "grid", rng=rng)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="windows"):
+        generate_instance(5, windows="none", rng=rng)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="num_customers"):
+        generate_instance(0, rng=rng)
+    with pytest.raises(ValueError, match="capacity"):
+        generate_instance(5, capacity=0, rng=rng)
+
+
+def test_default_name() -> None:
+    assert make(12, "clustered").instance.name == "HQTS-C12"
+
+
+def test_cli_generate_writes_instance_and_plan(tmp_path: Path) -> None:
+    out, plan = tmp_path / "g.vrp", tmp_path / "g.sol"
+    argv = ["generate", "--customers", "35", "--kind", "random", "--windows", "loose"]
+    rc = main([*argv, "--seed", "4", "-o", str(out), "--plan", str(plan)])
+    assert rc == 0
+    inst = read_instance(out)
+    assert inst.name == "HQTS-R35-s4"
+    sol = read_solution(plan, inst)
+    report = check_solution(inst, sol.routes)
+    assert report.feasible
+    assert round_cost(inst, report.distance) == sol.cost
+
+
+def test_cli_rejects_bad_customer_count(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main(["generate", "--customers", "0", "-o", "x.vrp"])
+    assert "at least 1" in capsys.readouterr().err
+
+
+def test_demo_instance_is_bundled_and_reproducible(tmp_path: Path) -> None:
+    path = demo_instance_path()
+    inst = read_instance(path)
+    assert inst.name == "HQTS-M40-demo"
+    assert inst.num_customers == 40
+    # The exact command documented in hqts/generator.py must regenerate it byte for byte.
+    out = tmp_path / "demo.vrp"
+    argv = ["generate", "--customers", "40", "--kind", "mixed", "--windows", "tight"]
+    assert main([*argv, "--seed", "2024", "--name", "HQTS-M40-demo", "-o", str(out)]) == 0
+    assert out.read_bytes() == path.read_bytes()
+
+
+def test_cli_unwritable_output_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["generate", "--customers", "5", "-o", str(tmp_path / "no" / "x.vrp")]) == 2
+    assert "cannot write" in capsys.readouterr().err

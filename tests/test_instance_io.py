@@ -1,0 +1,490 @@
+"""Tests of hqts.instance_io: both readers, the bad-file corpus, round trips, fuzzing."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from pathlib import Path
+
+import numpy as np
+import pytest
+import vrplib
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hqts.errors import InstanceError
+from hqts.instance import Instance
+from hqts.instance_io import detect_format, find_problem, read_instance, write_instance
+
+SOLOMON_DIR = Path(__file__).resolve().parents[2] / "shared" / "instances" / "solomon"
+BAD_DIR = Path(__file__).resolve().parent / "data" / "bad"
+SOLOMON_NAMES = sorted(p.stem for p in SOLOMON_DIR.glob("*.vrp"))
+
+#: The tiny instance of conftest in VRPLIB layout (line numbers matter for the corpus).
+TINY_VRPLIB = """\
+NAME : TINY5
+TYPE : CVRPTW
+DIMENSION : 6
+VEHICLES : 3
+CAPACITY : 10
+SERVICE_TIME : 5
+EDGE_WEIGHT_TYPE : EUC_2D
+NODE_COORD_SECTION
+1 0 0
+2 0 10
+3 10 10
+4 10 0
+5 -10 0
+6 -10 -10
+DEMAND_SECTION
+1 0
+2 3
+3 4
+4 3
+5 5
+6 2
+TIME_WINDOW_SECTION
+1 0 100
+2 0 50
+3 10 60
+4 20 80
+5 0 40
+6 30 90
+DEPOT_SECTION
+1
+-1
+EOF
+"""
+
+#: The same instance in Solomon's original layout.
+TINY_SOLOMON = """\
+TINY5
+
+VEHICLE
+NUMBER     CAPACITY
+  3          10
+
+CUSTOMER
+CUST NO.  XCOORD.   YCOORD.    DEMAND   READY TIME  DUE DATE   SERVICE   TIME
+
+    0       0          0          0          0        100          0
+    1       0         10          3          0         50          5
+    2      10         10          4         10         60          5
+    3      10          0          3         20         80          5
+    4     -10          0          5          0         40          5
+    5     -10        -10          2         30         90          5
+"""
+
+
+def to_solomon_text(instance: Instance, crlf: bool = False) -> str:
+    """Render an instance in Solomon's layout, with the quirks of files found in the wild."""
+    rows = [
+        f"{i:5d}{x:11g}{y:11g}{q:11g}{a:11g}{b:11g}{s:11g}   "
+        for i, ((x, y), q, a, b, s) in enumerate(
+            zip(
+                instance.coords,
+                instance.demand,
+                instance.ready,
+                instance.due,
+                instance.service,
+                strict=True,
+            )
+        )
+    ]
+    lines = [
+        instance.name,
+        "",
+        "VEHICLE",
+        "NUMBER     CAPACITY",
+        f"  {instance.num_vehicles:<10d} {instance.capacity:g}",
+        "",
+        "CUSTOMER",
+        "CUST NO.  XCOORD.   YCOORD.    DEMAND   READY TIME  DUE DATE   SERVICE   TIME",
+        " ",
+        *rows,
+        "",
+    ]
+    return ("\r\n" if crlf else "\n").join(lines)
+
+
+def assert_same_data(a: Instance, b: Instance) -> None:
+    for name in ("coords", "demand", "ready", "due", "service", "distance"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    assert a.capacity == b.capacity
+    assert a.num_vehicles == b.num_vehicles
+    assert a.name == b.name
+
+
+# --------------------------------------------------------------------------- good files
+
+
+@pytest.mark.solomon
+@pytest.mark.parametrize("stem", SOLOMON_NAMES or ["C101"])
+def test_vrplib_reader_agrees_with_vrplib_package(solomon_dir: Path, stem: str) -> None:
+    path = solomon_dir / f"{stem}.vrp"
+    ours = read_instance(path)
+    ref = vrplib.read_instance(str(path), compute_edge_weights=False)
+    np.testing.assert_array_equal(ours.coords, ref["node_coord"])
+    np.testing.assert_array_equal(ours.demand, ref["demand"])
+    np.testing.assert_array_equal(np.c_[ours.ready, ours.due], ref["time_window"])
+    assert ours.capacity == ref["capacity"]
+    assert ours.num_vehicles == ref["vehicles"]
+    assert ours.name == ref["name"] == stem
+    assert ours.service[0] == 0
+    np.testing.assert_array_equal(ours.service[1:], ref["service_time"])
+    assert ours.source == path
+
+
+@pytest.mark.solomon
+def test_all_56_solomon_files_present(solomon_dir: Path) -> None:
+    assert len(SOLOMON_NAMES) == 56
+
+
+@pytest.mark.solomon
+def test_c101_fields(c101: Instance) -> None:
+    assert c101.num_customers == 100
+    assert c101.num_vehicles == 25
+    assert c101.capacity == 200
+    assert tuple(c101.coords[0]) == (40, 50)
+    assert c101.due[0] == 1236
+    assert c101.service[0] == 0 and set(c101.service[1:]) == {90}
+    assert find_problem(c101) is None
+
+
+@pytest.mark.solomon
+@pytest.mark.parametrize("stem", ["C101", "R101", "RC201"])
+@pytest.mark.parametrize("crlf", [False, True])
+def test_solomon_layout_reads_like_vrplib(
+    solomon_dir: Path, tmp_path: Path, stem: str, crlf: bool
+) -> None:
+    ref = read_instance(solomon_dir / f"{stem}.vrp")
+    path = tmp_path / f"{stem}.txt"
+    path.write_bytes(to_solomon_text(ref, crlf=crlf).encode())
+    assert_same_data(read_instance(path), ref)
+
+
+def test_tiny_in_both_layouts(tmp_path: Path, tiny_instance: Instance) -> None:
+    a, b = tmp_path / "a.vrp", tmp_path / "b.txt"
+    a.write_text(TINY_VRPLIB)
+    b.write_text(TINY_SOLOMON)
+    assert_same_data(read_instance(a), dataclasses.replace(tiny_instance, name="TINY5"))
+    assert_same_data(read_instance(b), read_instance(a))
+
+
+def test_format_is_detected_by_content_not_extension(tmp_path: Path) -> None:
+    swapped_a, swapped_b = tmp_path / "really_solomon.vrp", tmp_path / "really_vrplib.txt"
+    swapped_a.write_text(TINY_SOLOMON)
+    swapped_b.write_text(TINY_VRPLIB)
+    assert_same_data(read_instance(swapped_a), read_instance(swapped_b))
+    assert detect_format(TINY_VRPLIB.splitlines()) == "vrplib"
+    assert detect_format([ln for ln in TINY_SOLOMON.splitlines() if ln.strip()]) == "solomon"
+    assert detect_format(["hello", "world"]) is None
+
+
+def test_crlf_trailing_blanks_and_blank_lines(tmp_path: Path) -> None:
+    messy = "\r\n\r\n".join(line + " \t" for line in TINY_VRPLIB.splitlines())
+    path = tmp_path / "messy.vrp"
+    path.write_bytes(("\ufeff" + messy).encode())
+    clean = tmp_path / "clean.vrp"
+    clean.write_text(TINY_VRPLIB)
+    assert_same_data(read_instance(path), read_instance(clean))
+
+
+def test_depot_with_another_id_becomes_node_zero(tmp_path: Path) -> None:
+    text = TINY_VRPLIB.replace("DEPOT_SECTION\n1\n", "DEPOT_SECTION\n3\n")
+    # Node 3 (10, 10) must carry the depot's data: no demand, window [10, 60] -> widen it.
+    text = text.replace("3 4\n", "3 0\n").replace("1 0\n", "1 4\n", 1)
+    text = text.replace("3 10 60", "3 0 100").replace("1 0 100", "1 10 60")
+    path = tmp_path / "depot3.vrp"
+    path.write_text(text)
+    inst = read_instance(path)
+    assert tuple(inst.coords[0]) == (10, 10)
+    # The customers keep the file order: nodes 1, 2, 4, 5, 6.
+    np.testing.assert_array_equal(inst.coords[1:], [(0, 0), (0, 10), (10, 0), (-10, 0), (-10, -10)])
+    np.testing.assert_array_equal(inst.demand, [0, 4, 3, 3, 5, 2])
+    assert inst.service[0] == 0 and set(inst.service[1:]) == {5}
+
+
+def test_missing_vehicles_warns_and_allows_one_per_customer(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    path = tmp_path / "novehicles.vrp"
+    path.write_text(TINY_VRPLIB.replace("VEHICLES : 3\n", ""))
+    with caplog.at_level(logging.WARNING, logger="hqts.instance_io"):
+        inst = read_instance(path)
+    assert inst.num_vehicles == 5
+    assert any("VEHICLES" in r.getMessage() for r in caplog.records)
+
+
+def test_service_time_section(tmp_path: Path) -> None:
+    section = "SERVICE_TIME_SECTION\n1 0\n2 1\n3 2\n4 3\n5 4\n6 5\n"
+    path = tmp_path / "svc.vrp"
+    path.write_text(
+        TINY_VRPLIB.replace("SERVICE_TIME : 5\n", "").replace(
+            "DEPOT_SECTION", section + "DEPOT_SECTION"
+        )
+    )
+    np.testing.assert_array_equal(read_instance(path).service, [0, 1, 2, 3, 4, 5])
+
+
+def test_no_service_time_means_zero(tmp_path: Path) -> None:
+    path = tmp_path / "nosvc.vrp"
+    path.write_text(TINY_VRPLIB.replace("SERVICE_TIME : 5\n", ""))
+    assert not read_instance(path).service.any()
+
+
+def test_rounding_is_applied(tmp_path: Path) -> None:
+    path = tmp_path / "t.vrp"
+    path.write_text(TINY_VRPLIB)
+    assert read_instance(path).distance[0, 5] == 14.1
+    assert read_instance(path, rounding="exact").distance[0, 5] == pytest.approx(200**0.5)
+    with pytest.raises(ValueError, match="rounding"):
+        read_instance(path, rounding="nearest")  # type: ignore[arg-type]
+
+
+def test_servability_check_uses_the_chosen_rounding(tmp_path: Path) -> None:
+    # Customer at (1, 1): DIMACS distance 1.4 meets the due date 1.4, the exact 1.414 misses it.
+    text = (
+        "NAME : R\nTYPE : CVRPTW\nDIMENSION : 2\nVEHICLES : 1\nCAPACITY : 5\n"
+        "EDGE_WEIGHT_TYPE : EUC_2D\nNODE_COORD_SECTION\n1 0 0\n2 1 1\nDEMAND_SECTION\n1 0\n2 1\n"
+        "TIME_WINDOW_SECTION\n1 0 100\n2 0 1.4\nDEPOT_SECTION\n1\n-1\nEOF\n"
+    )
+    path = tmp_path / "round.vrp"
+    path.write_text(text)
+    assert read_instance(path, rounding="dimacs").num_customers == 1
+    with pytest.raises(InstanceError, match="earliest arrival") as info:
+        read_instance(path, rounding="exact")
+    assert info.value.line == 15
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def test_write_round_trip_tiny(tmp_path: Path, tiny_instance: Instance) -> None:
+    path = tmp_path / "tiny.vrp"
+    write_instance(path, tiny_instance)
+    assert "SERVICE_TIME: 5" in path.read_text()
+    assert_same_data(read_instance(path), tiny_instance)
+
+
+def test_write_round_trip_fractional_and_mixed_service(tmp_path: Path) -> None:
+    inst = Instance(
+        name="frac",
+        coords=[(0.5, 0.25), (3.125, 4.0), (1e-3, 7.0)],
+        demand=[0, 1.5, 2],
+        ready=[0, 0.1, 2],
+        due=[1000, 500.75, 600],
+        service=[0, 3, 4.5],
+        capacity=10.5,
+        num_vehicles=2,
+        rounding="exact",
+    )
+    path = tmp_path / "frac.vrp"
+    write_instance(path, inst)
+    assert "SERVICE_TIME_SECTION" in path.read_text()
+    assert_same_data(read_instance(path, rounding="exact"), inst)
+
+
+@pytest.mark.solomon
+def test_write_round_trip_c101(tmp_path: Path, c101: Instance) -> None:
+    path = tmp_path / "C101.vrp"
+    write_instance(path, c101)
+    assert_same_data(read_instance(path), c101)
+
+
+# --------------------------------------------------------------------------- bad files
+
+#: Every file of tests/data/bad with the line (None: no line applies), field and a key phrase.
+BAD_FILES: dict[str, tuple[int | None, str | None, str]] = {
+    "binary.vrp": (2, None, "not a text file"),
+    "blank_lines_only.txt": (None, None, "the file is empty"),
+    "empty.vrp": (None, None, "the file is empty"),
+    "latin1_name.vrp": (1, None, "not a UTF-8 text file"),
+    "unknown_format.txt": (1, None, "neither a VRPLIB instance"),
+    "vrplib_cannot_return_to_depot.vrp": (
+        28,
+        "TIME_WINDOW_SECTION",
+        "after the depot's due date 100",
+    ),
+    "vrplib_demand_exceeds_capacity.vrp": (17, "DEMAND_SECTION", "demand 12 > vehicle capacity 10"),
+    "vrplib_dimension_mismatch.vrp": (3, "DIMENSION", "is 7, but every section has 6 rows"),
+    "vrplib_duplicate_keyword.vrp": (6, "CAPACITY", "appears twice (first on line 5)"),
+    "vrplib_duplicate_node_id.vrp": (19, "DEMAND_SECTION", "node 3 appears twice"),
+    "vrplib_empty_depot_section.vrp": (29, "DEPOT_SECTION", "lists no depot"),
+    "vrplib_explicit_edge_weights.vrp": (7, "EDGE_WEIGHT_TYPE", "only EUC_2D"),
+    "vrplib_missing_capacity.vrp": (None, "CAPACITY", "missing CAPACITY"),
+    "vrplib_missing_demand_section.vrp": (None, "DEMAND_SECTION", "missing DEMAND_SECTION"),
+    "vrplib_missing_depot_section.vrp": (None, "DEPOT_SECTION", "missing DEPOT_SECTION"),
+    "vrplib_missing_dimension.vrp": (None, "DIMENSION", "missing DIMENSION"),
+    "vrplib_nan_coordinate.vrp": (12, "NODE_COORD_SECTION", "'nan' is not a number"),
+    "vrplib_negative_demand.vrp": (20, "DEMAND_SECTION", "negative demand -5"),
+    "vrplib_node_id_out_of_range.vrp": (21, "DEMAND_SECTION", "node 9 is outside 1..6"),
+    "vrplib_non_numeric_demand.vrp": (18, "DEMAND_SECTION", "'four' is not a number"),
+    "vrplib_ready_after_due.vrp": (25, "TIME_WINDOW_SECTION", "ready time 70 after due date 60"),
+    "vrplib_text_outside_section.vrp": (8, None, "outside any section"),
+    "vrplib_too_few_coord_rows.vrp": (8, "NODE_COORD_SECTION", "has 5 rows, but DIMENSION is 6"),
+    "vrplib_two_depots.vrp": (31, "DEPOT_SECTION", "only one is supported"),
+    "vrplib_unknown_type.vrp": (2, "TYPE", "unknown TYPE 'TSP'"),
+    "vrplib_unreachable_customer.vrp": (26, "TIME_WINDOW_SECTION", "earliest arrival 10"),
+    "vrplib_wrong_value_count.vrp": (11, "NODE_COORD_SECTION", "expected a node id and 2 values"),
+    "solomon_bad_capacity.txt": (5, "CAPACITY", "'ten' is not a number"),
+    "solomon_demand_exceeds_capacity.txt": (14, "DEMAND", "demand 11 > vehicle capacity 10"),
+    "solomon_duplicate_customer.txt": (13, "CUST NO.", "customer 2 appears twice"),
+    "solomon_gap_in_customer_numbers.txt": (8, "CUST NO.", "without gaps; missing 5"),
+    "solomon_missing_customer_header.txt": (9, "CUSTOMER", "expected the column header"),
+    "solomon_missing_depot.txt": (8, "CUST NO.", "no customer 0"),
+    "solomon_missing_vehicle_block.txt": (None, "VEHICLE", "missing VEHICLE block"),
+    "solomon_negative_demand.txt": (12, "DEMAND", "negative demand -4"),
+    "solomon_non_numeric_due_date.txt": (13, "DUE DATE", "'8O' is not a number"),
+    "solomon_ready_after_due.txt": (11, "DUE DATE", "ready time 60 after due date 50"),
+    "solomon_short_row.txt": (12, "CUSTOMER", "expected 7 values"),
+    "solomon_unreachable_customer_crlf.txt": (14, "DUE DATE", "cannot be served even on a route"),
+}
+
+
+def test_bad_corpus_is_complete() -> None:
+    on_disk = {p.name for p in BAD_DIR.iterdir()}
+    assert on_disk == set(BAD_FILES)
+    assert len(on_disk) >= 15
+    assert any(n.startswith("solomon_") for n in on_disk)
+    assert any(n.startswith("vrplib_") for n in on_disk)
+
+
+@pytest.mark.parametrize("name", sorted(BAD_FILES))
+def test_bad_file_gives_precise_error(name: str) -> None:
+    line, field, phrase = BAD_FILES[name]
+    path = BAD_DIR / name
+    with pytest.raises(InstanceError) as info:
+        read_instance(path)
+    err = info.value
+    assert phrase in err.message
+    assert err.line == line
+    assert err.field == field
+    assert err.path == str(path)
+    where = f"{path}:{line}: " if line is not None else f"{path}: "
+    assert str(err).startswith(where)
+
+
+def test_missing_path_and_directory(tmp_path: Path) -> None:
+    with pytest.raises(InstanceError, match="no such file"):
+        read_instance(tmp_path / "nope.vrp")
+    with pytest.raises(InstanceError, match="is a directory"):
+        read_instance(tmp_path)
+
+
+def test_bad_file_on_both_roundings_and_str(tmp_path: Path) -> None:
+    with pytest.raises(InstanceError) as info:
+        read_instance(BAD_DIR / "vrplib_unknown_type.vrp", rounding="exact")
+    assert str(info.value) == (
+        f"{BAD_DIR / 'vrplib_unknown_type.vrp'}:2: TYPE: unknown TYPE 'TSP'; "
+        "expected CVRPTW or VRPTW"
+    )
+
+
+def test_huge_numbers_are_rejected(tmp_path: Path) -> None:
+    path = tmp_path / "huge.vrp"
+    path.write_text(TINY_VRPLIB.replace("4 10 0\n", "4 1e300 0\n"))
+    with pytest.raises(InstanceError, match="out of range") as info:
+        read_instance(path)
+    assert info.value.line == 12
+    path.write_text(TINY_VRPLIB.replace("DIMENSION : 6", "DIMENSION : " + "9" * 5000))
+    with pytest.raises(InstanceError, match="DIMENSION|not"):
+        read_instance(path)
+
+
+# --------------------------------------------------------------------------- fuzzing
+
+GARBAGE = st.one_of(
+    st.sampled_from(
+        [
+            "",
+            "abc",
+            "-1",
+            "0",
+            "-0",
+            "1e999",
+            "nan",
+            "inf",
+            "1.5",
+            "999999999",
+            "-5",
+            ":",
+            "EOF",
+            "DEPOT_SECTION",
+            "NAME :",
+            "1e5",
+            "0x10",
+            "1_000",
+            "٣",
+            "\t",
+            "--",
+        ]
+    ),
+    st.text(max_size=6),
+)
+
+MUTATION = st.one_of(
+    st.tuples(st.just("delete"), st.integers(0, 10_000)),
+    st.tuples(st.just("duplicate"), st.integers(0, 10_000)),
+    st.tuples(st.just("swap"), st.integers(0, 10_000), st.integers(0, 10_000)),
+    st.tuples(st.just("token"), st.integers(0, 10_000), st.integers(0, 20), GARBAGE),
+    st.tuples(st.just("truncate"), st.integers(0, 100_000)),
+    st.tuples(st.just("insert"), st.integers(0, 100_000), st.binary(min_size=1, max_size=8)),
+)
+
+
+def mutate(data: bytes, ops: list[tuple]) -> bytes:
+    """Apply line and byte mutations; indices wrap around the current length."""
+    for op in ops:
+        lines = data.split(b"\n")
+        kind = op[0]
+        if kind == "delete":
+            del lines[op[1] % len(lines)]
+        elif kind == "duplicate":
+            i = op[1] % len(lines)
+            lines.insert(i, lines[i])
+        elif kind == "swap":
+            i, j = op[1] % len(lines), op[2] % len(lines)
+            lines[i], lines[j] = lines[j], lines[i]
+        elif kind == "token":
+            i = op[1] % len(lines)
+            tokens = lines[i].split()
+            if tokens:
+                tokens[op[2] % len(tokens)] = op[3].encode("utf-8", "surrogatepass")
+                lines[i] = b" ".join(tokens)
+        if kind in ("delete", "duplicate", "swap", "token"):
+            data = b"\n".join(lines)
+        elif kind == "truncate":
+            data = data[: op[1] % (len(data) + 1)]
+        elif kind == "insert":
+            pos = op[1] % (len(data) + 1)
+            data = data[:pos] + op[2] + data[pos:]
+    return data
+
+
+@pytest.fixture(scope="module")
+def fuzz_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("fuzz") / "mutant.vrp"
+
+
+@settings(
+    max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    base=st.sampled_from([TINY_VRPLIB, TINY_SOLOMON, TINY_SOLOMON.replace("\n", "\r\n")]),
+    ops=st.lists(MUTATION, min_size=1, max_size=4),
+    exact=st.booleans(),
+)
+def test_mutated_files_raise_only_instance_error(
+    fuzz_file: Path, base: str, ops: list[tuple], exact: bool
+) -> None:
+    fuzz_file.write_bytes(mutate(base.encode(), ops))
+    try:
+        inst = read_instance(fuzz_file, rounding="exact" if exact else "dimacs")
+    except InstanceError as exc:
+        assert exc.path == str(fuzz_file)
+        assert exc.line is None or exc.line >= 1
+        return
+    # Whatever was accepted must be a sound instance.
+    assert find_problem(inst) is None
+    assert inst.num_customers >= 1

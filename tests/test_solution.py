@@ -1,0 +1,116 @@
+"""Tests of the ``.sol`` reader and writer, hqts.solution."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hqts.errors import SolutionFileError
+from hqts.instance import Instance
+from hqts.solution import SolutionFile, normalize_routes, read_solution, write_solution
+
+
+def write(tmp_path: Path, text: str, name: str = "s.sol") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_read_tiny(tmp_path: Path, tiny_instance: Instance) -> None:
+    path = write(tmp_path, "Route #1: 1 2 3\nRoute #2: 4 5\nCost 74.1\n")
+    sol = read_solution(path, tiny_instance)
+    assert sol.routes == ((1, 2, 3), (4, 5))
+    assert sol.cost == 74.1
+    assert sol.path == path
+
+
+@pytest.mark.solomon
+def test_read_c101(c101_solution: SolutionFile) -> None:
+    assert len(c101_solution.routes) == 10
+    assert c101_solution.cost == 827.3
+    assert sorted(c for r in c101_solution.routes for c in r) == list(range(1, 101))
+
+
+def test_crlf_blank_lines_and_extra_fields(tmp_path: Path) -> None:
+    path = tmp_path / "s.sol"
+    path.write_bytes(b"Route #1: 1 2 3 \r\n\r\nRoute #2: 4 5\r\nTime 12\r\nCost 74.1\r\n")
+    sol = read_solution(path)
+    assert sol.routes == ((1, 2, 3), (4, 5)) and sol.cost == 74.1
+
+
+def test_cost_is_optional(tmp_path: Path) -> None:
+    assert read_solution(write(tmp_path, "Route #1: 1 2\n")).cost is None
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "field", "phrase"),
+    [
+        ("Route #1: 1 2\nRoute #2: 3 x\nCost 5\n", 2, "Route", "'x' is not an integer"),
+        ("Route #1: 1 2\nRoute #2: 3 2.5\n", 2, "Route", "'2.5' is not an integer"),
+        ("\nRoute #1: 1 9\n", 2, "Route", "customer 9 is not in 1..5"),
+        ("Route #1: 1 0\n", 1, "Route", "customer 0 is not in 1..5"),
+        ("Route #1: 1 2\nCost abc\n", 2, "Cost", "'abc' is not a number"),
+        ("Route #1: 1 2\n\nCost\n", 3, "Cost", "missing value"),
+        ("Route #1: 1 2\nCost inf\n", 2, "Cost", "not finite"),
+        ("Route 1 2 3\n", 1, "Route", "expected 'Route #k: c1 c2 ...'"),
+    ],
+)
+def test_read_errors_name_the_line(
+    tmp_path: Path,
+    tiny_instance: Instance,
+    text: str,
+    line: int,
+    field: str,
+    phrase: str,
+) -> None:
+    path = write(tmp_path, text)
+    with pytest.raises(SolutionFileError) as info:
+        read_solution(path, tiny_instance)
+    err = info.value
+    assert (err.line, err.field) == (line, field)
+    assert phrase in err.message
+    assert str(err).startswith(f"{path}:{line}: {field}: ")
+
+
+def test_no_routes(tmp_path: Path) -> None:
+    with pytest.raises(SolutionFileError, match="no 'Route #k:' lines"):
+        read_solution(write(tmp_path, "Cost 12\n"))
+    with pytest.raises(SolutionFileError, match="no 'Route #k:' lines"):
+        read_solution(write(tmp_path, ""))
+
+
+def test_missing_directory_and_binary(tmp_path: Path) -> None:
+    with pytest.raises(SolutionFileError, match="no such file"):
+        read_solution(tmp_path / "nope.sol")
+    with pytest.raises(SolutionFileError, match="is a directory"):
+        read_solution(tmp_path)
+    binary = tmp_path / "b.sol"
+    binary.write_bytes(b"Route #1: 1\n\xff\xfe\n")
+    with pytest.raises(SolutionFileError, match="not a text file"):
+        read_solution(binary)
+
+
+def test_without_instance_customers_are_not_range_checked(tmp_path: Path) -> None:
+    assert read_solution(write(tmp_path, "Route #1: 1 900\n")).routes == ((1, 900),)
+
+
+def test_write_read_round_trip(tmp_path: Path, tiny_instance: Instance) -> None:
+    path = tmp_path / "out.sol"
+    write_solution(path, [[1, 2, 3], [], (4, 5)], 74.1, Time=1.5)
+    sol = read_solution(path, tiny_instance)
+    assert sol.routes == ((1, 2, 3), (4, 5))
+    assert sol.cost == 74.1
+
+
+@pytest.mark.solomon
+def test_round_trip_c101(tmp_path: Path, c101: Instance, c101_solution: SolutionFile) -> None:
+    path = tmp_path / "c101.sol"
+    assert c101_solution.cost is not None
+    write_solution(path, c101_solution.routes, c101_solution.cost)
+    back = read_solution(path, c101)
+    assert back.routes == c101_solution.routes and back.cost == c101_solution.cost
+
+
+def test_normalize_routes() -> None:
+    assert normalize_routes([[1, 2], [], (3,)]) == ((1, 2), (3,))
