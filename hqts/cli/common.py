@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from importlib import resources
 from pathlib import Path
 
 from hqts.errors import InputError
@@ -13,7 +12,9 @@ from hqts.instance import ROUNDINGS
 
 def demo_path() -> Path:
     """The bundled demo instance (made by ``hqts generate``; see README)."""
-    return Path(str(resources.files("hqts") / "data" / "demo.vrp"))
+    from hqts.generator import demo_instance_path
+
+    return demo_instance_path()
 
 
 def add_rounding(p: argparse.ArgumentParser) -> None:

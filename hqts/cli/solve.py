@@ -16,12 +16,11 @@ from hqts.cli.common import (
 )
 from hqts.evaluation import check_solution, round_cost
 from hqts.result import result_to_dict
+from hqts.routing.registry import FORMULATIONS as FORMULATION_CHOICES
+from hqts.routing.registry import ROUTERS as ROUTER_CHOICES
+from hqts.routing.registry import SAMPLERS as SAMPLER_CHOICES
 from hqts.solution import read_solution, write_solution
 from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
-
-ROUTER_CHOICES = ("classical", "cqm", "qubo")
-FORMULATION_CHOICES = ("tsptw-paper", "tsptw-corrected", "tsptw-arrival")
-SAMPLER_CHOICES = ("highs", "leap", "anneal", "qpu")
 
 #: Time limit when no stopping option is given: the demo answers in a few seconds.
 DEFAULT_TIME_LIMIT = 5.0

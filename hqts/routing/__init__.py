@@ -1,5 +1,5 @@
 """Routers: strategies that order the stops of one route (paper §IV)."""
 
-from hqts.routing.protocol import RouteResult, Router
+from hqts.routing.protocol import Router, RouteResult
 
 __all__ = ["RouteResult", "Router"]

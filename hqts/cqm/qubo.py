@@ -1,0 +1,147 @@
+"""The routing QUBO of the original HQTS: a one-hot position encoding of the tour (paper §IV).
+
+Binary ``p_{c}_{k}`` is 1 when stop ``c`` is the ``k``-th customer of the route
+(``k = 1..m``). The objective is the route's distance; time windows are not modelled (the
+pipeline sends the decoded tour through Fix-Route, Algorithm 1). The model is built as a binary
+CQM whose constraints are the one-hot rows and columns; the QUBO is that CQM with the
+constraints turned into penalties (:func:`build_position_qubo`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import dimod
+
+from hqts.cqm.models import _check_stops
+from hqts.instance import Instance
+
+
+def p_label(c: int, k: int) -> str:
+    """Label of ``p_{c,k}``: customer ``c`` at position ``k`` (1-based)."""
+    return f"p_{c}_{k}"
+
+
+def build_position_cqm(instance: Instance, stops: Sequence[int]) -> dimod.ConstrainedQuadraticModel:
+    r"""The position-encoded TSP of one route, as a binary CQM.
+
+    Parameters
+    ----------
+    instance
+        Problem data (``distance`` is the cost).
+    stops
+        The customers of the route.
+
+    Returns
+    -------
+    dimod.ConstrainedQuadraticModel
+
+    Notes
+    -----
+    **Variables**: ``p_{c}_{k}`` (binary), stop ``c``, position ``k = 1..m``.
+
+    **Objective** (route distance, eq. 1 in this encoding)
+        :math:`\sum_c c(0,c)\,p_{c,1} + \sum_c c(c,0)\,p_{c,m}
+        + \sum_{k<m} \sum_{c \ne c'} c(c,c')\,p_{c,k}\,p_{c',k+1}`.
+
+    **Constraints**
+
+    ``one_position_{c}``
+        :math:`\sum_k p_{c,k} = 1` (each stop at one position: one-hot row).
+    ``one_stop_{k}``
+        :math:`\sum_c p_{c,k} = 1` (one stop per position: one-hot column).
+    """
+    cust = _check_stops(instance, stops)
+    m = len(cust)
+    d = instance.distance
+    cqm = dimod.ConstrainedQuadraticModel()
+    for c in cust:
+        for k in range(1, m + 1):
+            cqm.add_variable("BINARY", p_label(c, k))
+    for c in cust:
+        cqm.objective.add_linear(p_label(c, 1), float(d[0, c]))
+        cqm.objective.add_linear(p_label(c, m), float(d[c, 0]))
+    for k in range(1, m):
+        for a in cust:
+            for b in cust:
+                if a != b:
+                    cqm.objective.add_quadratic(p_label(a, k), p_label(b, k + 1), float(d[a, b]))
+    for c in cust:
+        cqm.add_constraint_from_iterable(
+            [(p_label(c, k), 1.0) for k in range(1, m + 1)],
+            "==",
+            rhs=1.0,
+            label=f"one_position_{c}",
+        )
+    for k in range(1, m + 1):
+        cqm.add_constraint_from_iterable(
+            [(p_label(c, k), 1.0) for c in cust], "==", rhs=1.0, label=f"one_stop_{k}"
+        )
+    return cqm
+
+
+def default_penalty(cqm: dimod.ConstrainedQuadraticModel) -> float:
+    """Twice the largest objective coefficient (at least 1).
+
+    Clearing one bit of a permutation removes one stop from a row and a column (penalty
+    ``2 * penalty``) and saves at most its two incident edges (``2 * max c``), so a penalty
+    above the largest edge makes every such move uphill; twice that leaves a margin.
+    """
+    obj = cqm.objective
+    biases = [abs(float(b)) for b in obj.linear.values()]
+    biases += [abs(float(b)) for b in obj.quadratic.values()]
+    return max(1.0, 2.0 * max(biases, default=0.0))
+
+
+def build_position_qubo(
+    instance: Instance, stops: Sequence[int], penalty: float | None = None
+) -> tuple[dimod.BinaryQuadraticModel, float]:
+    """The HQTS routing QUBO: objective plus ``penalty * (1 - sum)^2`` per one-hot row/column.
+
+    Returns
+    -------
+    tuple
+        The BQM and the penalty used (:func:`default_penalty` unless given).
+    """
+    cqm = build_position_cqm(instance, stops)
+    lam = default_penalty(cqm) if penalty is None else float(penalty)
+    bqm, _ = dimod.cqm_to_bqm(cqm, lagrange_multiplier=lam)
+    return bqm, lam
+
+
+def decode_positions(
+    sample: Mapping[str, float], stops: Sequence[int]
+) -> tuple[tuple[int, ...], bool]:
+    """Decode a position sample into a route, repairing a non-permutation.
+
+    Rule (deterministic): go through the positions ``k = 1..m``; at each, place the first stop
+    (in the order of ``stops``) that has ``p_{c}_{k} = 1`` and is not placed yet, or leave the
+    position empty. Then fill the empty positions, in order, with the stops never placed, in
+    the order of ``stops``. A valid permutation matrix decodes to its tour unchanged.
+
+    Returns
+    -------
+    tuple
+        The route (always a permutation of ``stops``) and whether the sample was already a
+        permutation matrix.
+    """
+    cust = [int(c) for c in stops]
+    m = len(cust)
+    on = {
+        (c, k) for c in cust for k in range(1, m + 1) if float(sample.get(p_label(c, k), 0)) > 0.5
+    }
+    is_perm = (
+        len(on) == m
+        and all(sum((c, k) in on for k in range(1, m + 1)) == 1 for c in cust)
+        and all(sum((c, k) in on for c in cust) == 1 for k in range(1, m + 1))
+    )
+    slots: list[int | None] = []
+    placed: set[int] = set()
+    for k in range(1, m + 1):
+        pick = next((c for c in cust if (c, k) in on and c not in placed), None)
+        slots.append(pick)
+        if pick is not None:
+            placed.add(pick)
+    rest = iter(c for c in cust if c not in placed)
+    route = tuple(s if s is not None else next(rest) for s in slots)
+    return route, is_perm

@@ -1,0 +1,112 @@
+"""D-Wave's Leap hybrid CQM solver (``LeapHybridCQMSampler``) as a :class:`CQMSampler`.
+
+Needs the ``leap`` extra and a token (``DWAVE_API_TOKEN`` or the dwave config file). Network
+errors are retried a bounded number of times, then :class:`SolverConnectionError` is raised;
+:class:`hqts.routing.cqm_router.CQMRouter` can fall back to a local sampler on that error and
+records that it did. The token never reaches a log line, an error message or ``info``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import dimod
+
+from hqts.cqm.samplers.cloud import NO_TOKEN_MESSAGE, redact, resolve_token, with_retries
+from hqts.errors import SolverUnavailableError
+
+log = logging.getLogger(__name__)
+
+#: Keys of the solver's sample-set info that are worth keeping (and hold no secret).
+_KEEP_INFO = ("problem_id", "problem_label", "run_time", "charge_time", "qpu_access_time")
+
+
+def _hybrid_sampler(token: str) -> Any:
+    # Imported here: dwave-system is an optional extra, and tests patch this class.
+    try:
+        from dwave.system import LeapHybridCQMSampler
+    except ImportError as exc:  # pragma: no cover - depends on the install
+        raise SolverUnavailableError(
+            "the leap sampler needs dwave-system: pip install 'hqts[leap]'"
+        ) from exc
+    return LeapHybridCQMSampler(token=token)
+
+
+@dataclass
+class LeapSampler:
+    """Leap hybrid CQM solver.
+
+    Parameters
+    ----------
+    token
+        API token; ``None`` reads ``DWAVE_API_TOKEN`` or the dwave config file at sample time.
+    retries
+        Attempts before giving up on network errors.
+    backoff_s
+        Wait before the second attempt, doubled each time.
+    label
+        Problem label shown in the Leap dashboard.
+
+    Notes
+    -----
+    The time limit sent is ``max(time_limit_s, sampler.min_time_limit(cqm))``; both are in
+    ``info`` (``time_limit_s``, ``min_time_limit_s``), with ``attempts``, ``status``
+    (``"sampled"``) and the solver's ``problem_id``/``run_time``/``charge_time`` when given.
+    The hybrid solver takes no seed: ``seed`` is recorded but cannot make runs repeat.
+    """
+
+    token: str | None = None
+    retries: int = 3
+    backoff_s: float = 1.0
+    label: str = "hqts"
+    name: str = "leap"
+
+    def sample(
+        self,
+        cqm: dimod.ConstrainedQuadraticModel,
+        time_limit_s: float | None = None,
+        seed: int | None = None,
+    ) -> dimod.SampleSet:
+        token = self.token or resolve_token()
+        if not token:
+            raise SolverUnavailableError(NO_TOKEN_MESSAGE)
+        sent: dict[str, float] = {}
+
+        def request() -> dimod.SampleSet:
+            sampler = _hybrid_sampler(token)
+            minimum = float(sampler.min_time_limit(cqm))
+            limit = max(float(time_limit_s or 0.0), minimum)
+            sent.update(time_limit_s=limit, min_time_limit_s=minimum)
+            ss = sampler.sample_cqm(cqm, time_limit=limit, label=self.label)
+            ss.resolve()  # block here, so that network errors surface inside the retry loop
+            return ss
+
+        start = time.perf_counter()
+        remote, attempts = with_retries(
+            "D-Wave Leap", request, token, retries=self.retries, backoff_s=self.backoff_s
+        )
+        info: dict[str, object] = {
+            k: redact(str(v), token) if isinstance(v, str) else v
+            for k, v in remote.info.items()
+            if k in _KEEP_INFO
+        }
+        info.update(
+            sampler=self.name,
+            status="sampled",
+            attempts=attempts,
+            runtime_s=time.perf_counter() - start,
+            seed=seed,
+            **sent,
+        )
+        # Recompute feasibility here: the project trusts dimod's check over the remote flag.
+        ss = (
+            dimod.SampleSet.from_samples_cqm((remote.record.sample, remote.variables), cqm)
+            if len(remote)
+            else dimod.SampleSet.from_samples_cqm([], cqm)
+        )
+        ss.info.update(info)
+        log.info("leap: %d samples in %d attempt(s)", len(ss), attempts)
+        return ss

@@ -1,0 +1,255 @@
+"""Routers backed by a model and a sampler: the CQM of a TSPTW, or the HQTS position QUBO.
+
+Both implement :class:`hqts.routing.protocol.Router`. They never return anything but a
+permutation of the stops they were sent: when the sampler finds no feasible sample, the best
+infeasible sample that still decodes to a tour is used, else the stops in the order given; the
+caller repairs the route (Fix-Route, paper Algorithm 1).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import dimod
+import numpy as np
+
+from hqts.cqm.models import TSPTW_FORMULATIONS, Formulation, build_tsptw_cqm, decode_tour
+from hqts.cqm.qubo import build_position_cqm, decode_positions
+from hqts.cqm.samplers import CQMSampler, SolverConnectionError, make_sampler
+from hqts.errors import InputError
+from hqts.instance import Instance
+from hqts.routing.protocol import RouteResult
+
+log = logging.getLogger(__name__)
+
+#: Samplers a :class:`CQMRouter` accepts (the annealers need a binary model).
+CQM_SAMPLERS: tuple[str, ...] = ("highs", "leap")
+#: Samplers a :class:`QUBORouter` accepts.
+QUBO_SAMPLERS: tuple[str, ...] = ("anneal", "qpu")
+
+Decoder = Callable[[dict[str, float]], "tuple[tuple[int, ...] | None, bool]"]
+
+
+def _pick(
+    ss: dimod.SampleSet, decode: Decoder, rank: str = "energy"
+) -> tuple[tuple[int, ...] | None, bool, bool]:
+    """Best decodable sample: feasible ones first, then by ``rank`` (a record field).
+
+    Returns the route, whether its sample was feasible, and whether the decoding had to repair
+    the sample (QUBO only).
+    """
+    if len(ss) == 0:
+        return None, False, False
+    rec = ss.record
+    feas = np.asarray(rec.is_feasible, dtype=bool)
+    key = np.asarray(rec[rank], dtype=float)
+    order = np.lexsort((key, ~feas))
+    labels = list(ss.variables)
+    for row in order:
+        sample = dict(zip(labels, rec.sample[row].tolist(), strict=True))
+        route, repaired = decode(sample)
+        if route is not None:
+            return route, bool(feas[row]), repaired
+    return None, False, False
+
+
+@dataclass
+class CQMRouter:
+    """Order a route by solving one of the TSPTW CQMs (paper §III-A, eqs. 1–6).
+
+    Parameters
+    ----------
+    formulation
+        ``"tsptw-paper"``, ``"tsptw-corrected"`` or ``"tsptw-arrival"``
+        (:func:`hqts.cqm.models.build_tsptw_cqm`).
+    sampler
+        ``"highs"`` or ``"leap"``, or any :class:`hqts.cqm.samplers.CQMSampler`.
+    time_limit_s
+        Time limit per route, used when the caller gives none.
+    fallback
+        Sampler to run when ``sampler`` cannot be reached (network failure after its
+        retries), e.g. ``"highs"`` behind ``"leap"``. A missing token is not a network
+        failure: it raises.
+
+    Notes
+    -----
+    ``info`` holds ``feasible_sample`` (the returned route's sample satisfied the model),
+    ``fallback_used``, ``status`` (the sampler's), ``decoded`` (``"sample"`` or
+    ``"input-order"``), ``seed``, ``num_samples`` and the sampler's own fields (MIP gap,
+    objective, ...). ``RouteResult.sampler`` is what actually ran: ``"highs"`` when leap fell
+    back to it. Note that a feasible ``tsptw-paper`` sample may still break a time window.
+    """
+
+    formulation: Formulation = "tsptw-arrival"
+    sampler: str | CQMSampler = "highs"
+    time_limit_s: float | None = None
+    fallback: str | CQMSampler | None = None
+    name: str = "cqm"
+    _sampler: CQMSampler = field(init=False, repr=False)
+    _fallback: CQMSampler | None = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.formulation not in TSPTW_FORMULATIONS:
+            raise InputError(
+                f"unknown formulation {self.formulation!r}; choose from {TSPTW_FORMULATIONS}"
+            )
+        self._sampler = (
+            make_sampler(self.sampler) if isinstance(self.sampler, str) else self.sampler
+        )
+        fb = self.fallback
+        self._fallback = make_sampler(fb) if isinstance(fb, str) else fb
+
+    def route(
+        self,
+        instance: Instance,
+        stops: Sequence[int],
+        rng: np.random.Generator,
+        time_limit_s: float | None = None,
+    ) -> RouteResult:
+        start = time.perf_counter()
+        stops = [int(s) for s in stops]
+        if len(stops) <= 1:
+            info: dict[str, object] = {
+                "feasible_sample": True,
+                "fallback_used": False,
+                "status": "trivial",
+            }
+            return RouteResult(
+                tuple(stops), self.name, time.perf_counter() - start, self.formulation, None, info
+            )
+        limit = self.time_limit_s if time_limit_s is None else time_limit_s
+        cqm = build_tsptw_cqm(instance, stops, self.formulation)
+        seed = int(rng.integers(2**31))
+        ran = self._sampler
+        fallback_reason = None
+        try:
+            ss = ran.sample(cqm, time_limit_s=limit, seed=seed)
+        except SolverConnectionError as exc:
+            if self._fallback is None:
+                raise
+            log.warning(
+                "%s unavailable (%s); solving with %s instead", ran.name, exc, self._fallback.name
+            )
+            fallback_reason = str(exc)
+            ran = self._fallback
+            ss = ran.sample(cqm, time_limit_s=limit, seed=seed)
+
+        def decode(sample: dict[str, float]) -> tuple[tuple[int, ...] | None, bool]:
+            return decode_tour(sample, stops), False
+
+        route, feasible, _ = _pick(ss, decode)
+        info = {k: v for k, v in ss.info.items() if k != "sampler"}
+        info.update(
+            feasible_sample=feasible,
+            fallback_used=fallback_reason is not None,
+            status=ss.info.get("status"),
+            decoded="sample" if route is not None else "input-order",
+            num_samples=len(ss),
+            seed=seed,
+        )
+        if fallback_reason is not None:
+            info["fallback_reason"] = fallback_reason
+            info["requested_sampler"] = self._sampler.name
+        return RouteResult(
+            route if route is not None else tuple(stops),
+            self.name,
+            time.perf_counter() - start,
+            self.formulation,
+            ran.name,
+            info,
+        )
+
+
+@dataclass
+class QUBORouter:
+    """Order a route with the original HQTS routing QUBO (position encoding, paper §IV).
+
+    Parameters
+    ----------
+    sampler
+        ``"anneal"`` (simulated annealing, local) or ``"qpu"`` (needs a token), or any
+        sampler taking a binary CQM.
+    num_reads
+        Reads per route.
+    num_sweeps
+        Sweeps per read (``anneal`` only).
+    penalty
+        One-hot penalty; default :func:`hqts.cqm.qubo.default_penalty`.
+
+    Notes
+    -----
+    The lowest-energy read that is a permutation matrix wins; when none is, the read with the
+    lowest penalised energy is decoded by the repair rule of
+    :func:`hqts.cqm.qubo.decode_positions` (``info["decode_repaired"]``). Time windows are not
+    in the model: the caller sends the route through Fix-Route.
+    """
+
+    sampler: str | CQMSampler = "anneal"
+    num_reads: int = 100
+    num_sweeps: int = 1000
+    penalty: float | None = None
+    name: str = "qubo"
+    _sampler: CQMSampler = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.sampler, str):
+            if self.sampler not in QUBO_SAMPLERS:
+                raise InputError(
+                    f"the qubo router samples with {QUBO_SAMPLERS}, not {self.sampler!r}"
+                )
+            opts: dict[str, object] = {"num_reads": self.num_reads, "penalty": self.penalty}
+            if self.sampler == "anneal":
+                opts["num_sweeps"] = self.num_sweeps
+            self._sampler = make_sampler(self.sampler, **opts)
+        else:
+            self._sampler = self.sampler
+
+    def route(
+        self,
+        instance: Instance,
+        stops: Sequence[int],
+        rng: np.random.Generator,
+        time_limit_s: float | None = None,
+    ) -> RouteResult:
+        start = time.perf_counter()
+        stops = [int(s) for s in stops]
+        if len(stops) <= 1:
+            info: dict[str, object] = {
+                "feasible_sample": True,
+                "fallback_used": False,
+                "status": "trivial",
+            }
+            return RouteResult(
+                tuple(stops), self.name, time.perf_counter() - start, "qubo-position", None, info
+            )
+        cqm = build_position_cqm(instance, stops)
+        seed = int(rng.integers(2**31))
+        ss = self._sampler.sample(cqm, time_limit_s=time_limit_s, seed=seed)
+
+        def decode(sample: dict[str, float]) -> tuple[tuple[int, ...] | None, bool]:
+            route, is_perm = decode_positions(sample, stops)
+            return route, not is_perm
+
+        rank = "penalized_energy" if "penalized_energy" in ss.record.dtype.names else "energy"
+        route, feasible, repaired = _pick(ss, decode, rank=rank)
+        info = {k: v for k, v in ss.info.items() if k != "sampler"}
+        info.update(
+            feasible_sample=feasible,
+            fallback_used=False,
+            status=ss.info.get("status"),
+            decode_repaired=repaired,
+            decoded="sample" if route is not None else "input-order",
+            num_samples=len(ss),
+            seed=seed,
+        )
+        return RouteResult(
+            route if route is not None else tuple(stops),
+            self.name,
+            time.perf_counter() - start,
+            "qubo-position",
+            self._sampler.name,
+            info,
+        )

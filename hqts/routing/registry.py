@@ -1,0 +1,105 @@
+"""Routers by name, with the valid combinations of formulation and sampler.
+
+``make_router`` is what the CLI and the experiments call; the tuples below are the argparse
+choices.
+"""
+
+from __future__ import annotations
+
+from hqts.errors import InputError
+from hqts.routing.protocol import Router
+
+#: Router names.
+ROUTERS: tuple[str, ...] = ("classical", "cqm", "qubo")
+#: Formulations of the ``cqm`` router (paper §III-A).
+FORMULATIONS: tuple[str, ...] = ("tsptw-paper", "tsptw-corrected", "tsptw-arrival")
+#: Every sampler name; which router takes which is in :data:`ROUTER_SAMPLERS`.
+SAMPLERS: tuple[str, ...] = ("highs", "leap", "anneal", "qpu")
+#: Samplers accepted per router, the first being the default.
+ROUTER_SAMPLERS: dict[str, tuple[str, ...]] = {
+    "classical": (),
+    "cqm": ("highs", "leap"),
+    "qubo": ("anneal", "qpu"),
+}
+#: Fallback samplers a ``cqm`` router may use when its sampler cannot be reached.
+FALLBACKS: tuple[str, ...] = ("highs",)
+
+
+def make_router(
+    router: str = "classical",
+    formulation: str | None = None,
+    sampler: str | None = None,
+    fallback: str | None = None,
+    time_limit_s: float | None = None,
+) -> Router:
+    """Build a router from names, checking that the combination makes sense.
+
+    Parameters
+    ----------
+    router
+        ``"classical"`` (exact DP / local search), ``"cqm"`` or ``"qubo"``.
+    formulation
+        ``cqm`` only: one of :data:`FORMULATIONS`, default ``"tsptw-arrival"``.
+    sampler
+        ``cqm``: ``"highs"`` (default) or ``"leap"``; ``qubo``: ``"anneal"`` (default) or
+        ``"qpu"``.
+    fallback
+        ``cqm`` with ``leap`` only: ``"highs"`` to solve locally when Leap cannot be reached.
+    time_limit_s
+        Default time limit per route (``cqm``); must be positive.
+
+    Returns
+    -------
+    Router
+
+    Raises
+    ------
+    InputError
+        For an unknown name or a combination that does not exist (a formulation for the
+        classical router, ``anneal`` for ``cqm``, ...), with the valid choices in the message.
+    """
+    if router not in ROUTERS:
+        raise InputError(f"unknown router {router!r}; choose from {', '.join(ROUTERS)}")
+    if time_limit_s is not None and not time_limit_s > 0:
+        raise InputError(f"time limit must be > 0 seconds, got {time_limit_s!r}")
+    allowed = ROUTER_SAMPLERS[router]
+    if sampler is not None and sampler not in allowed:
+        if not allowed:
+            raise InputError(f"the {router} router takes no sampler (got {sampler!r})")
+        raise InputError(
+            f"sampler {sampler!r} does not go with the {router} router; choose from "
+            f"{', '.join(allowed)}"
+        )
+    if formulation is not None and router != "cqm":
+        raise InputError(
+            f"--formulation is for the cqm router only; the {router} router takes none "
+            f"(got {formulation!r})"
+        )
+    if fallback is not None:
+        if router != "cqm":
+            raise InputError(f"a fallback sampler is for the cqm router only (got {fallback!r})")
+        if fallback not in FALLBACKS:
+            raise InputError(f"fallback {fallback!r} unknown; choose from {', '.join(FALLBACKS)}")
+        if (sampler or allowed[0]) == fallback:
+            raise InputError(f"fallback {fallback!r} is already the sampler")
+
+    if router == "classical":
+        # The classical router belongs to another module (and pulls in numba); import lazily.
+        from hqts.routing.classical import ClassicalRouter
+
+        return ClassicalRouter()
+    if router == "cqm":
+        from hqts.routing.cqm_router import CQMRouter
+
+        form = formulation or "tsptw-arrival"
+        if form not in FORMULATIONS:
+            raise InputError(f"unknown formulation {form!r}; choose from {', '.join(FORMULATIONS)}")
+        return CQMRouter(
+            formulation=form,  # type: ignore[arg-type]
+            sampler=sampler or "highs",
+            time_limit_s=time_limit_s,
+            fallback=fallback,
+        )
+    from hqts.routing.cqm_router import QUBORouter
+
+    return QUBORouter(sampler=sampler or "anneal")
