@@ -265,6 +265,7 @@ def tabu_iterations(
     best_cost,
     tabu,
     freq,
+    moves,
     params,
     tenure_draws,
     nbrs,
@@ -291,6 +292,10 @@ def tabu_iterations(
         ``(N, R)``: iteration until which customer ``c`` may not be put in route ``r``.
     freq
         ``(N, R)``: how often ``c`` was put in ``r`` (long-term diversification memory).
+    moves
+        ``(4, N, K+1, 6)`` scratch memory of move deltas (distance, capacity excess, time
+        warp, valid flag), kept between iterations so that only moves touching a changed
+        route are re-evaluated.
     params
         ``[alpha, beta, delta, lambda_div, n_sqrt_m_scale]``; ``alpha`` and ``beta`` (the
         penalty weights) are updated in place.
@@ -318,6 +323,12 @@ def tabu_iterations(
     lam = params[3]
     divscale = params[4]
 
+    n_mt = 6
+    mv_dc = moves[0]
+    mv_dex = moves[1]
+    mv_dtw = moves[2]
+    mv_ok = moves[3]
+    dirty = np.ones(R, dtype=np.bool_)
     for step in range(n_iters):
         it = it0 + step
         # Totals of the current solution.
@@ -332,30 +343,32 @@ def tabu_iterations(
             tot_tw += fw[r, m, 1]
             if rlen[r] == 0 and empty < 0:
                 empty = r
-        best_val = _INF
-        bm = -1
-        bu = -1
-        bv = -1
-        div_base = lam * tot_c * divscale / (it + 1.0)
 
+        # Phase 1: re-evaluate the moves that touch a route changed by the last move. The
+        # cached (distance, excess, warp) deltas of all other moves are still exact; only
+        # their weighting changes, which phase 2 applies.
         for u in range(1, n_nodes):
             a = route_of[u]
             i = pos_of[u]
             ma = rlen[a] + 1
             sa_old = _fw(fw, a, ma)
-            pen_a = _pen(sa_old, alpha, beta, cap)
             ex_a = max(0.0, sa_old[5] - cap)
             for kk in range(K + 1):
                 if kk < K:
                     v = nbrs[u, kk]
                     b = route_of[v]
                     j = pos_of[v]
+                    if not (dirty[a] or dirty[b]):
+                        continue
                 else:
+                    for mtype in range(n_mt):
+                        mv_ok[u, kk, mtype] = 0
                     if empty < 0 or rlen[a] == 1:
                         continue
-                    v = empty
                     b = empty
                     j = 0
+                for mtype in range(n_mt):
+                    mv_ok[u, kk, mtype] = 0
                 if b == a:
                     for mtype in range(5):
                         lo, hi, nmid = _intra_sequence(mtype, a, i, j, routes, rlen, scratch)
@@ -365,23 +378,15 @@ def tabu_iterations(
                             a, lo, hi, scratch, nmid, routes, fw, bw, dist, ready, due, service,
                             demand,
                         )  # fmt: skip
-                        d = _pen(s, alpha, beta, cap) - pen_a
-                        new_ex = tot_ex - ex_a + max(0.0, s[5] - cap)
-                        new_tw = tot_tw - sa_old[1] + s[1]
-                        new_c = tot_c - sa_old[4] + s[4]
-                        feas = new_ex <= _EPS and new_tw <= _EPS
-                        if tabu[u, a] > it and not (feas and new_c < best_cost[0] - _EPS):
-                            continue
-                        if d < best_val:
-                            best_val = d
-                            bm = mtype
-                            bu = u
-                            bv = v
+                        mv_ok[u, kk, mtype] = 1
+                        mv_dc[u, kk, mtype] = s[4] - sa_old[4]
+                        mv_dex[u, kk, mtype] = max(0.0, s[5] - cap) - ex_a
+                        mv_dtw[u, kk, mtype] = s[1] - sa_old[1]
                     continue
                 mb = rlen[b] + 1
                 sb_old = _fw(fw, b, mb)
-                pen_ab = pen_a + _pen(sb_old, alpha, beta, cap)
-                for mtype in range(6):
+                ex_ab = ex_a + max(0.0, sb_old[5] - cap)
+                for mtype in range(n_mt):
                     if kk == K:
                         if mtype != 5:
                             continue
@@ -404,30 +409,55 @@ def tabu_iterations(
                         )  # fmt: skip
                     if not ok:
                         continue
-                    d = _pen(na, alpha, beta, cap) + _pen(nb, alpha, beta, cap) - pen_ab
-                    new_ex = (
-                        tot_ex - ex_a - max(0.0, sb_old[5] - cap)
-                        + max(0.0, na[5] - cap) + max(0.0, nb[5] - cap)
-                    )  # fmt: skip
-                    new_tw = tot_tw - sa_old[1] - sb_old[1] + na[1] + nb[1]
-                    new_c = tot_c - sa_old[4] - sb_old[4] + na[4] + nb[4]
-                    feas = new_ex <= _EPS and new_tw <= _EPS
-                    # Tabu status: the customers this move puts into another route.
-                    if mtype == 2:
-                        is_tabu = tabu[u, b] > it or tabu[v, a] > it
-                        fr = freq[u, b] + freq[v, a]
-                    elif mtype == 3:
-                        x = routes[a, i + 1]
-                        is_tabu = tabu[v, a] > it or (x != 0 and tabu[x, b] > it)
-                        fr = freq[v, a] + (freq[x, b] if x != 0 else 0.0)
-                    else:
-                        is_tabu = tabu[u, b] > it
-                        fr = freq[u, b]
-                    aspired = feas and new_c < best_cost[0] - _EPS
-                    if is_tabu and not aspired:
+                    mv_ok[u, kk, mtype] = 1
+                    mv_dc[u, kk, mtype] = na[4] + nb[4] - sa_old[4] - sb_old[4]
+                    mv_dex[u, kk, mtype] = max(0.0, na[5] - cap) + max(0.0, nb[5] - cap) - ex_ab
+                    mv_dtw[u, kk, mtype] = na[1] + nb[1] - sa_old[1] - sb_old[1]
+
+        # Phase 2: choose the best admissible move under the current weights.
+        best_val = _INF
+        bm = -1
+        bu = -1
+        bv = -1
+        div_base = lam * tot_c * divscale / (it + 1.0)
+        for u in range(1, n_nodes):
+            a = route_of[u]
+            for kk in range(K + 1):
+                if kk < K:
+                    v = nbrs[u, kk]
+                    b = route_of[v]
+                else:
+                    v = empty
+                    b = empty
+                for mtype in range(n_mt):
+                    if mv_ok[u, kk, mtype] == 0:
                         continue
-                    if d >= 0.0 and not aspired:
-                        d += div_base * fr
+                    dc = mv_dc[u, kk, mtype]
+                    dex = mv_dex[u, kk, mtype]
+                    dtw = mv_dtw[u, kk, mtype]
+                    d = dc + alpha * dex + beta * dtw
+                    if d >= best_val:
+                        continue  # the diversification term only adds: it cannot win
+                    feas = tot_ex + dex <= _EPS and tot_tw + dtw <= _EPS
+                    aspired = feas and tot_c + dc < best_cost[0] - _EPS
+                    if b == a:
+                        if tabu[u, a] > it and not aspired:
+                            continue
+                    else:
+                        if mtype == 2:
+                            is_tabu = tabu[u, b] > it or tabu[v, a] > it
+                            fr = freq[u, b] + freq[v, a]
+                        elif mtype == 3:
+                            x = routes[a, pos_of[u] + 1]
+                            is_tabu = tabu[v, a] > it or (x != 0 and tabu[x, b] > it)
+                            fr = freq[v, a] + (freq[x, b] if x != 0 else 0.0)
+                        else:
+                            is_tabu = tabu[u, b] > it
+                            fr = freq[u, b]
+                        if is_tabu and not aspired:
+                            continue
+                        if d >= 0.0 and not aspired:
+                            d += div_base * fr
                     if d < best_val:
                         best_val = d
                         bm = mtype
@@ -524,6 +554,9 @@ def tabu_iterations(
                 b, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand
             )
 
+        dirty[:] = False
+        dirty[a] = True
+        dirty[b] = True
         # New totals; best-solution and penalty-weight updates.
         tot_c = 0.0
         tot_ex = 0.0

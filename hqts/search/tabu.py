@@ -89,6 +89,7 @@ class TabuEngine:
         self.nbrs = granular_neighbours(instance, params.neighbours)
         self.tabu = np.zeros((instance.num_nodes, slots), dtype=np.int64)
         self.freq = np.zeros((instance.num_nodes, slots))
+        self.moves = np.zeros((4, instance.num_nodes, self.nbrs.shape[1] + 1, 6))
         self.tenure = params.tenure or max(5.0, 7.5 * math.log10(max(n, 2)))
         self.restart_after = params.restart_after or max(1000, 15 * n)
         self.weights = np.array(
@@ -113,7 +114,7 @@ class TabuEngine:
         improvements = tabu_iterations(
             iterations, self.iteration + 1, st.routes, st.rlen, st.route_of, st.pos_of,
             st.fw, st.bw, best.routes, best.rlen, self.best_cost, self.tabu, self.freq,
-            self.weights, tenures, self.nbrs, inst.distance, inst.ready, inst.due,
+            self.moves, self.weights, tenures, self.nbrs, inst.distance, inst.ready, inst.due,
             inst.service, inst.demand, inst.capacity, inst.num_vehicles,
         )  # fmt: skip
         self.iteration += iterations
