@@ -1,0 +1,280 @@
+"""``hqts bench``: run solvers over instances and seeds into a resumable CSV.
+
+Example::
+
+    hqts bench ../shared/instances/solomon/R1*.vrp --solvers hqts,ortools,pyvrp \\
+        --time-limit 60 --seeds 1,2,3 --out results/bench.csv --jobs 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from hqts.errors import InputError
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``"1,2,3"`` or ``"1-5"`` (or a mix, ``"1-3,7"``) -> list of ints."""
+    out: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        m = re.fullmatch(r"(-?\d+)\s*-\s*(-?\d+)", part)
+        if m:
+            out.extend(range(int(m.group(1)), int(m.group(2)) + 1))
+            continue
+        try:
+            out.append(int(part))
+        except ValueError:
+            raise InputError(
+                f"seed {part!r} is not an integer or a range a-b", field="--seeds"
+            ) from None
+    if not out:
+        raise InputError("no seeds given", field="--seeds")
+    return list(dict.fromkeys(out))
+
+
+def parse_list(text: str, option: str) -> list[str]:
+    """A comma-separated list, without blanks and duplicates."""
+    items = [s.strip() for s in text.split(",") if s.strip()]
+    if not items:
+        raise InputError("empty list", field=option)
+    return list(dict.fromkeys(items))
+
+
+def positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
+    return value
+
+
+def add_sweep_options(p: argparse.ArgumentParser, time_limit: float = 60.0) -> None:
+    """Options shared by ``hqts bench`` and ``hqts experiment cvrptw``."""
+    p.add_argument(
+        "--time-limit",
+        type=positive_float,
+        default=time_limit,
+        metavar="T",
+        help=f"seconds per run, the same for every solver (default {time_limit:g})",
+    )
+    p.add_argument("--seeds", default="1,2,3", help="seeds, e.g. 1,2,3 or 1-5 (default 1,2,3)")
+    p.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=1,
+        metavar="N",
+        help="solver processes at once on this machine; use at most one per core (default 1)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="run on this Dask cluster instead of local processes",
+    )
+    p.add_argument(
+        "--timeout",
+        type=positive_float,
+        metavar="S",
+        help="kill a run after S seconds (default: twice the time limit, at least limit + 60 s)",
+    )
+    p.add_argument(
+        "--retry-errors", action="store_true", help="run again the runs recorded with an error"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def register(subparsers: Any) -> None:
+    p = subparsers.add_parser(
+        "bench",
+        help="benchmark solvers over instances and seeds",
+        description=(
+            "Run every solver on every instance with every seed, under the same time limit. "
+            "One CSV row per run, appended as it finishes; rerunning the same command skips "
+            "the runs already in the CSV. Writes <out>.md and <out>.png (mean gap per "
+            "Solomon family) and run.json beside the CSV."
+        ),
+    )
+    p.add_argument("instances", nargs="+", help="instance files (.vrp) or directories of them")
+    p.add_argument(
+        "--solvers",
+        default="hqts,ortools,pyvrp",
+        help="comma-separated: hqts, ortools, pyvrp (default all three)",
+    )
+    p.add_argument(
+        "--router",
+        default="classical",
+        help="HQTS router(s), comma-separated, each name[:formulation[:sampler]] "
+        "(default classical)",
+    )
+    p.add_argument(
+        "--out", default="results.csv", type=Path, help="results CSV (default results.csv)"
+    )
+    add_sweep_options(p)
+    p.set_defaults(func=run)
+
+
+@contextmanager
+def sweep_progress(
+    quiet: bool, description: str = "runs"
+) -> Iterator[Callable[[Any], None] | None]:
+    """A rich progress bar fed by :class:`hqts.experiments.bench.SweepProgress` updates.
+
+    Yields ``None`` (no bar) when ``quiet`` or when stderr is not a terminal.
+    """
+    if quiet or not sys.stderr.isatty():
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+    )
+
+    console = Console(stderr=True)
+    with Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("running {task.fields[running]}"),
+        TextColumn("[red]failed {task.fields[failed]}"),
+        TextColumn("{task.fields[last]}"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=False,
+    ) as bar:
+        task = bar.add_task(description, total=None, running=0, failed=0, last="")
+
+        def update(state: Any) -> None:
+            last = ""
+            if state.last is not None:
+                r = state.last
+                what = "error" if r.error else ("-" if r.distance is None else f"{r.distance:g}")
+                last = f"last: {r.instance} {r.label} s{r.seed} {what}"
+            bar.update(
+                task,
+                total=state.total,
+                completed=state.done,
+                running=state.running,
+                failed=state.failed,
+                last=last,
+            )
+
+        yield update
+
+
+def print_summary(summary: Any, title: str) -> None:
+    """Print a :class:`hqts.experiments.bench.Summary` as a rich table."""
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title)
+    table.add_column("Family")
+    for s in summary.solvers:
+        table.add_column(f"{s}\nmean gap % (feasible/runs)", justify="right")
+    for fam in summary.families:
+        table.add_row(fam, *(summary.cell(fam, s) for s in summary.solvers))
+    Console().print(table)
+
+
+def print_records(records: Sequence[dict[str, object]], title: str) -> None:
+    """Print a list of dicts (same keys) as a rich table; floats with two decimals."""
+    from rich.console import Console
+    from rich.table import Table
+
+    if not records:
+        return
+    table = Table(title=title)
+    for key in records[0]:
+        table.add_column(str(key), justify="left" if key == "Problem" else "right")
+    for rec in records:
+        table.add_row(
+            *(
+                "" if v is None else (f"{v:.2f}" if isinstance(v, float) else str(v))
+                for v in rec.values()
+            )
+        )
+    Console().print(table)
+
+
+def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
+    from hqts.experiments.bench import (
+        check_solvers,
+        expand_instances,
+        parse_router,
+        plan_runs,
+        run_sweep,
+        write_bench_report,
+    )
+    from hqts.experiments.runinfo import write_run_info
+
+    solvers = parse_list(args.solvers, "--solvers")
+    routers = parse_list(args.router, "--router")
+    for r in routers:
+        parse_router(r)
+    seeds = parse_seeds(args.seeds)
+    check_solvers(solvers)
+    instances = expand_instances(args.instances)
+    specs = plan_runs(instances, solvers, seeds, args.time_limit, routers)
+    out: Path = args.out
+    if out.suffix.lower() != ".csv":
+        raise InputError("must end in .csv", out, field="--out")
+    write_run_info(
+        out.parent,
+        argv,
+        extra={
+            "instances": [str(p) for p in instances],
+            "solvers": solvers,
+            "routers": routers,
+            "seeds": seeds,
+            "time_limit_s": args.time_limit,
+            "jobs": args.jobs,
+            "scheduler": args.scheduler,
+            "csv": str(out),
+        },
+    )
+    try:
+        with sweep_progress(args.quiet, "bench") as progress:
+            rows = run_sweep(
+                specs,
+                out,
+                jobs=args.jobs,
+                scheduler=args.scheduler,
+                progress=progress,
+                retry_errors=args.retry_errors,
+                timeout_s=args.timeout,
+            )
+    finally:
+        report = write_bench_report(out) if out.exists() else None
+    failed = sum(not r.ok for r in rows)
+    skipped = len(specs) - len(rows)
+    print(
+        f"{len(rows)} runs done ({failed} failed), {skipped} already in {out}",
+        file=sys.stderr,
+    )
+    if report is not None:
+        print_summary(report.summary, f"Mean gap to BKS ({out.name})")
+        print(f"wrote {out}, {report.markdown}, {report.png}, {out.parent / 'run.json'}")
+    return 1 if failed and failed == len(rows) else 0
