@@ -90,29 +90,29 @@ def update_route(r, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, se
         pos_of[c] = p
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _pen(s, alpha, beta, cap):
     return s[4] + alpha * max(0.0, s[5] - cap) + beta * s[1]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _fw(fw, r, p):
     return (fw[r, p, 0], fw[r, p, 1], fw[r, p, 2], fw[r, p, 3], fw[r, p, 4], fw[r, p, 5])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _bw(bw, r, p):
     return (bw[r, p, 0], bw[r, p, 1], bw[r, p, 2], bw[r, p, 3], bw[r, p, 4], bw[r, p, 5])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _cat(s1, s2, travel):
     return merge(
         s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], s2[0], s2[1], s2[2], s2[3], s2[4], s2[5], travel
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _node(i, ready, due, service, demand):
     return (service[i], 0.0, ready[i], due[i], 0.0, demand[i])
 

@@ -28,7 +28,7 @@ D, TW, E, L, C, Q = 0, 1, 2, 3, 4, 5
 NFIELDS = 6
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def merge(
     d1: float, tw1: float, e1: float, l1: float, c1: float, q1: float,
     d2: float, tw2: float, e2: float, l2: float, c2: float, q2: float,
