@@ -1,7 +1,12 @@
 """hqts: Hybrid Quantum Tabu Search for CVRPTW and TSPTW."""
 
+import time as _time
+
+#: When the package was first imported: the CLI counts its time limit from here, so that
+#: imports, reading and everything after are covered.
+IMPORTED_AT = _time.perf_counter()
+
 from hqts.cache import CachedRoute, RouteCache
-from hqts.cqm import build_cvrptw_cqm, build_position_cqm, build_tsptw_cqm, make_sampler
 from hqts.errors import (
     HQTSError,
     InputError,
@@ -17,7 +22,6 @@ from hqts.repair import RepairOutcome, fix_route
 from hqts.result import Result, RunStats
 from hqts.routing import Router, RouteResult
 from hqts.routing.classical import ClassicalRouter
-from hqts.routing.cqm_router import CQMRouter, QUBORouter
 from hqts.routing.registry import FORMULATIONS, ROUTERS, SAMPLERS, make_router
 from hqts.search.tabu import TabuParams
 from hqts.solution import SolutionFile, read_solution, write_solution
@@ -26,6 +30,26 @@ from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
 from hqts.tsptw_io import read_tsptw
 
 __version__ = "0.1.0"
+
+# The CQM side pulls in dimod and friends (about half a second of imports): load it on first
+# use, so that `hqts solve` with the classical router starts fast.
+_LAZY = {
+    "build_cvrptw_cqm": "hqts.cqm",
+    "build_position_cqm": "hqts.cqm",
+    "build_tsptw_cqm": "hqts.cqm",
+    "make_sampler": "hqts.cqm",
+    "CQMRouter": "hqts.routing.cqm_router",
+    "QUBORouter": "hqts.routing.cqm_router",
+}
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'hqts' has no attribute {name!r}")
+
 
 __all__ = [
     "CQMRouter",

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import time
 
 from hqts.bks import find_bks, gap_pct
 from hqts.cli.common import (
@@ -111,7 +110,9 @@ def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: i
 
 
 def run(args: argparse.Namespace) -> int:
-    started = time.perf_counter()
+    import hqts
+
+    started = hqts.IMPORTED_AT
     from rich.console import Console
 
     from hqts.instance_io import read_instance
@@ -123,6 +124,17 @@ def run(args: argparse.Namespace) -> int:
     for target in (args.json, args.sol, args.plot):
         if target:
             writable(target)
+    from hqts.search.warmup import warmup
+
+    compile_s = warmup()
+    if compile_s > 1.0:
+        # A one-time cost after installation; later runs load the kernels from the cache.
+        started += compile_s
+        console.print(
+            f"compiled the search kernels in {compile_s:.1f} s (once after installation; "
+            "not counted in the time limit)",
+            highlight=False,
+        )
     instance = read_instance(path, rounding=args.rounding)
     bks = find_bks(path, args.bks)
     stop = _stop(args, started)
