@@ -10,6 +10,7 @@ import argparse
 import importlib
 import logging
 import sys
+import time
 from collections.abc import Sequence
 
 from hqts.errors import HQTSError
@@ -41,6 +42,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``hqts`` console script; returns the exit code."""
+    import hqts
+
+    # A time limit covers the whole command: run as the console script (no argv given),
+    # that starts with the package's import; called from Python (tests) it starts now.
+    started_at = hqts.IMPORTED_AT if argv is None else time.perf_counter()
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(
@@ -50,6 +56,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         # Plain `hqts` behaves like `hqts solve` on the bundled demo instance.
         args = parser.parse_args(["solve", *(argv or sys.argv[1:])])
+    args.started_at = started_at
     try:
         return int(args.func(args))
     except HQTSError as exc:

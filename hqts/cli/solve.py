@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import time
 
 from hqts.bks import find_bks, gap_pct
 from hqts.cli.common import (
@@ -110,9 +111,7 @@ def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: i
 
 
 def run(args: argparse.Namespace) -> int:
-    import hqts
-
-    started = hqts.IMPORTED_AT
+    started = getattr(args, "started_at", None) or time.perf_counter()
     from rich.console import Console
 
     from hqts.instance_io import read_instance

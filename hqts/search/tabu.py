@@ -14,6 +14,7 @@ import numpy as np
 
 from hqts.instance import Instance
 from hqts.search.kernels import tabu_iterations
+from hqts.search.segments import segment_of_route
 from hqts.search.state import SearchState, granular_neighbours
 
 
@@ -36,6 +37,8 @@ class TabuParams:
     restart_after
         Iterations without a new best after which the search restarts from the best
         solution (intensification); ``None`` gives ``max(1000, 15 n)``.
+    eliminate_routes
+        Dissolve a short route at every second restart (see :meth:`TabuEngine.restart`).
     """
 
     neighbours: int = 20
@@ -43,12 +46,19 @@ class TabuParams:
     penalty_step: float = 0.5
     diversification: float = 0.015
     restart_after: int | None = None
+    eliminate_routes: bool = True
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
             raise ValueError("neighbours must be >= 1")
         if not 0 < self.penalty_step < 10:
             raise ValueError("penalty_step must be in (0, 10)")
+
+
+def _penalized(instance: Instance, seq: list[int]) -> float:
+    """Distance plus time warp and overload, the relaxed cost of an insertion."""
+    seg = segment_of_route(instance, seq)
+    return seg[4] + seg[1] + max(0.0, seg[5] - instance.capacity)
 
 
 class TabuEngine:
@@ -97,6 +107,7 @@ class TabuEngine:
         )
         self.iteration = 0
         self.last_improvement = 0
+        self.restarts = 0
 
     @property
     def best_routes(self) -> list[tuple[int, ...]]:
@@ -128,12 +139,49 @@ class TabuEngine:
         return int(improvements)
 
     def restart(self) -> None:
-        """Go back to the best solution with fresh penalty weights (intensification)."""
+        """Go back to the best solution with fresh penalty weights (intensification).
+
+        Every other restart also dissolves one of the shortest routes of the best solution
+        into the others (cheapest insertion, windows and capacity relaxed): the penalized
+        search then either repairs a solution with one route fewer or drifts elsewhere.
+        Tabu search alone seldom empties a route, since that takes several worsening moves
+        in a row, and on loose-window instances the solutions with fewer routes are the
+        short ones.
+        """
         if math.isfinite(self.best_cost[0]):
             self.state = self.best.copy()
         self.weights[0] = 1.0
         self.weights[1] = 1.0
+        self.restarts += 1
+        if self.params.eliminate_routes and self.restarts % 2 == 0:
+            self._dissolve_route()
         self.last_improvement = self.iteration
+
+    def _dissolve_route(self) -> None:
+        st = self.state
+        used = [r for r in range(len(st.rlen)) if st.rlen[r] > 0]
+        if len(used) < 2:
+            return
+        # One of the three shortest routes, chosen at random.
+        used.sort(key=lambda r: (st.rlen[r], r))
+        victim = used[int(self.rng.integers(min(3, len(used))))]
+        customers = [int(c) for c in st.routes[victim, 1 : st.rlen[victim] + 1]]
+        st.set_route(self.instance, victim, [])
+        routes = {r: [int(c) for c in st.routes[r, 1 : st.rlen[r] + 1]] for r in used}
+        del routes[victim]
+        inst = self.instance
+        for c in customers:
+            best = (math.inf, -1, -1)
+            for r, seq in routes.items():
+                base = _penalized(inst, seq)
+                for pos in range(len(seq) + 1):
+                    cost = _penalized(inst, seq[:pos] + [c] + seq[pos:]) - base
+                    if cost < best[0]:
+                        best = (cost, r, pos)
+            _, r, pos = best
+            routes[r].insert(pos, c)
+        for r, seq in routes.items():
+            st.set_route(inst, r, seq)
 
     def replace_best_route(self, slot: int, customers: tuple[int, ...], distance: float) -> None:
         """Put a shorter order of the same customers into the best solution (routing phase)."""
