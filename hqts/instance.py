@@ -116,7 +116,18 @@ class Instance:
         return len(self.demand)
 
     def with_rounding(self, rounding: Rounding) -> Instance:
-        """The same instance under another distance convention."""
+        """The same instance under another distance convention.
+
+        Raises
+        ------
+        ValueError
+            When the distances were given explicitly (e.g. a TSPTW travel-time matrix) rather
+            than computed from the coordinates: there is nothing to round differently.
+        """
+        if rounding == self.rounding:
+            return self
+        if not np.array_equal(self.distance, distance_matrix(self.coords, self.rounding)):
+            raise ValueError(f"{self.name}: distances are explicit, not derived from coordinates")
         return Instance(
             name=self.name,
             coords=self.coords,
