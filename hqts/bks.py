@@ -29,7 +29,9 @@ def find_bks(instance_path: str | Path | None, bks: str | float | None = None) -
         except (TypeError, ValueError):
             sol = read_solution(str(bks))
             if sol.cost is None:
-                raise InputError("has no 'Cost' line to use as best-known value", str(bks)) from None
+                raise InputError(
+                    "has no 'Cost' line to use as best-known value", str(bks)
+                ) from None
             return sol.cost
     if instance_path is None:
         return None
