@@ -16,27 +16,15 @@ from hqts.instance import Instance
 
 
 def _tiny() -> Instance:
+    rng = np.random.default_rng(0)
+    n = 12
     return Instance(
         name="warmup",
-        coords=[
-            (0, 0),
-            (1, 0),
-            (2, 0),
-            (2, 1),
-            (1, 1),
-            (0, 1),
-            (3, 3),
-            (4, 1),
-            (1, 4),
-            (2, 2),
-            (3, 0),
-            (0, 3),
-            (4, 4),
-        ],  # fmt: skip
-        demand=[0, *([1] * 12)],
-        ready=[0, *([0] * 12)],
-        due=[1000, *([500] * 12)],
-        service=[0, *([1] * 12)],
+        coords=rng.integers(0, 10, size=(n + 1, 2)).astype(float),
+        demand=np.r_[0.0, np.ones(n)],
+        ready=np.zeros(n + 1),
+        due=np.r_[1000.0, np.full(n, 500.0)],
+        service=np.r_[0.0, np.ones(n)],
         capacity=5,
         num_vehicles=4,
     )
