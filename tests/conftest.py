@@ -9,9 +9,7 @@ import pytest
 from hqts.instance import Instance
 from hqts.instance_io import read_instance
 from hqts.solution import SolutionFile, read_solution
-
-#: The Solomon set in VRPLIB layout with best-known solutions, beside the repository.
-SOLOMON_DIR = Path(__file__).resolve().parents[2] / "shared" / "instances" / "solomon"
+from tests._paths import SOLOMON as SOLOMON_DIR
 
 
 @pytest.fixture(scope="session")
@@ -65,3 +63,9 @@ def r101(solomon_dir: Path) -> Instance:
 def r101_solution(solomon_dir: Path, r101: Instance) -> SolutionFile:
     """The best-known solution of R101 (cost 1637.7)."""
     return read_solution(solomon_dir / "R101.sol", r101)
+
+
+@pytest.fixture(scope="session")
+def r101_small(r101: Instance) -> Instance:
+    """The depot and the first 40 customers of R101."""
+    return r101.subset(list(range(1, 41)), name="R101-40")

@@ -15,8 +15,8 @@ from hqts.generator import generate_instance
 from hqts.instance import Instance
 from hqts.instance_io import read_instance
 from hqts.solution import read_solution
+from tests._paths import SOLOMON as SOLOMON_DIR
 
-SOLOMON_DIR = Path(__file__).resolve().parents[2] / "shared" / "instances" / "solomon"
 SOLOMON_NAMES = sorted(p.stem for p in SOLOMON_DIR.glob("*.vrp"))
 
 TINY_ROUTES = ((1, 2, 3), (4, 5))

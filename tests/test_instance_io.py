@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 from hqts.errors import InstanceError
 from hqts.instance import Instance
 from hqts.instance_io import detect_format, find_problem, read_instance, write_instance
+from tests._paths import SOLOMON as SOLOMON_DIR
 
-SOLOMON_DIR = Path(__file__).resolve().parents[2] / "shared" / "instances" / "solomon"
 BAD_DIR = Path(__file__).resolve().parent / "data" / "bad"
 SOLOMON_NAMES = sorted(p.stem for p in SOLOMON_DIR.glob("*.vrp"))
 

@@ -5,26 +5,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import pytest
 
 from hqts.evaluation import check_solution
 from hqts.instance import Instance
-from hqts.instance_io import read_instance
 from hqts.routing.protocol import RouteResult
 from hqts.solution import read_solution
 from hqts.solver import Progress, fit_to_fleet, solve
 from hqts.stop import MaxIterations, MaxRuntime, NoImprovement
 from tests._paths import solomon
-
-
-@pytest.fixture(scope="module")
-def r101() -> Instance:
-    return read_instance(solomon("R101.vrp"))
-
-
-@pytest.fixture(scope="module")
-def r101_small(r101: Instance) -> Instance:
-    return r101.subset(list(range(1, 41)), name="R101-40")
 
 
 def test_result_is_checked_and_complete(r101_small: Instance) -> None:

@@ -56,6 +56,12 @@ def _pick(
     return None, False, False
 
 
+def _trivial(stops: list[int], name: str, start: float, formulation: str) -> RouteResult:
+    """A route of zero or one stop has one order: no model is built or sampled."""
+    info: dict[str, object] = {"feasible_sample": True, "fallback_used": False, "status": "trivial"}
+    return RouteResult(tuple(stops), name, time.perf_counter() - start, formulation, None, info)
+
+
 @dataclass
 class CQMRouter:
     """Order a route by solving one of the TSPTW CQMs (paper §III-A, eqs. 1–6).
@@ -112,14 +118,7 @@ class CQMRouter:
         start = time.perf_counter()
         stops = [int(s) for s in stops]
         if len(stops) <= 1:
-            info: dict[str, object] = {
-                "feasible_sample": True,
-                "fallback_used": False,
-                "status": "trivial",
-            }
-            return RouteResult(
-                tuple(stops), self.name, time.perf_counter() - start, self.formulation, None, info
-            )
+            return _trivial(stops, self.name, start, self.formulation)
         limit = self.time_limit_s if time_limit_s is None else time_limit_s
         cqm = build_tsptw_cqm(instance, stops, self.formulation)
         seed = int(rng.integers(2**31))
@@ -217,14 +216,7 @@ class QUBORouter:
         start = time.perf_counter()
         stops = [int(s) for s in stops]
         if len(stops) <= 1:
-            info: dict[str, object] = {
-                "feasible_sample": True,
-                "fallback_used": False,
-                "status": "trivial",
-            }
-            return RouteResult(
-                tuple(stops), self.name, time.perf_counter() - start, "qubo-position", None, info
-            )
+            return _trivial(stops, self.name, start, "qubo-position")
         cqm = build_position_cqm(instance, stops)
         seed = int(rng.integers(2**31))
         ss = self._sampler.sample(cqm, time_limit_s=time_limit_s, seed=seed)
