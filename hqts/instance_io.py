@@ -700,6 +700,10 @@ def read_instance(path: str | Path, rounding: Rounding = "dimacs") -> Instance:
             lines[0].number,
         )
     parsed = _parse_vrplib(lines, p) if fmt == "vrplib" else _parse_solomon(lines, p)
+    if len(parsed.demand) < 2:
+        key = "DIMENSION" if fmt == "vrplib" else "CUSTOMER"
+        where = next((ln.number for ln in lines if ln.text.strip().upper().startswith(key)), None)
+        raise InstanceError("no customers: the instance has only the depot", p, where, key)
     instance = Instance(
         name=parsed.name,
         coords=np.asarray(parsed.coords, dtype=np.float64).reshape(-1, 2),

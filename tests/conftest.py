@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from hqts.instance import Instance
 from hqts.instance_io import read_instance
@@ -69,3 +71,10 @@ def r101_solution(solomon_dir: Path, r101: Instance) -> SolutionFile:
 def r101_small(r101: Instance) -> Instance:
     """The depot and the first 40 customers of R101."""
     return r101.subset(list(range(1, 41)), name="R101-40")
+
+
+# CI runs the property-based tests on a fixed sequence of examples, so that a red build
+# always reproduces; on a developer machine they explore new examples every run.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")

@@ -297,6 +297,7 @@ def test_write_round_trip_c101(tmp_path: Path, c101: Instance) -> None:
 #: Every file of tests/data/bad with the line (None: no line applies), field and a key phrase.
 BAD_FILES: dict[str, tuple[int | None, str | None, str]] = {
     "binary.vrp": (2, None, "not a text file"),
+    "solomon_depot_only.txt": (7, "CUSTOMER", "no customers"),
     "blank_lines_only.txt": (None, None, "the file is empty"),
     "empty.vrp": (None, None, "the file is empty"),
     "latin1_name.vrp": (1, None, "not a UTF-8 text file"),
