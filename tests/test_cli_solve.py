@@ -111,3 +111,29 @@ def test_ctrl_c_still_writes_the_best_solution(tmp_path: Path) -> None:
     doc = json.loads(js.read_text())
     assert doc["interrupted"] and doc["feasible"] and doc["runtime_s"] < 30
     assert sol.exists()
+
+
+def test_cloud_sampler_without_token_exits_2_before_searching(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.delenv("DWAVE_API_TOKEN", raising=False)
+    monkeypatch.setenv("DWAVE_CONFIG_FILE", str(tmp_path / "no-such-dwave.conf"))
+    js = tmp_path / "never.json"
+    rc = main(["solve", "--router", "cqm", "--sampler", "leap", "--iterations", "10",
+               "--quiet", "--json", str(js)])  # fmt: skip
+    assert rc == 2
+    assert "DWAVE_API_TOKEN" in capsys.readouterr().err
+    assert not js.exists()
+
+
+def test_cqm_router_runs_in_the_pipeline_and_is_labelled(tmp_path: Path) -> None:
+    js = tmp_path / "cqm.json"
+    rc = main(["solve", "--router", "cqm", "--formulation", "tsptw-arrival", "--sampler", "highs",
+               "--iterations", "300", "--quiet", "--json", str(js)])  # fmt: skip
+    assert rc == 0
+    doc = json.loads(js.read_text())
+    assert doc["router"] == "cqm" and doc["sampler"] == "highs"
+    assert doc["formulation"] == "tsptw-arrival"
+    calls = doc["stats"]["calls"]
+    assert calls and all(c["sampler"] == "highs" for c in calls)
+    assert doc["stats"]["router_calls"] == len(calls)

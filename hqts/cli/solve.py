@@ -101,6 +101,13 @@ def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: i
         return ClassicalRouter()
     from hqts.routing.registry import make_router
 
+    if args.sampler in ("leap", "qpu"):
+        # Fail before the search, not at the first routing call minutes later.
+        from hqts.cqm.samplers.cloud import NO_TOKEN_MESSAGE, resolve_token
+        from hqts.errors import SolverUnavailableError
+
+        if not resolve_token():
+            raise SolverUnavailableError(NO_TOKEN_MESSAGE)
     return make_router(
         router=args.router,
         formulation=args.formulation,
@@ -108,6 +115,14 @@ def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: i
         fallback=args.fallback,
         time_limit_s=time_limit,
     )
+
+
+def router_sampler(router: object) -> str | None:
+    """The configured sampler's name (each call's ``stats.calls`` says what actually ran)."""
+    sampler = getattr(router, "sampler", None)
+    if sampler is None or isinstance(sampler, str):
+        return sampler
+    return getattr(sampler, "name", None)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -196,6 +211,8 @@ def run(args: argparse.Namespace) -> int:
                     "rounding": instance.rounding,
                     "source": str(path),
                     "time_limit_s": args.time_limit,
+                    "formulation": getattr(router, "formulation", None),
+                    "sampler": router_sampler(router),
                 },
             ),
         )
