@@ -236,8 +236,19 @@ class ClassicalRouter:
                 tuple(int(c) for c in order), self.name, time.perf_counter() - t0,
                 None, "dp", {"exact": bool(exact)},
             )  # fmt: skip
-        out = _route_descent(seq, *args, 200) if len(seq) else seq
+        if len(seq) == 0:
+            return RouteResult((), self.name, 0.0, None, "local-search", {"exact": False})
+        # Two starts: the given order, and the stops by window midpoint, which is close to
+        # time-feasible when windows are tight; keep the better by (lateness, distance).
+        mid = instance.ready[seq] + instance.due[seq]
+        best = None
+        for start in (seq, seq[np.argsort(mid, kind="stable")]):
+            out = _route_descent(start, *args, 200)
+            key = _eval(out, *args)
+            if best is None or key < best[0]:
+                best = (key, out)
+        assert best is not None
         return RouteResult(
-            tuple(int(c) for c in out), self.name, time.perf_counter() - t0,
+            tuple(int(c) for c in best[1]), self.name, time.perf_counter() - t0,
             None, "local-search", {"exact": False},
         )  # fmt: skip
