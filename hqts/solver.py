@@ -47,10 +47,12 @@ class Progress:
 ProgressCallback = Callable[[Progress], None]
 
 
-def _insertion_cost(instance: Instance, route: list[int], pos: int, c: int) -> float:
-    cand = route[:pos] + [c] + route[pos:]
-    late, dist = route_lateness(instance, cand)
-    load = sum(instance.demand[x] for x in cand)
+def _penalised(instance: Instance, route: Sequence[int]) -> float:
+    """Distance plus heavy penalties for lateness and overload: the cost of a relaxed route."""
+    if not route:
+        return 0.0
+    late, dist = route_lateness(instance, route)
+    load = float(instance.demand[list(route)].sum())
     return dist + 1000.0 * late + 1000.0 * max(0.0, load - instance.capacity)
 
 
@@ -59,8 +61,9 @@ def fit_to_fleet(instance: Instance, routes: Sequence[Sequence[int]]) -> list[li
 
     Customers missing from ``routes`` are inserted, repeated ones dropped after their first
     visit, and the smallest routes dissolved into the others while there are too many. Each
-    insertion takes the cheapest position under a heavy penalty for lateness and overload;
-    the result may be infeasible, which the penalized tabu search then repairs.
+    customer goes where it adds least to the relaxed cost (:func:`_penalised`), or onto a
+    route of its own while vehicles are left; the result may be infeasible, which the
+    penalized tabu search then repairs.
     """
     seen: set[int] = set()
     out: list[list[int]] = []
@@ -74,30 +77,20 @@ def fit_to_fleet(instance: Instance, routes: Sequence[Sequence[int]]) -> list[li
         smallest = min(range(len(out)), key=lambda k: (len(out[k]), k))
         pending.extend(out.pop(smallest))
     for c in pending:
-        if len(out) < instance.num_vehicles and not out:
-            out.append([c])
-            continue
-        best = (math.inf, -1, -1)
+        best = (_penalised(instance, [c]), -1, 0) if len(out) < instance.num_vehicles else None
         for k, r in enumerate(out):
-            base = _insertion_cost(instance, r, 0, c) - _insertion_cost(instance, r, 0, c)
+            base = _penalised(instance, r)
             for pos in range(len(r) + 1):
-                cost = _insertion_cost(instance, r, pos, c) + base
-                if cost < best[0]:
-                    best = (cost, k, pos)
-        if len(out) < instance.num_vehicles:
-            own = _insertion_cost(instance, [], 0, c)
-            if own < best[0] - _route_penalised(instance, out[best[1]]):
-                out.append([c])
-                continue
+                delta = _penalised(instance, r[:pos] + [c] + r[pos:]) - base
+                if best is None or delta < best[0]:
+                    best = (delta, k, pos)
+        assert best is not None  # num_vehicles >= 1, so some option exists
         _, k, pos = best
-        out[k].insert(pos, c)
+        if k < 0:
+            out.append([c])
+        else:
+            out[k].insert(pos, c)
     return out
-
-
-def _route_penalised(instance: Instance, route: list[int]) -> float:
-    late, dist = route_lateness(instance, route)
-    load = sum(instance.demand[x] for x in route)
-    return dist + 1000.0 * late + 1000.0 * max(0.0, load - instance.capacity)
 
 
 class RoutingPhase:
