@@ -103,11 +103,9 @@ def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: i
 
     if args.sampler in ("leap", "qpu"):
         # Fail before the search, not at the first routing call minutes later.
-        from hqts.cqm.samplers.cloud import NO_TOKEN_MESSAGE, resolve_token
-        from hqts.errors import SolverUnavailableError
+        from hqts.cqm.samplers.cloud import require_token
 
-        if not resolve_token():
-            raise SolverUnavailableError(NO_TOKEN_MESSAGE)
+        require_token()
     return make_router(
         router=args.router,
         formulation=args.formulation,

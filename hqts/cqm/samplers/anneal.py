@@ -16,7 +16,7 @@ from typing import Any
 import dimod
 
 from hqts.cqm.qubo import default_penalty
-from hqts.cqm.samplers.cloud import NO_TOKEN_MESSAGE, resolve_token, with_retries
+from hqts.cqm.samplers.cloud import require_token, with_retries
 from hqts.errors import SolverUnavailableError
 
 log = logging.getLogger(__name__)
@@ -137,9 +137,7 @@ class QPUSampler:
         time_limit_s: float | None = None,
         seed: int | None = None,
     ) -> dimod.SampleSet:
-        token = self.token or resolve_token()
-        if not token:
-            raise SolverUnavailableError(NO_TOKEN_MESSAGE)
+        token = require_token(self.token)
         bqm, invert, lam = _to_bqm(cqm, self.penalty)
 
         def request() -> dimod.SampleSet:

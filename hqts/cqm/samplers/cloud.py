@@ -47,6 +47,20 @@ def resolve_token() -> str | None:
     return str(token) if token else None
 
 
+def require_token(token: str | None = None) -> str:
+    """``token``, or the one :func:`resolve_token` finds.
+
+    Raises
+    ------
+    SolverUnavailableError
+        When there is none, with a message that says how to set one.
+    """
+    found = token or resolve_token()
+    if not found:
+        raise SolverUnavailableError(NO_TOKEN_MESSAGE)
+    return found
+
+
 def redact(text: str, token: str | None) -> str:
     """``text`` with every occurrence of the token replaced by ``***``."""
     return text.replace(token, "***") if token else text

@@ -15,7 +15,7 @@ from typing import Any
 
 import dimod
 
-from hqts.cqm.samplers.cloud import NO_TOKEN_MESSAGE, redact, resolve_token, with_retries
+from hqts.cqm.samplers.cloud import redact, require_token, with_retries
 from hqts.errors import SolverUnavailableError
 
 log = logging.getLogger(__name__)
@@ -70,9 +70,7 @@ class LeapSampler:
         time_limit_s: float | None = None,
         seed: int | None = None,
     ) -> dimod.SampleSet:
-        token = self.token or resolve_token()
-        if not token:
-            raise SolverUnavailableError(NO_TOKEN_MESSAGE)
+        token = require_token(self.token)
         sent: dict[str, float] = {}
 
         def request() -> dimod.SampleSet:
