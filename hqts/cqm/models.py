@@ -337,6 +337,49 @@ def _zero_duration_arc(instance: Instance, nodes: Sequence[int]) -> bool:
     return any(s[i] + d[i, j] <= 0.0 for i, j in _arcs(nodes) if i != 0 and j != 0)
 
 
+def _add_time_link(
+    cqm: dimod.ConstrainedQuadraticModel,
+    instance: Instance,
+    i: int,
+    j: int,
+    arc_vars: Sequence[str],
+) -> None:
+    """``t_j >= t_i + s_i + c_ij`` when the arc i→j is used (any label in ``arc_vars`` is 1).
+
+    Big-M form with the tight M: the upper bound of ``t_i + s_i + c_ij - t_j`` over the
+    variable bounds. The vehicle leaves the depot at ready_0, so for i = 0 "t_i" is that
+    constant; for j = 0, t_0 is the return time, bounded below by ready_0. No row is added
+    when M <= 0 (the link holds whatever the arc).
+    """
+    r, s, d, due = instance.ready, instance.service, instance.distance, instance.due
+    r0 = float(r[0])
+    travel = float(s[i] + d[i, j])
+    hi_i = r0 if i == 0 else float(due[i])
+    big_m = hi_i + travel - float(r[j])
+    if big_m <= _EPS:
+        return
+    terms = [(t_label(j), 1.0)] + [(v, -big_m) for v in arc_vars]
+    rhs = travel - big_m
+    if i == 0:
+        rhs += r0
+    else:
+        terms.append((t_label(i), -1.0))
+    cqm.add_constraint_from_iterable(terms, ">=", rhs=rhs, label=f"time_{i}_{j}")
+
+
+def _add_window_rows(
+    cqm: dimod.ConstrainedQuadraticModel, instance: Instance, nodes: Sequence[int]
+) -> None:
+    """``ready_i <= t_i <= due_i`` as constraints: ``check_feasible`` ignores variable bounds."""
+    for i in nodes:
+        cqm.add_constraint_from_iterable(
+            [(t_label(i), 1.0)], ">=", rhs=float(instance.ready[i]), label=f"ready_{i}"
+        )
+        cqm.add_constraint_from_iterable(
+            [(t_label(i), 1.0)], "<=", rhs=float(instance.due[i]), label=f"due_{i}"
+        )
+
+
 def _add_arrival(
     cqm: dimod.ConstrainedQuadraticModel, instance: Instance, nodes: Sequence[int]
 ) -> None:
@@ -345,28 +388,8 @@ def _add_arrival(
         cqm.add_variable("REAL", t_label(i), lower_bound=float(r[i]), upper_bound=float(due[i]))
     r0 = float(r[0])
     for i, j in _arcs(nodes):
-        travel = float(s[i] + d[i, j])
-        # Upper bound of t_i + s_i + c_ij - t_j over the variable bounds: the tight big-M.
-        # The vehicle leaves the depot at ready_0, so for i = 0 "t_i" is that constant; for
-        # j = 0, t_0 is the return time, bounded below by ready_0.
-        hi_i = r0 if i == 0 else float(due[i])
-        big_m = hi_i + travel - float(r[j])
-        if big_m <= _EPS:
-            continue
-        terms = [(t_label(j), 1.0), (x_label(i, j), -big_m)]
-        rhs = travel - big_m
-        if i == 0:
-            rhs += r0
-        else:
-            terms.append((t_label(i), -1.0))
-        cqm.add_constraint_from_iterable(terms, ">=", rhs=rhs, label=f"time_{i}_{j}")
-    for i in nodes:
-        cqm.add_constraint_from_iterable(
-            [(t_label(i), 1.0)], ">=", rhs=float(r[i]), label=f"ready_{i}"
-        )
-        cqm.add_constraint_from_iterable(
-            [(t_label(i), 1.0)], "<=", rhs=float(due[i]), label=f"due_{i}"
-        )
+        _add_time_link(cqm, instance, i, j, [x_label(i, j)])
+    _add_window_rows(cqm, instance, nodes)
     cqm.add_constraint_from_iterable(
         [(x_label(i, j), float(s[i] + d[i, j])) for i, j in _arcs(nodes)],
         "<=",
@@ -579,7 +602,6 @@ def build_cvrptw_cqm(
             rhs=float(instance.capacity),
             label=f"capacity_{k}",
         )
-    r0 = float(r[0])
     for i, j in arcs:
         travel = float(s[i] + d[i, j])
         if j == 0:
@@ -590,24 +612,8 @@ def build_cvrptw_cqm(
                     terms, "<=", rhs=float(due[0]) - travel + big_m, label=f"return_{i}"
                 )
             continue
-        hi_i = r0 if i == 0 else float(due[i])
-        big_m = hi_i + travel - float(r[j])
-        if big_m <= _EPS:
-            continue
-        terms = [(t_label(j), 1.0)] + [(xk_label(i, j, k), -big_m) for k in vehicles]
-        rhs = travel - big_m
-        if i == 0:
-            rhs += r0
-        else:
-            terms.append((t_label(i), -1.0))
-        cqm.add_constraint_from_iterable(terms, ">=", rhs=rhs, label=f"time_{i}_{j}")
-    for i in cust:
-        cqm.add_constraint_from_iterable(
-            [(t_label(i), 1.0)], ">=", rhs=float(r[i]), label=f"ready_{i}"
-        )
-        cqm.add_constraint_from_iterable(
-            [(t_label(i), 1.0)], "<=", rhs=float(due[i]), label=f"due_{i}"
-        )
+        _add_time_link(cqm, instance, i, j, [xk_label(i, j, k) for k in vehicles])
+    _add_window_rows(cqm, instance, cust)
     for k in vehicles:
         if k == k_max:
             break
