@@ -14,6 +14,7 @@ import numpy as np
 
 from hqts.instance import Instance
 from hqts.search.kernels import tabu_iterations
+from hqts.search.perturb import closest_customers, recreate, string_removal
 from hqts.search.segments import segment_of_route
 from hqts.search.state import SearchState, granular_neighbours
 
@@ -36,9 +37,15 @@ class TabuParams:
         ``lambda`` of the long-term frequency penalty on non-improving moves.
     restart_after
         Iterations without a new best after which the search restarts from the best
-        solution (intensification); ``None`` gives ``max(1000, 15 n)``.
+        solution (intensification); ``None`` gives ``max(300, 5 n)``.
     eliminate_routes
-        Dissolve a short route at every second restart (see :meth:`TabuEngine.restart`).
+        Dissolve a short route at every ``dissolve_every``-th restart (see
+        :meth:`TabuEngine.restart`).
+    ruin
+        Mean number of customers that a restart removes and reinserts
+        (:mod:`hqts.search.perturb`); 0 restarts from the best solution unchanged.
+    dissolve_every
+        How often (in restarts) a short route is dissolved.
     """
 
     neighbours: int = 20
@@ -47,6 +54,8 @@ class TabuParams:
     diversification: float = 0.015
     restart_after: int | None = None
     eliminate_routes: bool = True
+    ruin: float = 20.0
+    dissolve_every: int = 2
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -101,13 +110,14 @@ class TabuEngine:
         self.freq = np.zeros((instance.num_nodes, slots))
         self.moves = np.zeros((4, instance.num_nodes, self.nbrs.shape[1] + 1, 6))
         self.tenure = params.tenure or max(5.0, 7.5 * math.log10(max(n, 2)))
-        self.restart_after = params.restart_after or max(1000, 15 * n)
+        self.restart_after = params.restart_after or max(300, 5 * n)
         self.weights = np.array(
             [1.0, 1.0, params.penalty_step, params.diversification, math.sqrt(n * slots)]
         )
         self.iteration = 0
         self.last_improvement = 0
         self.restarts = 0
+        self.close = closest_customers(instance) if params.ruin > 0 else None
 
     @property
     def best_routes(self) -> list[tuple[int, ...]]:
@@ -153,8 +163,13 @@ class TabuEngine:
         self.weights[0] = 1.0
         self.weights[1] = 1.0
         self.restarts += 1
-        if self.params.eliminate_routes and self.restarts % 2 == 0:
+        if self.params.eliminate_routes and self.restarts % self.params.dissolve_every == 0:
             self._dissolve_route()
+        elif self.close is not None:
+            removed = string_removal(
+                self.state, self.instance, self.rng, self.close, self.params.ruin
+            )
+            recreate(self.state, self.instance, self.rng, removed)
         self.last_improvement = self.iteration
 
     def _dissolve_route(self) -> None:

@@ -33,12 +33,16 @@ def _tiny() -> Instance:
 def warmup() -> float:
     """Run every compiled kernel once on a tiny instance; return the seconds it took."""
     from hqts.routing.classical import ClassicalRouter
+    from hqts.search.tabu import TabuEngine, TabuParams
     from hqts.solver import solve
     from hqts.stop import MaxIterations
 
     t0 = time.perf_counter()
     inst = _tiny()
     solve(inst, MaxIterations(3), seed=0)
+    engine = TabuEngine(inst, [tuple(range(1, 13))], TabuParams(), np.random.default_rng(0), 4)
+    engine.restart()  # ruin and recreate
+    engine.restart()  # route dissolution
     router = ClassicalRouter()
     rng = np.random.default_rng(0)
     router.route(inst, list(range(1, 6)), rng)  # dynamic programming

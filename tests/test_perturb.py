@@ -1,0 +1,100 @@
+"""Ruin and recreate: string removal takes consecutive customers, reinsertion is cheapest."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from hqts.construction import clarke_wright
+from hqts.evaluation import check_solution
+from hqts.instance import Instance
+from hqts.search.perturb import closest_customers, recreate, string_removal
+from hqts.search.state import SearchState
+from hqts.search.tabu import TabuEngine, TabuParams
+from hqts.solution import SolutionFile
+
+
+def _customers(state: SearchState) -> list[int]:
+    return sorted(c for r in state.route_list() for c in r)
+
+
+def _consistent(state: SearchState) -> None:
+    for r, route in enumerate(state.route_list()):
+        for p, c in enumerate(route, start=1):
+            assert state.route_of[c] == r and state.pos_of[c] == p
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_string_removal_takes_consecutive_customers_near_one_seed(
+    r101: Instance, r101_solution: SolutionFile, seed: int
+) -> None:
+    state = SearchState.from_routes(r101, r101_solution.routes, r101.num_vehicles)
+    before = state.route_list()
+    removed = string_removal(state, r101, np.random.default_rng(seed), closest_customers(r101), 10)
+    assert removed and len(set(removed)) == len(removed)
+    assert sorted(removed + _customers(state)) == list(range(1, r101.num_nodes))
+    _consistent(state)
+    # Every route lost at most one string: what it lost is a contiguous piece of it.
+    for old, new in zip(before, state.route_list()):
+        lost = [c for c in old if c in set(removed)]
+        if lost:
+            k = old.index(lost[0])
+            assert list(old[k : k + len(lost)]) == lost
+            assert list(new) == list(old[:k]) + list(old[k + len(lost) :])
+
+
+def test_recreate_puts_every_customer_back_and_keeps_segments_exact(r101: Instance) -> None:
+    routes = list(clarke_wright(r101))
+    state = SearchState.from_routes(r101, routes, len(routes) + 2)
+    rng = np.random.default_rng(3)
+    close = closest_customers(r101)
+    for _ in range(10):
+        removed = string_removal(state, r101, rng, close, 20)
+        recreate(state, r101, rng, removed)
+        assert _customers(state) == list(range(1, r101.num_nodes))
+        _consistent(state)
+        live = [r for r in state.route_list() if r]
+        dist, _, _ = state.totals(r101.capacity)
+        assert math.isclose(dist, check_solution(r101, live).distance, abs_tol=1e-6)
+
+
+def test_reinsertion_goes_to_the_cheapest_feasible_position(
+    r101: Instance, r101_solution: SolutionFile
+) -> None:
+    """Brute force: every customer of the BKS, taken out and put back without blinks."""
+    base = [list(r) for r in r101_solution.routes]
+    for c in (1, 12, 27, 50, 63, 99):
+        rest = [[x for x in r if x != c] for r in base]
+        rest = [r for r in rest if r]
+        best = math.inf
+        for k, p in itertools.chain.from_iterable(
+            ((k, p) for p in range(len(r) + 1)) for k, r in enumerate(rest)
+        ):
+            cand = [list(r) for r in rest]
+            cand[k].insert(p, c)
+            rep = check_solution(r101, cand)
+            if rep.feasible:
+                best = min(best, rep.distance)
+        state = SearchState.from_routes(r101, rest, r101.num_vehicles)
+        recreate(state, r101, np.random.default_rng(0), [c], blink=0.0)
+        rep = check_solution(r101, [r for r in state.route_list() if r])
+        assert rep.feasible
+        # An empty route slot is also allowed; it can only be the answer if it is cheaper.
+        alone = check_solution(r101, [*rest, [c]]).distance
+        assert math.isclose(rep.distance, min(best, alone), abs_tol=1e-6)
+
+
+def test_restart_perturbs_the_best_and_ruin_zero_does_not(r101_small: Instance) -> None:
+    routes = list(clarke_wright(r101_small))
+    for ruin, changed in ((0.0, False), (15.0, True)):
+        eng = TabuEngine(
+            r101_small, routes, TabuParams(ruin=ruin, eliminate_routes=False),
+            np.random.default_rng(5), 25,
+        )  # fmt: skip
+        eng.run(200)
+        eng.restart()
+        assert _customers(eng.state) == list(range(1, r101_small.num_nodes))
+        assert (eng.state.route_list() != eng.best.route_list()) is changed
