@@ -38,7 +38,7 @@ def test_string_removal_takes_consecutive_customers_near_one_seed(
     assert sorted(removed + _customers(state)) == list(range(1, r101.num_nodes))
     _consistent(state)
     # Every route lost at most one string: what it lost is a contiguous piece of it.
-    for old, new in zip(before, state.route_list()):
+    for old, new in zip(before, state.route_list(), strict=True):
         lost = [c for c in old if c in set(removed)]
         if lost:
             k = old.index(lost[0])

@@ -173,7 +173,8 @@ def recreate(
         arr = arr[np.argsort(instance.distance[0, arr], kind="stable")]
     blinks = rng.random(len(arr) * (instance.num_nodes + len(state.rlen)) + 1)
     _insert_all(
-        arr, blinks, blink, state.routes, state.rlen, state.route_of, state.pos_of, state.fw, state.bw,
+        arr, blinks, blink, state.routes, state.rlen, state.route_of, state.pos_of, state.fw,
+        state.bw,
         instance.distance, instance.ready, instance.due, instance.service, instance.demand,
         float(instance.capacity), int(instance.num_vehicles),
     )  # fmt: skip
