@@ -98,3 +98,9 @@ def test_restart_perturbs_the_best_and_ruin_zero_does_not(r101_small: Instance) 
         eng.restart()
         assert _customers(eng.state) == list(range(1, r101_small.num_nodes))
         assert (eng.state.route_list() != eng.best.route_list()) is changed
+
+
+@pytest.mark.parametrize("bad", [{"ruin": -1.0}, {"dissolve_every": 0}])
+def test_bad_perturbation_parameters_are_refused(bad: dict[str, float]) -> None:
+    with pytest.raises(ValueError):
+        TabuParams(**bad)  # type: ignore[arg-type]

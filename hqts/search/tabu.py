@@ -65,6 +65,10 @@ class TabuParams:
             raise ValueError("neighbours must be >= 1")
         if not 0 < self.penalty_step < 10:
             raise ValueError("penalty_step must be in (0, 10)")
+        if self.ruin < 0:
+            raise ValueError("ruin must be >= 0")
+        if self.dissolve_every < 1:
+            raise ValueError("dissolve_every must be >= 1")
 
 
 def _penalized(instance: Instance, seq: list[int]) -> float:
