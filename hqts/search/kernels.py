@@ -276,7 +276,6 @@ def tabu_iterations(
     demand,
     cap,
     max_routes_used,
-    open_limit,
 ):
     """Run ``n_iters`` tabu-search iterations on the state arrays, in place.
 
@@ -307,9 +306,6 @@ def tabu_iterations(
         ``(N, K)`` granular neighbour lists.
     max_routes_used
         Slot limit: the number of vehicles.
-    open_limit
-        No move may open an empty route while this many routes are in use (the
-        route-minimizing restarts lower it below ``max_routes_used``).
 
     Returns
     -------
@@ -340,7 +336,6 @@ def tabu_iterations(
         tot_ex = 0.0
         tot_tw = 0.0
         empty = -1
-        n_used = 0
         for r in range(R):
             m = rlen[r] + 1
             tot_c += fw[r, m, 4]
@@ -348,10 +343,6 @@ def tabu_iterations(
             tot_tw += fw[r, m, 1]
             if rlen[r] == 0 and empty < 0:
                 empty = r
-            if rlen[r] > 0:
-                n_used += 1
-        if n_used >= open_limit:
-            empty = -1
 
         # Phase 1: re-evaluate the moves that touch a route changed by the last move. The
         # cached (distance, excess, warp) deltas of all other moves are still exact; only

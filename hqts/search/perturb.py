@@ -106,7 +106,7 @@ def string_removal(
     Parameters
     ----------
     close
-        ``(N, N-1)``: customers of each customer by increasing distance.
+        ``(N, N-2)``: the other customers of each node by increasing distance.
     mean_removed
         The average number of customers removed (``c-bar`` of Christiaens & Vanden Berghe).
 

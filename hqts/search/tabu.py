@@ -46,8 +46,6 @@ class TabuParams:
         (:mod:`hqts.search.perturb`); 0 restarts from the best solution unchanged.
     dissolve_every
         How often (in restarts) a short route is dissolved.
-    lock_routes
-        After a dissolution, forbid opening a route until the next restart.
     """
 
     neighbours: int = 20
@@ -58,7 +56,6 @@ class TabuParams:
     eliminate_routes: bool = True
     ruin: float = 20.0
     dissolve_every: int = 2
-    lock_routes: bool = False
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -124,8 +121,6 @@ class TabuEngine:
         self.iteration = 0
         self.last_improvement = 0
         self.restarts = 0
-        self.slots = slots
-        self.open_limit = slots
         self.close = closest_customers(instance) if params.ruin > 0 else None
 
     @property
@@ -145,7 +140,7 @@ class TabuEngine:
             iterations, self.iteration + 1, st.routes, st.rlen, st.route_of, st.pos_of,
             st.fw, st.bw, best.routes, best.rlen, self.best_cost, self.tabu, self.freq,
             self.moves, self.weights, tenures, self.nbrs, inst.distance, inst.ready, inst.due,
-            inst.service, inst.demand, inst.capacity, inst.num_vehicles, self.open_limit,
+            inst.service, inst.demand, inst.capacity, inst.num_vehicles,
         )  # fmt: skip
         self.iteration += iterations
         if improvements:
@@ -172,13 +167,8 @@ class TabuEngine:
         self.weights[0] = 1.0
         self.weights[1] = 1.0
         self.restarts += 1
-        self.open_limit = self.slots
         if self.params.eliminate_routes and self.restarts % self.params.dissolve_every == 0:
             self._dissolve_route()
-            # Until the next restart the search must repair the solution with the routes
-            # it has; otherwise its first moves would often just reopen the route.
-            if self.params.lock_routes:
-                self.open_limit = int((self.state.rlen > 0).sum())
         elif self.close is not None:
             removed = string_removal(
                 self.state, self.instance, self.rng, self.close, self.params.ruin
