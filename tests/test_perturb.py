@@ -100,7 +100,40 @@ def test_restart_perturbs_the_best_and_ruin_zero_does_not(r101_small: Instance) 
         assert (eng.state.route_list() != eng.best.route_list()) is changed
 
 
-@pytest.mark.parametrize("bad", [{"ruin": -1.0}, {"dissolve_every": 0}])
+def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
+    r101_small: Instance,
+) -> None:
+    routes = list(clarke_wright(r101_small))
+    params = TabuParams(ruin=0.0, eliminate_routes=False, accept=0.05)
+    eng = TabuEngine(r101_small, routes, params, np.random.default_rng(2), 25)
+    eng.run(300)
+    continued = 0
+    for _ in range(8):
+        eng.restart()
+        assert eng.best_cost[1] == math.inf  # a new walk starts at each restart
+        eng.run(60)
+        best, walk = eng.best_cost
+        walk_routes = [r for r in eng.walk.route_list() if r]
+        if math.isfinite(walk):
+            # The walk is the best feasible solution since the restart, never better
+            # than the best one.
+            rep = check_solution(r101_small, walk_routes)
+            assert rep.feasible and math.isclose(rep.distance, walk, abs_tol=1e-6)
+            assert walk >= best - 1e-9
+        eng.restart()
+        live = [r for r in eng.state.route_list() if r]
+        if math.isfinite(walk) and best < walk <= best * 1.05:
+            assert live == walk_routes
+            continued += 1
+        else:
+            assert live == [r for r in eng.best.route_list() if r]
+        eng.run(60)
+    assert continued > 0
+
+
+@pytest.mark.parametrize(
+    "bad", [{"ruin": -1.0}, {"dissolve_every": 0}, {"accept": -0.1}, {"accept": 1.0}]
+)
 def test_bad_perturbation_parameters_are_refused(bad: dict[str, float]) -> None:
     with pytest.raises(ValueError):
         TabuParams(**bad)  # type: ignore[arg-type]

@@ -263,6 +263,8 @@ def tabu_iterations(
     best_routes,
     best_rlen,
     best_cost,
+    walk_routes,
+    walk_rlen,
     tabu,
     freq,
     moves,
@@ -288,6 +290,9 @@ def tabu_iterations(
     best_routes, best_rlen, best_cost
         Best feasible solution so far (``best_cost[0]`` its distance, ``inf`` when none);
         updated in place.
+    walk_routes, walk_rlen
+        Best feasible solution since the last restart (``best_cost[1]`` its distance): the
+        candidate that the restart's acceptance test may continue from.
     tabu
         ``(N, R)``: iteration until which customer ``c`` may not be put in route ``r``.
     freq
@@ -570,6 +575,12 @@ def tabu_iterations(
             if rlen[r] > 0:
                 used += 1
         if tot_ex <= _EPS and tot_tw <= _EPS and used <= max_routes_used:
+            if tot_c < best_cost[1] - _EPS:
+                best_cost[1] = tot_c
+                for r in range(R):
+                    walk_rlen[r] = rlen[r]
+                    for p in range(rlen[r] + 2):
+                        walk_routes[r, p] = routes[r, p]
             if tot_c < best_cost[0] - _EPS:
                 best_cost[0] = tot_c
                 for r in range(R):

@@ -46,6 +46,11 @@ class TabuParams:
         (:mod:`hqts.search.perturb`); 0 restarts from the best solution unchanged.
     dissolve_every
         How often (in restarts) a short route is dissolved.
+    accept
+        Acceptance threshold of a restart: it continues from the best solution found since
+        the previous restart when that one is within ``accept`` (a fraction) of the best
+        distance, else from the best solution (record-to-record acceptance); 0 always goes
+        back to the best.
     """
 
     neighbours: int = 20
@@ -56,6 +61,7 @@ class TabuParams:
     eliminate_routes: bool = True
     ruin: float = 20.0
     dissolve_every: int = 2
+    accept: float = 0.01
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -66,6 +72,8 @@ class TabuParams:
             raise ValueError("ruin must be >= 0")
         if self.dissolve_every < 1:
             raise ValueError("dissolve_every must be >= 1")
+        if not 0 <= self.accept < 1:
+            raise ValueError("accept must be in [0, 1)")
 
 
 def _penalized(instance: Instance, seq: list[int]) -> float:
@@ -108,7 +116,8 @@ class TabuEngine:
         dist, ex, tw = self.state.totals(instance.capacity)
         used = int((self.state.rlen > 0).sum())
         feasible = ex <= 1e-7 and tw <= 1e-7 and used <= instance.num_vehicles
-        self.best_cost = np.array([dist if feasible else math.inf])
+        self.best_cost = np.array([dist if feasible else math.inf] * 2)
+        self.walk = self.state.copy()
         self.nbrs = granular_neighbours(instance, params.neighbours)
         self.tabu = np.zeros((instance.num_nodes, slots), dtype=np.int64)
         self.freq = np.zeros((instance.num_nodes, slots))
@@ -138,7 +147,8 @@ class TabuEngine:
         st, best = self.state, self.best
         improvements = tabu_iterations(
             iterations, self.iteration + 1, st.routes, st.rlen, st.route_of, st.pos_of,
-            st.fw, st.bw, best.routes, best.rlen, self.best_cost, self.tabu, self.freq,
+            st.fw, st.bw, best.routes, best.rlen, self.best_cost,
+            self.walk.routes, self.walk.rlen, self.tabu, self.freq,
             self.moves, self.weights, tenures, self.nbrs, inst.distance, inst.ready, inst.due,
             inst.service, inst.demand, inst.capacity, inst.num_vehicles,
         )  # fmt: skip
@@ -155,6 +165,12 @@ class TabuEngine:
     def restart(self) -> None:
         """Go back to the best solution with fresh penalty weights (intensification).
 
+        With ``accept > 0`` the restart continues instead from the best solution found since
+        the previous restart (the "walk") when that one is less than ``accept`` worse than
+        the best: a record-to-record acceptance, so that the search can leave the best
+        solution's basin (on long-route instances, for example, a different number of
+        routes) while never drifting far from the best distance.
+
         Every other restart also dissolves one of the shortest routes of the best solution
         into the others (cheapest insertion, windows and capacity relaxed): the penalized
         search then either repairs a solution with one route fewer or drifts elsewhere.
@@ -162,8 +178,14 @@ class TabuEngine:
         in a row, and on loose-window instances the solutions with fewer routes are the
         short ones.
         """
-        if math.isfinite(self.best_cost[0]):
+        best, walk = self.best_cost
+        if math.isfinite(walk) and best < walk <= best * (1 + self.params.accept):
+            for r in range(len(self.walk.rlen)):
+                self.walk.refresh(self.instance, r)
+            self.state = self.walk.copy()
+        elif math.isfinite(best):
             self.state = self.best.copy()
+        self.best_cost[1] = math.inf
         self.weights[0] = 1.0
         self.weights[1] = 1.0
         self.restarts += 1
