@@ -251,6 +251,15 @@ def _inter_segments(mtype, a, i, b, j, routes, rlen, fw, bw, dist, ready, due, s
 
 
 @njit(cache=True)
+def _copy_routes(routes, rlen, dst_routes, dst_rlen):
+    """Copy the node sequences (only; not the segment data) of every route slot."""
+    for r in range(routes.shape[0]):
+        dst_rlen[r] = rlen[r]
+        for p in range(rlen[r] + 2):
+            dst_routes[r, p] = routes[r, p]
+
+
+@njit(cache=True)
 def tabu_iterations(
     n_iters,
     it0,
@@ -577,16 +586,10 @@ def tabu_iterations(
         if tot_ex <= _EPS and tot_tw <= _EPS and used <= max_routes_used:
             if tot_c < best_cost[1] - _EPS:
                 best_cost[1] = tot_c
-                for r in range(R):
-                    walk_rlen[r] = rlen[r]
-                    for p in range(rlen[r] + 2):
-                        walk_routes[r, p] = routes[r, p]
+                _copy_routes(routes, rlen, walk_routes, walk_rlen)
             if tot_c < best_cost[0] - _EPS:
                 best_cost[0] = tot_c
-                for r in range(R):
-                    best_rlen[r] = rlen[r]
-                    for p in range(rlen[r] + 2):
-                        best_routes[r, p] = routes[r, p]
+                _copy_routes(routes, rlen, best_routes, best_rlen)
                 improvements += 1
         if tot_ex > _EPS:
             alpha = min(alpha * (1.0 + delta_w), 1e4)
