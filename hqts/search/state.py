@@ -70,8 +70,7 @@ class SearchState:
         for r, route in enumerate(routes):
             st.routes[r, 1 : len(route) + 1] = route
             st.rlen[r] = len(route)
-        for r in range(slots):
-            st.refresh(instance, r)
+        st.refresh_all(instance)
         return st
 
     def refresh(self, instance: Instance, r: int) -> None:
@@ -79,6 +78,11 @@ class SearchState:
             r, self.routes, self.rlen, self.route_of, self.pos_of, self.fw, self.bw,
             instance.distance, instance.ready, instance.due, instance.service, instance.demand,
         )  # fmt: skip
+
+    def refresh_all(self, instance: Instance) -> None:
+        """Rebuild every slot's derived arrays from its node sequence."""
+        for r in range(len(self.rlen)):
+            self.refresh(instance, r)
 
     def set_route(self, instance: Instance, r: int, customers: Sequence[int]) -> None:
         """Replace the order of slot ``r`` (used by the routing phase)."""

@@ -156,8 +156,7 @@ class TabuEngine:
         if improvements:
             self.last_improvement = self.iteration
             # The best's derived arrays were not maintained by the kernel: rebuild them.
-            for r in range(len(best.rlen)):
-                best.refresh(inst, r)
+            best.refresh_all(inst)
         elif self.iteration - self.last_improvement >= self.restart_after:
             self.restart()
         return int(improvements)
@@ -180,8 +179,7 @@ class TabuEngine:
         """
         best, walk = self.best_cost
         if math.isfinite(walk) and best < walk <= best * (1 + self.params.accept):
-            for r in range(len(self.walk.rlen)):
-                self.walk.refresh(self.instance, r)
+            self.walk.refresh_all(self.instance)
             self.state = self.walk.copy()
         elif math.isfinite(best):
             self.state = self.best.copy()
