@@ -28,9 +28,13 @@ from hqts.stop import StoppingCriterion, iteration_budget
 
 log = logging.getLogger(__name__)
 
-#: Wall-clock seconds one compiled chunk of tabu iterations should last: short enough for
-#: prompt Ctrl-C, progress and time-limit checks, long enough to hide the call overhead.
-CHUNK_SECONDS = 0.05
+#: Tabu iterations between two routing phases (paper §IV), which is also the chunk of
+#: compiled iterations between time-limit and Ctrl-C checks: fixed, so that a run is a
+#: function of its seed and iteration count, not of the machine's speed.
+ROUTING_EVERY = 100
+
+#: Wall-clock seconds between two progress callbacks.
+PROGRESS_SECONDS = 0.1
 
 
 @dataclass(frozen=True)
@@ -225,21 +229,17 @@ def solve(
         stats.construction_s = time.perf_counter() - t0
         if math.isfinite(engine.best_cost[0]):
             history.append((time.perf_counter() - t_run, 0, float(engine.best_cost[0])))
-        chunk = 10
+        last_report = -math.inf
         while True:
             budget = iteration_budget(stop)
-            remaining = stop.remaining_s()
-            if budget <= 0 or remaining <= 0:
+            if budget <= 0 or stop.remaining_s() <= 0:
                 break
-            n_it = min(chunk, budget)
+            # Chunks end at fixed iteration counts, where the routing phase runs: a run
+            # with an iteration limit is the same whatever the machine's speed.
+            n_it = min(ROUTING_EVERY - engine.iteration % ROUTING_EVERY, budget)
             t1 = time.perf_counter()
             improvements = engine.run(n_it)
-            dt = time.perf_counter() - t1
-            stats.tabu_s += dt
-            # Size the next chunk to CHUNK_SECONDS, and never past the time limit.
-            per_it = max(dt / n_it, 1e-7)
-            target = min(CHUNK_SECONDS, max(0.0, stop.remaining_s()) * 0.5)
-            chunk = int(min(max(1, target / per_it), 2 * chunk + 1))
+            stats.tabu_s += time.perf_counter() - t1
             done = False
             for _ in range(n_it):
                 if stop(float(engine.best_cost[0])):
@@ -249,11 +249,13 @@ def solve(
                 history.append(
                     (time.perf_counter() - t_run, engine.iteration, float(engine.best_cost[0]))
                 )
-            if progress is not None:
+            now = time.perf_counter()
+            if progress is not None and (done or now - last_report >= PROGRESS_SECONDS):
+                last_report = now
                 progress(
                     Progress(
                         engine.iteration,
-                        time.perf_counter() - t_run,
+                        now - t_run,
                         float(engine.best_cost[0]),
                         len(engine.best_routes),
                         math.isfinite(engine.best_cost[0]),

@@ -30,6 +30,15 @@ def test_same_seed_same_routes(r101_small: Instance) -> None:
     assert a.routes == b.routes and a.distance == b.distance
 
 
+def test_an_iteration_limited_run_is_reproducible_through_restarts(r101: Instance) -> None:
+    # 3000 iterations of the 100 customers cross several restarts (every 500 iterations
+    # without a new best) and routing phases; the trajectory, not only the end, repeats.
+    runs = [solve(r101, MaxIterations(3000), seed=3) for _ in range(2)]
+    assert runs[0].routes == runs[1].routes
+    assert [h[1:] for h in runs[0].history] == [h[1:] for h in runs[1].history]
+    assert runs[0].stats.router_calls == runs[1].stats.router_calls > 0
+
+
 def test_tabu_improves_on_construction(r101_small: Instance) -> None:
     from hqts.construction import clarke_wright
 

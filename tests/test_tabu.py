@@ -45,3 +45,24 @@ def test_granular_neighbours_are_customers_and_never_self(r101_small: Instance) 
     assert nb.shape == (r101_small.num_nodes, 10)
     for u in range(1, r101_small.num_nodes):
         assert u not in nb[u] and 0 not in nb[u]
+
+
+def test_a_run_does_not_depend_on_how_it_is_chunked(r101_small: Instance) -> None:
+    # Restarts every 120 iterations without a new best, so that the 900 iterations cross
+    # several of them; before, restarts and tenure draws moved with the chunk boundaries.
+    params = TabuParams(restart_after=120)
+    routes = list(clarke_wright(r101_small))
+    whole = TabuEngine(r101_small, routes, params, np.random.default_rng(4), 25)
+    whole.run(900)
+    parts = TabuEngine(r101_small, routes, params, np.random.default_rng(4), 25)
+    for n in (1, 7, 100, 333, 13, 446):
+        parts.run(n)
+        # A restart is never left pending at the end of a chunk.
+        assert parts.iteration - parts.last_improvement < parts.restart_after
+    assert whole.restarts >= 3
+    assert parts.iteration == whole.iteration == 900
+    assert parts.restarts == whole.restarts
+    assert parts.state.route_list() == whole.state.route_list()
+    assert parts.best.route_list() == whole.best.route_list()
+    assert np.array_equal(parts.best_cost, whole.best_cost)
+    assert np.array_equal(parts.weights, whole.weights)

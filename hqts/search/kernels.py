@@ -287,8 +287,15 @@ def tabu_iterations(
     demand,
     cap,
     max_routes_used,
+    last_improvement,
+    restart_after,
 ):
-    """Run ``n_iters`` tabu-search iterations on the state arrays, in place.
+    """Run up to ``n_iters`` tabu-search iterations on the state arrays, in place.
+
+    The kernel stops early at the iteration where a restart is due (``restart_after``
+    iterations without a new best) or where no move is admissible, so that restarts happen
+    at the same iteration however the caller splits a run into chunks: a run is a function
+    of its seed and iteration count only.
 
     Parameters
     ----------
@@ -320,11 +327,20 @@ def tabu_iterations(
         ``(N, K)`` granular neighbour lists.
     max_routes_used
         Slot limit: the number of vehicles.
+    last_improvement
+        Global number of the iteration of the last new best (or of the last restart).
+    restart_after
+        Iterations without a new best after which the kernel returns for a restart.
 
     Returns
     -------
-    int
+    improvements : int
         Number of iterations in which the best feasible solution improved.
+    steps : int
+        Iterations run (fewer than ``n_iters`` when a restart is due or no move is
+        admissible).
+    last_improvement : int
+        Updated global number of the iteration of the last new best.
     """
     R = routes.shape[0]
     n_nodes = dist.shape[0]
@@ -343,8 +359,10 @@ def tabu_iterations(
     mv_dtw = moves[2]
     mv_ok = moves[3]
     dirty = np.ones(R, dtype=np.bool_)
+    steps = 0
     for step in range(n_iters):
         it = it0 + step
+        steps = step + 1
         # Totals of the current solution.
         tot_c = 0.0
         tot_ex = 0.0
@@ -479,7 +497,10 @@ def tabu_iterations(
                         bv = v
 
         if bm < 0:
-            break
+            # Stuck (every move tabu or void): end the chunk here; the caller restarts.
+            params[0] = alpha
+            params[1] = beta
+            return improvements, steps, it - restart_after
         # Apply the chosen move.
         a = route_of[bu]
         i = pos_of[bu]
@@ -591,6 +612,7 @@ def tabu_iterations(
                 best_cost[0] = tot_c
                 _copy_routes(routes, rlen, best_routes, best_rlen)
                 improvements += 1
+                last_improvement = it
         if tot_ex > _EPS:
             alpha = min(alpha * (1.0 + delta_w), 1e4)
         else:
@@ -599,6 +621,8 @@ def tabu_iterations(
             beta = min(beta * (1.0 + delta_w), 1e4)
         else:
             beta = max(beta / (1.0 + delta_w), 1e-2)
+        if it - last_improvement >= restart_after:
+            break
     params[0] = alpha
     params[1] = beta
-    return improvements
+    return improvements, steps, last_improvement

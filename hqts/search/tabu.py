@@ -99,6 +99,8 @@ class TabuEngine:
         Route slots; the best solution must use at most ``instance.num_vehicles`` of them.
     """
 
+    _TENURE_BLOCK = 4096
+
     def __init__(
         self,
         instance: Instance,
@@ -131,35 +133,60 @@ class TabuEngine:
         self.last_improvement = 0
         self.restarts = 0
         self.close = closest_customers(instance) if params.ruin > 0 else None
+        lo = max(1, int(round(self.tenure / 2)))
+        self._tenure_range = (lo, max(lo + 1, int(round(1.5 * self.tenure)) + 1))
+        self._tenure_rng = rng.spawn(1)[0]
+        self._tenure_table = np.zeros(0, dtype=np.int64)
 
     @property
     def best_routes(self) -> list[tuple[int, ...]]:
         return [r for r in self.best.route_list() if r]
 
     def run(self, iterations: int) -> int:
-        """Run up to ``iterations`` iterations; returns how many improved the best."""
-        if iterations <= 0:
-            return 0
-        lo = max(1, int(round(self.tenure / 2)))
-        hi = max(lo + 1, int(round(1.5 * self.tenure)) + 1)
-        tenures = self.rng.integers(lo, hi, size=iterations).astype(np.int64)
+        """Run ``iterations`` iterations, restarting where due; returns how many improved the best.
+
+        ``run(a)`` then ``run(b)`` does exactly what ``run(a + b)`` does: restarts come at
+        the iteration where they are due and each iteration's tenure depends only on its
+        number, so a run does not depend on how the caller chunks it.
+        """
+        total = 0
+        done = 0
         inst = self.instance
-        st, best = self.state, self.best
-        improvements = tabu_iterations(
-            iterations, self.iteration + 1, st.routes, st.rlen, st.route_of, st.pos_of,
-            st.fw, st.bw, best.routes, best.rlen, self.best_cost,
-            self.walk.routes, self.walk.rlen, self.tabu, self.freq,
-            self.moves, self.weights, tenures, self.nbrs, inst.distance, inst.ready, inst.due,
-            inst.service, inst.demand, inst.capacity, inst.num_vehicles,
-        )  # fmt: skip
-        self.iteration += iterations
-        if improvements:
-            self.last_improvement = self.iteration
-            # The best's derived arrays were not maintained by the kernel: rebuild them.
-            best.refresh_all(inst)
-        elif self.iteration - self.last_improvement >= self.restart_after:
-            self.restart()
-        return int(improvements)
+        while done < iterations:
+            n_it = iterations - done
+            st, best = self.state, self.best
+            improvements, steps, last = tabu_iterations(
+                n_it, self.iteration + 1, st.routes, st.rlen, st.route_of, st.pos_of,
+                st.fw, st.bw, best.routes, best.rlen, self.best_cost,
+                self.walk.routes, self.walk.rlen, self.tabu, self.freq,
+                self.moves, self.weights, self._tenures(self.iteration, n_it), self.nbrs,
+                inst.distance, inst.ready, inst.due, inst.service, inst.demand, inst.capacity,
+                inst.num_vehicles, self.last_improvement, self.restart_after,
+            )  # fmt: skip
+            done += steps
+            self.iteration += steps
+            self.last_improvement = last
+            if improvements:
+                total += improvements
+                # The best's derived arrays were not maintained by the kernel: rebuild them.
+                best.refresh_all(inst)
+            if self.iteration - self.last_improvement >= self.restart_after:
+                self.restart()
+        return total
+
+    def _tenures(self, start: int, count: int) -> np.ndarray:
+        """Tabu tenures of iterations ``start + 1 .. start + count``.
+
+        They are drawn in fixed blocks from a generator of their own (spawned from the run's
+        generator at construction), so that iteration ``k`` always gets the same tenure,
+        whatever else draws from the run's generator in between.
+        """
+        block = self._TENURE_BLOCK
+        while len(self._tenure_table) < start + count:
+            self._tenure_table = np.concatenate(
+                [self._tenure_table, self._tenure_rng.integers(*self._tenure_range, size=block)]
+            )
+        return self._tenure_table[start : start + count]
 
     def restart(self) -> None:
         """Go back to the best solution with fresh penalty weights (intensification).
