@@ -66,3 +66,67 @@ def test_a_run_does_not_depend_on_how_it_is_chunked(r101_small: Instance) -> Non
     assert parts.best.route_list() == whole.best.route_list()
     assert np.array_equal(parts.best_cost, whole.best_cost)
     assert np.array_equal(parts.weights, whole.weights)
+
+
+def test_inter_route_moves_are_evaluated_exactly(r101: Instance) -> None:
+    # One iteration from the savings start evaluates every move. The cached deltas of the
+    # inter-route moves (relocate after/before, swap, 2-opt*, or-opt) must match the new
+    # routes computed from scratch; only the two routes the move changed are left out.
+    from hqts.evaluation import route_distance
+    from hqts.search.segments import segment_of_route
+
+    start_routes = list(clarke_wright(r101))
+    eng = TabuEngine(
+        r101, start_routes, TabuParams(), np.random.default_rng(0), len(start_routes) + 1
+    )
+    start = eng.state.copy()
+    eng.run(1)
+    after = eng.state.route_list()
+    changed = {r for r, seq in enumerate(start.route_list()) if after[r] != seq}
+
+    def moved(mtype: int, ra: list[int], i: int, rb: list[int], j: int) -> tuple[list[int], ...]:
+        u, rest = ra[i], ra[:i] + ra[i + 1 :]
+        if mtype == 0:
+            return rest, rb[: j + 1] + [u] + rb[j + 1 :]
+        if mtype == 1:
+            return rest, rb[:j] + [u] + rb[j:]
+        if mtype == 2:
+            return ra[:i] + [rb[j]] + ra[i + 1 :], rb[:j] + [u] + rb[j + 1 :]
+        if mtype == 3:
+            return ra[: i + 1] + rb[j:], rb[:j] + ra[i + 1 :]
+        return ra[:i] + ra[i + 2 :], rb[: j + 1] + ra[i : i + 2] + rb[j + 1 :]
+
+    def cost(routes: tuple[list[int], ...]) -> tuple[float, float, float]:
+        return (
+            sum(route_distance(r101, r) for r in routes if r),
+            sum(max(0.0, float(r101.demand[r].sum()) - r101.capacity) for r in routes if r),
+            sum(segment_of_route(r101, r)[1] for r in routes if r),
+        )
+
+    checked = 0
+    for u in range(1, r101.num_nodes):
+        for kk, v in enumerate(eng.nbrs[u]):
+            a, b = int(start.route_of[u]), int(start.route_of[v])
+            if a == b or a in changed or b in changed:
+                continue
+            i, j = int(start.pos_of[u]) - 1, int(start.pos_of[v]) - 1
+            ra = [int(c) for c in start.routes[a, 1 : start.rlen[a] + 1]]
+            rb = [int(c) for c in start.routes[b, 1 : start.rlen[b] + 1]]
+            for mtype in range(5):
+                valid = mtype != 4 or i + 1 < len(ra)
+                assert (eng.moves[3, u, kk, mtype] == 1) == valid
+                if not valid:
+                    continue
+                new = cost(moved(mtype, ra, i, rb, j))
+                old = cost((ra, rb))
+                for field in range(3):  # distance, capacity excess, time warp
+                    assert abs(eng.moves[field, u, kk, mtype] - (new[field] - old[field])) < 1e-6
+                checked += 1
+    assert checked > 1000
+    # Applying the moves keeps the solution whole and its segment data exact.
+    eng.run(1500)
+    routes = [r for r in eng.state.route_list() if r]
+    assert _all_once(r101, routes)
+    dist, _, _ = eng.state.totals(r101.capacity)
+    assert abs(dist - check_solution(r101, routes).distance) < 1e-6
+    assert check_solution(r101, eng.best_routes).feasible

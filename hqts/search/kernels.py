@@ -95,24 +95,24 @@ def _pen(s, alpha, beta, cap):
     return s[4] + alpha * max(0.0, s[5] - cap) + beta * s[1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _fw(fw, r, p):
     return (fw[r, p, 0], fw[r, p, 1], fw[r, p, 2], fw[r, p, 3], fw[r, p, 4], fw[r, p, 5])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _bw(bw, r, p):
     return (bw[r, p, 0], bw[r, p, 1], bw[r, p, 2], bw[r, p, 3], bw[r, p, 4], bw[r, p, 5])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cat(s1, s2, travel):
     return merge(
         s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], s2[0], s2[1], s2[2], s2[3], s2[4], s2[5], travel
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _node(i, ready, due, service, demand):
     return (service[i], 0.0, ready[i], due[i], 0.0, demand[i])
 
@@ -210,20 +210,25 @@ def _intra_sequence(mtype, r, i, j, routes, rlen, out):
     return 0, 0, -1
 
 
-@njit(cache=True)
-def _inter_segments(mtype, a, i, b, j, routes, rlen, fw, bw, dist, ready, due, service, demand):
-    """New segments of routes ``a`` and ``b`` after an inter-route move (O(1))."""
-    u = routes[a, i]
+@njit(cache=True, inline="always")
+def _inter_segments(
+    mtype, a, i, b, j, u, nu, rem1, pair, rem2, routes, rlen, fw, bw, dist, ready, due, service,
+    demand,
+):  # fmt: skip
+    """New segments of routes ``a`` and ``b`` after an inter-route move (O(1)).
+
+    ``nu`` is ``u``'s own segment, ``rem1`` route ``a`` without ``u``, and ``pair`` and
+    ``rem2`` the segment of ``u`` and its successor and route ``a`` without both (when
+    ``u`` has a successor): they depend on ``u`` only, so the caller computes them once
+    for all of ``u``'s neighbours.
+    """
     v = routes[b, j]
-    nu = _node(u, ready, due, service, demand)
     if mtype == 0:  # u after v
-        sa = _cat(_fw(fw, a, i - 1), _bw(bw, a, i + 1), dist[routes[a, i - 1], routes[a, i + 1]])
         sb = _cat(_cat(_fw(fw, b, j), nu, dist[v, u]), _bw(bw, b, j + 1), dist[u, routes[b, j + 1]])
-        return True, sa, sb
+        return True, rem1, sb
     if mtype == 1:  # u before v
-        sa = _cat(_fw(fw, a, i - 1), _bw(bw, a, i + 1), dist[routes[a, i - 1], routes[a, i + 1]])
         sb = _cat(_cat(_fw(fw, b, j - 1), nu, dist[routes[b, j - 1], u]), _bw(bw, b, j), dist[u, v])
-        return True, sa, sb
+        return True, rem1, sb
     if mtype == 2:  # swap
         nv = _node(v, ready, due, service, demand)
         pa = routes[a, i - 1]
@@ -241,12 +246,10 @@ def _inter_segments(mtype, a, i, b, j, routes, rlen, fw, bw, dist, ready, due, s
         if i + 1 > rlen[a]:
             return False, nu, nu
         x = routes[a, i + 1]
-        pair = _cat(nu, _node(x, ready, due, service, demand), dist[u, x])
-        sa = _cat(_fw(fw, a, i - 1), _bw(bw, a, i + 2), dist[routes[a, i - 1], routes[a, i + 2]])
         sb = _cat(
             _cat(_fw(fw, b, j), pair, dist[v, u]), _bw(bw, b, j + 1), dist[x, routes[b, j + 1]]
         )
-        return True, sa, sb
+        return True, rem2, sb
     return False, nu, nu
 
 
@@ -316,13 +319,13 @@ def tabu_iterations(
     moves
         ``(4, N, K+1, 6)`` scratch memory of move deltas (distance, capacity excess, time
         warp, valid flag), kept between iterations so that only moves touching a changed
-        route are re-evaluated.
+        route are re-evaluated (move codes: see the module docstring).
     params
         ``[alpha, beta, delta, lambda_div, n_sqrt_m_scale]``; ``alpha`` and ``beta`` (the
         penalty weights) are updated in place.
     tenure_draws
-        Pre-drawn tabu tenures (one per iteration, from the run's seeded Generator), so that
-        the kernel needs no random state of its own.
+        Pre-drawn tabu tenures of iterations ``it0, it0 + 1, ...`` (see
+        ``TabuEngine._tenures``), so that the kernel needs no random state of its own.
     nbrs
         ``(N, K)`` granular neighbour lists.
     max_routes_used
@@ -385,6 +388,19 @@ def tabu_iterations(
             ma = rlen[a] + 1
             sa_old = _fw(fw, a, ma)
             ex_a = max(0.0, sa_old[5] - cap)
+            # Pieces of route a that every neighbour's relocation of u shares.
+            nu = _node(u, ready, due, service, demand)
+            rem1 = _cat(
+                _fw(fw, a, i - 1), _bw(bw, a, i + 1), dist[routes[a, i - 1], routes[a, i + 1]]
+            )
+            pair = nu
+            rem2 = nu
+            if i + 1 <= rlen[a]:
+                x = routes[a, i + 1]
+                pair = _cat(nu, _node(x, ready, due, service, demand), dist[u, x])
+                rem2 = _cat(
+                    _fw(fw, a, i - 1), _bw(bw, a, i + 2), dist[routes[a, i - 1], routes[a, i + 2]]
+                )
             for kk in range(K + 1):
                 if kk < K:
                     v = nbrs[u, kk]
@@ -422,10 +438,7 @@ def tabu_iterations(
                     if kk == K:
                         if mtype != 5:
                             continue
-                        na = _cat(
-                            _fw(fw, a, i - 1), _bw(bw, a, i + 1),
-                            dist[routes[a, i - 1], routes[a, i + 1]],
-                        )  # fmt: skip
+                        na = rem1
                         nb = _cat(
                             _cat(_node(0, ready, due, service, demand),
                                  _node(u, ready, due, service, demand), dist[0, u]),
@@ -436,8 +449,8 @@ def tabu_iterations(
                         if mtype == 5:
                             continue
                         ok, na, nb = _inter_segments(
-                            mtype, a, i, b, j, routes, rlen, fw, bw, dist, ready, due, service,
-                            demand,
+                            mtype, a, i, b, j, u, nu, rem1, pair, rem2, routes, rlen, fw, bw,
+                            dist, ready, due, service, demand,
                         )  # fmt: skip
                     if not ok:
                         continue
