@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import hqts
 from hqts.evaluation import evaluate_route
 from hqts.experiments.bench import RunRow
 from hqts.experiments.cvrptw import PAPER_TABLE_VII, CVRPTWConfig, run_cvrptw, table_vii
@@ -41,6 +43,11 @@ def test_run_info_fields(tmp_path: Path) -> None:
     assert info["cpu_count"] >= 1 and info["cpu_model"]
     assert info["python"].count(".") == 2
     assert info["extra"] == {"seeds": [1]}
+    # Run from a git checkout (as here and in CI), the commit of the source is recorded.
+    if (Path(hqts.__file__).resolve().parents[1] / ".git").exists():
+        assert re.fullmatch(r"[0-9a-f]{40}(-dirty)?", info["commit"])
+    else:
+        assert info["commit"] is None
 
     path = write_run_info(tmp_path, ["hqts", "a"])
     write_run_info(tmp_path, ["hqts", "b"])

@@ -11,6 +11,7 @@ import logging
 import os
 import platform
 import shlex
+import subprocess
 import sys
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
@@ -56,6 +57,9 @@ class RunInfo:
         Versions of every distribution in :data:`PACKAGES`.
     extra
         Anything the command adds (its parameters, ...).
+    commit
+        Git commit of the hqts source that ran, with ``-dirty`` when it had uncommitted
+        changes; ``None`` when hqts was not run from a git checkout (an installed wheel).
     """
 
     hqts: str | None
@@ -70,6 +74,7 @@ class RunInfo:
     platform: str
     packages: dict[str, str | None] = field(default_factory=dict)
     extra: dict[str, Any] = field(default_factory=dict)
+    commit: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -93,6 +98,25 @@ def cpu_model() -> str:
     except OSError:
         pass
     return platform.processor() or platform.machine() or "unknown"
+
+
+def source_commit() -> str | None:
+    """The git commit of the hqts source tree (``-dirty`` if modified), or ``None``."""
+    root = Path(__file__).resolve().parents[2]
+    if not (root / ".git").exists():
+        return None
+    try:
+        head = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "HEAD"],
+            capture_output=True, text=True, timeout=10, check=True,
+        ).stdout.strip()  # fmt: skip
+        dirty = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True, text=True, timeout=10, check=True,
+        ).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return f"{head}-dirty" if dirty else head
 
 
 def collect_run_info(
@@ -124,6 +148,7 @@ def collect_run_info(
         platform=platform.platform(),
         packages=packages,
         extra=dict(extra or {}),
+        commit=source_commit(),
     )
 
 
