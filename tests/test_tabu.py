@@ -15,6 +15,14 @@ def _all_once(inst: Instance, routes: list[tuple[int, ...]]) -> bool:
     return sorted(c for r in routes for c in r) == list(range(1, inst.num_customers + 1))
 
 
+def _assert_whole_and_exact(inst: Instance, eng: TabuEngine) -> None:
+    """Every customer once, and segment totals that agree with the independent checker."""
+    routes = [r for r in eng.state.route_list() if r]
+    assert _all_once(inst, routes)
+    dist, _, _ = eng.state.totals(inst.capacity)
+    assert abs(dist - check_solution(inst, routes).distance) < 1e-6
+
+
 def test_iterations_keep_every_customer_once_and_state_consistent(tiny_instance: Instance) -> None:
     eng = TabuEngine(
         tiny_instance, list(clarke_wright(tiny_instance)), TabuParams(), np.random.default_rng(0),
@@ -22,11 +30,7 @@ def test_iterations_keep_every_customer_once_and_state_consistent(tiny_instance:
     )  # fmt: skip
     for _ in range(20):
         eng.run(7)
-        routes = [r for r in eng.state.route_list() if r]
-        assert _all_once(tiny_instance, routes)
-        # Segment totals agree with the independent checker.
-        dist, _, _ = eng.state.totals(tiny_instance.capacity)
-        assert abs(dist - check_solution(tiny_instance, routes).distance) < 1e-6
+        _assert_whole_and_exact(tiny_instance, eng)
     assert check_solution(tiny_instance, eng.best_routes).feasible
 
 
@@ -125,8 +129,5 @@ def test_inter_route_moves_are_evaluated_exactly(r101: Instance) -> None:
     assert checked > 1000
     # Applying the moves keeps the solution whole and its segment data exact.
     eng.run(1500)
-    routes = [r for r in eng.state.route_list() if r]
-    assert _all_once(r101, routes)
-    dist, _, _ = eng.state.totals(r101.capacity)
-    assert abs(dist - check_solution(r101, routes).distance) < 1e-6
+    _assert_whole_and_exact(r101, eng)
     assert check_solution(r101, eng.best_routes).feasible

@@ -343,7 +343,9 @@ def tabu_iterations(
         Iterations run (fewer than ``n_iters`` when a restart is due or no move is
         admissible).
     last_improvement : int
-        Updated global number of the iteration of the last new best.
+        Updated global number of the iteration of the last new best; when no move is
+        admissible, ``restart_after`` iterations before the current one, so that the caller
+        restarts.
     """
     R = routes.shape[0]
     n_nodes = dist.shape[0]
