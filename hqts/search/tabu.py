@@ -137,6 +137,7 @@ class TabuEngine:
         self._tenure_range = (lo, max(lo + 1, int(round(1.5 * self.tenure)) + 1))
         self._tenure_rng = rng.spawn(1)[0]
         self._tenure_table = np.zeros(0, dtype=np.int64)
+        self._tenure_base = 0  # iteration number of _tenure_table[0], minus one
 
     @property
     def best_routes(self) -> list[tuple[int, ...]]:
@@ -179,14 +180,20 @@ class TabuEngine:
 
         They are drawn in fixed blocks from a generator of their own (spawned from the run's
         generator at construction), so that iteration ``k`` always gets the same tenure,
-        whatever else draws from the run's generator in between.
+        whatever else draws from the run's generator in between. Runs only move forward, so
+        blocks wholly behind ``start`` are dropped: memory stays a block or two.
         """
         block = self._TENURE_BLOCK
-        while len(self._tenure_table) < start + count:
+        behind = (start - self._tenure_base) // block * block
+        if behind > 0:
+            self._tenure_table = self._tenure_table[behind:]
+            self._tenure_base += behind
+        while self._tenure_base + len(self._tenure_table) < start + count:
             self._tenure_table = np.concatenate(
                 [self._tenure_table, self._tenure_rng.integers(*self._tenure_range, size=block)]
             )
-        return self._tenure_table[start : start + count]
+        lo = start - self._tenure_base
+        return self._tenure_table[lo : lo + count]
 
     def restart(self) -> None:
         """Go back to the best solution with fresh penalty weights (intensification).
