@@ -27,6 +27,9 @@ class RunStats:
         ``2-opt``, ``3-opt``, ``none``.
     routing_improvements
         Routes the routing phase made shorter.
+    trajectories
+        Tabu trajectories started: 1, plus one per challenger
+        (:mod:`hqts.search.multistart`).
     calls
         One record per router call: router, formulation, sampler, solve time,
         time-window-feasible before repair, repair step, cache hit.
@@ -42,6 +45,7 @@ class RunStats:
         default_factory=lambda: {"feasible": 0, "swap": 0, "2-opt": 0, "3-opt": 0, "none": 0}
     )
     routing_improvements: int = 0
+    trajectories: int = 1
     calls: list[dict[str, object]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, object]:

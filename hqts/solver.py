@@ -22,6 +22,7 @@ from hqts.repair import fix_route, route_lateness
 from hqts.result import Result, RunStats
 from hqts.routing.classical import ClassicalRouter
 from hqts.routing.protocol import Router
+from hqts.search.multistart import MultiStart
 from hqts.search.tabu import TabuEngine, TabuParams
 from hqts.solution import normalize_routes
 from hqts.stop import StoppingCriterion, iteration_budget
@@ -111,7 +112,7 @@ class RoutingPhase:
         self.cache = RouteCache()
         self.stats = RunStats()
 
-    def improve(self, engine: TabuEngine, time_left_s: float) -> int:
+    def improve(self, engine: MultiStart | TabuEngine, time_left_s: float) -> int:
         """Route every route of the engine's best solution; return how many got shorter."""
         inst = self.instance
         best = engine.best
@@ -216,7 +217,7 @@ def solve(
     stats = phase.stats
     history: list[tuple[float, int, float]] = []
     interrupted = False
-    engine: TabuEngine | None = None
+    engine: MultiStart | None = None
     start_routes: list[list[int]] = []
     try:
         t0 = time.perf_counter()
@@ -225,7 +226,9 @@ def solve(
         else:
             start_routes = fit_to_fleet(instance, clarke_wright(instance))
         slots = max(instance.num_vehicles, len(start_routes))
-        engine = TabuEngine(instance, [tuple(r) for r in start_routes], params, rng, slots)
+        engine = MultiStart(
+            instance, [tuple(r) for r in start_routes], params, rng, slots, ROUTING_EVERY
+        )
         stats.construction_s = time.perf_counter() - t0
         if math.isfinite(engine.best_cost[0]):
             history.append((time.perf_counter() - t_run, 0, float(engine.best_cost[0])))
@@ -266,6 +269,8 @@ def solve(
     except KeyboardInterrupt:
         interrupted = True
         log.warning("interrupted: returning the best solution found so far")
+    if engine is not None:
+        stats.trajectories = engine.started
     if engine is not None and math.isfinite(engine.best_cost[0]):
         routes = normalize_routes(engine.best_routes)
     elif engine is not None:

@@ -9,6 +9,7 @@ import numpy as np
 from hqts.evaluation import check_solution
 from hqts.instance import Instance
 from hqts.routing.protocol import RouteResult
+from hqts.search.tabu import TabuParams
 from hqts.solution import read_solution
 from hqts.solver import Progress, fit_to_fleet, solve
 from hqts.stop import MaxIterations, MaxRuntime, NoImprovement
@@ -37,6 +38,16 @@ def test_an_iteration_limited_run_is_reproducible_through_restarts(r101: Instanc
     assert runs[0].routes == runs[1].routes
     assert [h[1:] for h in runs[0].history] == [h[1:] for h in runs[1].history]
     assert runs[0].stats.router_calls == runs[1].stats.router_calls > 0
+
+
+def test_an_iteration_limited_run_is_reproducible_with_challengers(r101: Instance) -> None:
+    # A stall of one restart interval starts and replaces challenger trajectories often.
+    params = TabuParams(stall_restarts=1)
+    runs = [solve(r101, MaxIterations(4000), seed=2, params=params) for _ in range(2)]
+    assert runs[0].routes == runs[1].routes
+    assert [h[1:] for h in runs[0].history] == [h[1:] for h in runs[1].history]
+    assert runs[0].feasible and runs[0].iterations == 4000
+    assert runs[0].stats.trajectories == runs[1].stats.trajectories >= 3
 
 
 def test_tabu_improves_on_construction(r101_small: Instance) -> None:

@@ -51,6 +51,13 @@ class TabuParams:
         the previous restart when that one is within ``accept`` (a fraction) of the best
         distance, else from the best solution (record-to-record acceptance); 0 always goes
         back to the best.
+    trajectories
+        How many independent trajectories :class:`hqts.search.multistart.MultiStart` runs
+        at a time; 1 is a single tabu search.
+    stall_restarts
+        A new trajectory starts when the best solution has not improved for this many
+        restart intervals (``stall_restarts * restart_after`` iterations), and a challenger
+        that has not improved its own best for as long is replaced.
     """
 
     neighbours: int = 20
@@ -62,6 +69,8 @@ class TabuParams:
     ruin: float = 20.0
     dissolve_every: int = 2
     accept: float = 0.01
+    trajectories: int = 2
+    stall_restarts: int = 10
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -74,6 +83,10 @@ class TabuParams:
             raise ValueError("dissolve_every must be >= 1")
         if not 0 <= self.accept < 1:
             raise ValueError("accept must be in [0, 1)")
+        if self.trajectories < 1:
+            raise ValueError("trajectories must be >= 1")
+        if self.stall_restarts < 0:
+            raise ValueError("stall_restarts must be >= 0")
 
 
 def _penalized(instance: Instance, seq: list[int]) -> float:

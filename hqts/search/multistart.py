@@ -1,0 +1,141 @@
+"""Independent tabu-search trajectories, started when the search stalls.
+
+One tabu trajectory with restarts from its best solution (:class:`TabuEngine`) explores one
+basin well but seldom leaves it: on some instances (RC206 is the clearest) the distance a
+run ends with depends mostly on the basin its first few thousand iterations fell into, and
+more time does not help. This module runs a second trajectory from the same start, with its
+own random stream, once the best solution has not improved for a while, and shares the
+iterations between the two in turn:
+
+- the trajectory holding the best solution (the *incumbent*) runs on as before;
+- a *challenger* that has not improved its own best for as long is replaced by a fresh one;
+- when a challenger finds a shorter solution than the incumbent's, it becomes the
+  incumbent: the routing phase then works on its routes, and the old incumbent is the
+  challenger.
+
+This is our addition to the paper's assignment phase (§IV), which has a single tabu
+search; each trajectory is that tabu search unchanged. A run that never stalls, such as a
+large instance under a short time limit, runs the incumbent alone and is the same as a
+single trajectory.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hqts.instance import Instance
+from hqts.search.state import SearchState
+from hqts.search.tabu import TabuEngine, TabuParams
+
+
+class MultiStart:
+    """Tabu trajectories sharing one iteration budget, in fixed turns.
+
+    It has the interface the pipeline uses of :class:`TabuEngine` (``run``, ``best``,
+    ``best_cost``, ``best_routes``, ``state``, ``iteration``, ``replace_best_route``), so
+    that the routing phase, the repair and the cache work on the incumbent's best solution
+    as they would on a single engine's.
+
+    Parameters
+    ----------
+    instance, initial, params, rng, slots
+        As for :class:`TabuEngine`. The first trajectory draws from ``rng`` itself (with
+        ``params.trajectories == 1`` the search is exactly a single :class:`TabuEngine`);
+        each later one gets a generator spawned from it.
+
+    Notes
+    -----
+    Turns are ``turn`` iterations long and switch at multiples of ``turn`` of the total
+    iteration count, and trajectories start and are replaced only at turn ends; so, as for a
+    single engine, ``run(a)`` then ``run(b)`` does what ``run(a + b)`` does, and a run with
+    an iteration limit and a seed repeats exactly.
+    """
+
+    def __init__(
+        self,
+        instance: Instance,
+        initial: list[tuple[int, ...]],
+        params: TabuParams,
+        rng: np.random.Generator,
+        slots: int,
+        turn: int = 100,
+    ) -> None:
+        if turn < 1:
+            raise ValueError("turn must be >= 1")
+        self.instance = instance
+        self.params = params
+        self.rng = rng
+        self.slots = slots
+        self.turn = turn
+        self._initial = list(initial)
+        self.engines = [TabuEngine(instance, self._initial, params, rng, slots)]
+        #: Iteration (of each trajectory's own count) of its last new best.
+        self._last_best = [0]
+        self.incumbent = 0
+        self.iteration = 0
+        self.started = 1
+        self.stall = params.stall_restarts * self.engines[0].restart_after
+        self._last_global = 0
+
+    # The parts of the TabuEngine interface that the pipeline reads: the incumbent's.
+    @property
+    def best(self) -> SearchState:
+        return self.engines[self.incumbent].best
+
+    @property
+    def best_cost(self) -> np.ndarray:
+        return self.engines[self.incumbent].best_cost
+
+    @property
+    def best_routes(self) -> list[tuple[int, ...]]:
+        return self.engines[self.incumbent].best_routes
+
+    @property
+    def state(self) -> SearchState:
+        return self.engines[self.incumbent].state
+
+    def replace_best_route(self, slot: int, customers: tuple[int, ...], distance: float) -> None:
+        """Put a shorter order of the same customers into the incumbent's best solution."""
+        self.engines[self.incumbent].replace_best_route(slot, customers, distance)
+
+    def run(self, iterations: int) -> int:
+        """Run ``iterations`` iterations in turns; return how many improved the best overall."""
+        improved = 0
+        left = iterations
+        while left > 0:
+            k = (self.iteration // self.turn) % len(self.engines)
+            n_it = min(left, self.turn - self.iteration % self.turn)
+            engine = self.engines[k]
+            before = float(self.best_cost[0])
+            if engine.run(n_it):
+                self._last_best[k] = engine.iteration
+            self.iteration += n_it
+            left -= n_it
+            if engine.best_cost[0] < before:
+                # Ties stay with the incumbent, whose routes the routing phase has seen.
+                self.incumbent = k
+                self._last_global = self.iteration
+                improved += 1
+            if self.iteration % self.turn == 0:
+                self._renew()
+        return improved
+
+    def _renew(self) -> None:
+        """At a turn's end: start a challenger when the search stalls, or replace a stalled one."""
+        if self.params.trajectories < 2:
+            return
+        if len(self.engines) < self.params.trajectories:
+            if self.iteration - self._last_global >= self.stall:
+                self.engines.append(self._fresh())
+                self._last_best.append(0)
+                self._last_global = self.iteration
+            return
+        for k, engine in enumerate(self.engines):
+            if k != self.incumbent and engine.iteration - self._last_best[k] >= self.stall:
+                self.engines[k] = self._fresh()
+                self._last_best[k] = 0
+
+    def _fresh(self) -> TabuEngine:
+        self.started += 1
+        child = self.rng.spawn(1)[0]
+        return TabuEngine(self.instance, self._initial, self.params, child, self.slots)

@@ -1,0 +1,105 @@
+"""Trajectories started on a stall: turns, challengers, the incumbent, reproducibility."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from hqts.construction import clarke_wright
+from hqts.evaluation import check_solution
+from hqts.instance import Instance
+from hqts.instance_io import read_instance
+from hqts.search.multistart import MultiStart
+from hqts.search.tabu import TabuEngine, TabuParams
+
+
+def _multistart(inst: Instance, params: TabuParams, seed: int) -> MultiStart:
+    return MultiStart(inst, list(clarke_wright(inst)), params, np.random.default_rng(seed), 25)
+
+
+def _assert_incumbent_holds_the_best(ms: MultiStart) -> None:
+    costs = [float(e.best_cost[0]) for e in ms.engines]
+    assert ms.best_cost[0] == min(costs)
+
+
+def test_one_trajectory_is_the_single_tabu_search(r101_small: Instance) -> None:
+    params = TabuParams(restart_after=120, trajectories=1)
+    ms = _multistart(r101_small, params, 4)
+    eng = TabuEngine(r101_small, list(clarke_wright(r101_small)), params,
+                     np.random.default_rng(4), 25)  # fmt: skip
+    ms.run(900)
+    eng.run(900)
+    assert len(ms.engines) == 1 and ms.started == 1
+    assert ms.best.route_list() == eng.best.route_list()
+    assert np.array_equal(ms.best_cost, eng.best_cost)
+
+
+def test_a_challenger_starts_only_after_the_stall(r101_small: Instance) -> None:
+    # stall = 3 * 60 = 180 iterations without a new best overall.
+    ms = _multistart(r101_small, TabuParams(restart_after=60, stall_restarts=3), 2)
+    last_best = 0
+    while len(ms.engines) == 1:
+        assert ms.iteration < 20_000, "the search never stalled"
+        if ms.run(100):
+            last_best = ms.iteration
+    # It started at the first turn end at least 180 iterations after the last new best.
+    assert ms.iteration - last_best >= 180
+    assert ms.iteration - last_best < 180 + ms.turn
+    assert ms.started == 2
+    # Turns alternate from then on: both trajectories advance, 100 iterations at a time.
+    before = [e.iteration for e in ms.engines]
+    ms.run(400)
+    assert ms.started == 2
+    assert [e.iteration - b for e, b in zip(ms.engines, before, strict=True)] == [200, 200]
+
+
+def test_stalled_challengers_are_replaced_and_the_incumbent_holds_the_best(
+    solomon_dir: Path,
+) -> None:
+    # On RC101's first 40 customers, with seed 0, a challenger takes the lead twice.
+    inst = read_instance(solomon_dir / "RC101.vrp").subset(list(range(1, 41)))
+    ms = _multistart(inst, TabuParams(restart_after=50, stall_restarts=2), 0)
+    incumbents = set()
+    for _ in range(60):
+        ms.run(100)
+        _assert_incumbent_holds_the_best(ms)
+        incumbents.add(id(ms.engines[ms.incumbent]))
+        for e in ms.engines:
+            routes = [r for r in e.state.route_list() if r]
+            assert sorted(c for r in routes for c in r) == list(range(1, 41))
+    assert ms.started >= 4  # challengers were replaced, not only started
+    assert len(ms.engines) == 2
+    assert check_solution(inst, ms.best_routes).feasible
+    assert abs(check_solution(inst, ms.best_routes).distance - ms.best_cost[0]) < 1e-6
+    # A challenger took the lead at least once over these 6,000 iterations.
+    assert len(incumbents) >= 2
+
+
+def test_a_multistart_run_does_not_depend_on_how_it_is_chunked(r101_small: Instance) -> None:
+    params = TabuParams(restart_after=50, stall_restarts=2)
+    whole = _multistart(r101_small, params, 5)
+    whole.run(2500)
+    parts = _multistart(r101_small, params, 5)
+    for n in (1, 99, 250, 7, 1143, 1000):
+        parts.run(n)
+    assert whole.started >= 3
+    assert parts.started == whole.started and parts.incumbent == whole.incumbent
+    assert parts.iteration == whole.iteration == 2500
+    assert parts.best.route_list() == whole.best.route_list()
+    for a, b in zip(parts.engines, whole.engines, strict=True):
+        assert a.state.route_list() == b.state.route_list()
+        assert a.iteration == b.iteration
+
+
+def test_the_routing_phase_writes_into_the_incumbent(r101_small: Instance) -> None:
+    ms = _multistart(r101_small, TabuParams(restart_after=50, stall_restarts=1), 3)
+    ms.run(1500)
+    slot = next(s for s in range(25) if ms.best.rlen[s] >= 3)
+    route = tuple(int(c) for c in ms.best.routes[slot, 1 : ms.best.rlen[slot] + 1])
+    reordered = route[::-1]
+    ms.replace_best_route(slot, reordered, 0.0)
+    inc = ms.engines[ms.incumbent]
+    assert tuple(int(c) for c in inc.best.routes[slot, 1 : inc.best.rlen[slot] + 1]) == reordered
+    dist = check_solution(r101_small, [r for r in inc.best.route_list() if r]).distance
+    assert abs(ms.best_cost[0] - dist) < 1e-6
