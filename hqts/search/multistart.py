@@ -99,7 +99,10 @@ class MultiStart:
         self.engines[self.incumbent].replace_best_route(slot, customers, distance)
 
     def run(self, iterations: int) -> int:
-        """Run ``iterations`` iterations in turns; return how many improved the best overall."""
+        """Run ``iterations`` iterations in turns; return how many turns improved the best overall.
+
+        The pipeline only asks whether the result is non-zero, to run the routing phase.
+        """
         improved = 0
         left = iterations
         while left > 0:
