@@ -69,8 +69,6 @@ class MultiStart:
         self.turn = turn
         self._initial = list(initial)
         self.engines = [TabuEngine(instance, self._initial, params, rng, slots)]
-        #: Iteration (of each trajectory's own count) of its last new best.
-        self._last_best = [0]
         self.incumbent = 0
         self.iteration = 0
         self.started = 1
@@ -110,8 +108,7 @@ class MultiStart:
             n_it = min(left, self.turn - self.iteration % self.turn)
             engine = self.engines[k]
             before = float(self.best_cost[0])
-            if engine.run(n_it):
-                self._last_best[k] = engine.iteration
+            engine.run(n_it)
             self.iteration += n_it
             left -= n_it
             if engine.best_cost[0] < before:
@@ -130,13 +127,11 @@ class MultiStart:
         if len(self.engines) < self.params.trajectories:
             if self.iteration - self._last_global >= self.stall:
                 self.engines.append(self._fresh())
-                self._last_best.append(0)
                 self._last_global = self.iteration
             return
         for k, engine in enumerate(self.engines):
-            if k != self.incumbent and engine.iteration - self._last_best[k] >= self.stall:
+            if k != self.incumbent and engine.iteration - engine.best_iteration >= self.stall:
                 self.engines[k] = self._fresh()
-                self._last_best[k] = 0
 
     def _fresh(self) -> TabuEngine:
         self.started += 1

@@ -144,6 +144,8 @@ class TabuEngine:
         )
         self.iteration = 0
         self.last_improvement = 0
+        #: Iteration at the end of the last ``run`` call that improved the best.
+        self.best_iteration = 0
         self.restarts = 0
         self.close = closest_customers(instance) if params.ruin > 0 else None
         lo = max(1, int(round(self.tenure / 2)))
@@ -186,6 +188,8 @@ class TabuEngine:
                 best.refresh_all(inst)
             if self.iteration - self.last_improvement >= self.restart_after:
                 self.restart()
+        if total:
+            self.best_iteration = self.iteration
         return total
 
     def _tenures(self, start: int, count: int) -> np.ndarray:
