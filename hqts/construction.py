@@ -3,93 +3,59 @@
 The paper starts HQTS from a Clarke–Wright savings solution (§IV; Clarke & Wright 1964).
 Here the parallel savings algorithm merges two routes end-to-start only when the merged
 route keeps every time window and the capacity, checked in constant time with the segment
-algebra of :mod:`hqts.search.segments`.
+algebra of :mod:`hqts.segments`. :func:`cheapest_insertion` puts customers back into
+routes, for the fleet fitting of a start and for the tabu search's route dissolution.
 """
 
 from __future__ import annotations
+
+import math
+from collections.abc import Sequence
 
 import numpy as np
 from numba import njit
 
 from hqts.instance import Instance
-from hqts.search.segments import merge
+from hqts.segments import (
+    NFIELDS,
+    TW,
+    C,
+    Q,
+    cat,
+    load,
+    node_segment,
+    problem_of,
+    segment_of_route,
+    store,
+)
 from hqts.solution import Routes
+from hqts.tolerances import SEARCH_EPS
 
 
 @njit(cache=True)
-def _savings_kernel(dist, ready, due, service, demand, cap, order_i, order_j):
-    n1 = dist.shape[0]
+def _savings_kernel(problem, order_i, order_j):  # type: ignore[no-untyped-def]
+    """Merge routes in savings order; return the route id, first, successor and last arrays."""
+    n1 = problem.dist.shape[0]
     rid = np.arange(n1)
     first = np.arange(n1)
     last = np.arange(n1)
     succ = np.zeros(n1, dtype=np.int64)
-    seg = np.zeros((n1, 6))
+    seg = np.zeros((1, n1, NFIELDS))
     for c in range(1, n1):
-        seg[c, 0] = service[c]
-        seg[c, 2] = ready[c]
-        seg[c, 3] = due[c]
-        seg[c, 5] = demand[c]
-    dep = (service[0], 0.0, ready[0], due[0], 0.0, demand[0])
+        store(seg, 0, c, node_segment(problem, c))
+    dep = node_segment(problem, 0)
     for k in range(order_i.shape[0]):
         for flip in range(2):
-            if flip == 0:
-                i = order_i[k]
-                j = order_j[k]
-            else:
-                i = order_j[k]
-                j = order_i[k]
+            i, j = (order_i[k], order_j[k]) if flip == 0 else (order_j[k], order_i[k])
             ri = rid[i]
             rj = rid[j]
             if ri == rj or last[ri] != i or first[rj] != j:
                 continue
-            if seg[ri, 5] + seg[rj, 5] > cap + 1e-9:
+            if seg[0, ri, Q] + seg[0, rj, Q] > problem.capacity + 1e-9:
                 continue
-            s = merge(
-                seg[ri, 0],
-                seg[ri, 1],
-                seg[ri, 2],
-                seg[ri, 3],
-                seg[ri, 4],
-                seg[ri, 5],
-                seg[rj, 0],
-                seg[rj, 1],
-                seg[rj, 2],
-                seg[rj, 3],
-                seg[rj, 4],
-                seg[rj, 5],
-                dist[i, j],
-            )
-            full = merge(
-                dep[0],
-                dep[1],
-                dep[2],
-                dep[3],
-                dep[4],
-                dep[5],
-                s[0],
-                s[1],
-                s[2],
-                s[3],
-                s[4],
-                s[5],
-                dist[0, first[ri]],
-            )
-            full = merge(
-                full[0],
-                full[1],
-                full[2],
-                full[3],
-                full[4],
-                full[5],
-                dep[0],
-                dep[1],
-                dep[2],
-                dep[3],
-                dep[4],
-                dep[5],
-                dist[last[rj], 0],
-            )
-            if full[1] > 1e-7:
+            s = cat(load(seg, 0, ri), load(seg, 0, rj), problem.dist[i, j])
+            full = cat(cat(dep, s, problem.dist[0, first[ri]]), dep, problem.dist[last[rj], 0])
+            if full[TW] > SEARCH_EPS:
                 continue
             # Merge rj into ri.
             succ[i] = j
@@ -100,8 +66,7 @@ def _savings_kernel(dist, ready, due, service, demand, cap, order_i, order_j):
                 if c == last[rj]:
                     break
                 c = succ[c]
-            for f in range(6):
-                seg[ri, f] = s[f]
+            store(seg, 0, ri, s)
             break
     return rid, first, succ, last
 
@@ -137,14 +102,7 @@ def clarke_wright(instance: Instance) -> Routes:
     # Stable sort on (-saving, i, j) keeps the construction deterministic.
     order = np.lexsort((ju, iu, -sav))
     rid, first, succ, last = _savings_kernel(
-        d,
-        instance.ready,
-        instance.due,
-        instance.service,
-        instance.demand,
-        instance.capacity,
-        iu[order].astype(np.int64),
-        ju[order].astype(np.int64),
+        problem_of(instance), iu[order].astype(np.int64), ju[order].astype(np.int64)
     )
     routes: list[tuple[int, ...]] = []
     for r in range(1, n1):
@@ -158,3 +116,54 @@ def clarke_wright(instance: Instance) -> Routes:
         routes.append(tuple(int(x) for x in seq))
     routes.sort(key=lambda t: t[0])
     return tuple(routes)
+
+
+def relaxed_cost(instance: Instance, route: Sequence[int]) -> float:
+    """Distance plus time warp plus capacity excess of depot → ``route`` → depot.
+
+    The cost of a route whose windows and capacity are relaxed, with both violations
+    weighted like distance; it is what :func:`cheapest_insertion` minimises.
+    """
+    if not route:
+        return 0.0
+    seg = segment_of_route(instance, route)
+    return seg[C] + seg[TW] + max(0.0, seg[Q] - instance.capacity)
+
+
+def cheapest_insertion(
+    instance: Instance,
+    routes: list[list[int]],
+    customers: Sequence[int],
+    max_routes: int | None = None,
+) -> None:
+    """Insert ``customers``, in order, each where :func:`relaxed_cost` grows least.
+
+    Parameters
+    ----------
+    instance
+        Problem data.
+    routes
+        Changed in place. Ties go to the earlier route and position.
+    customers
+        The customers to insert.
+    max_routes
+        When given, a customer may also open a route of its own while there are fewer
+        routes than this (that option is considered first); ``None``: never.
+    """
+    for c in customers:
+        best: tuple[float, int, int] = (math.inf, -1, -1)
+        if max_routes is not None and len(routes) < max_routes:
+            best = (relaxed_cost(instance, [c]), -1, 0)
+        for k, seq in enumerate(routes):
+            base = relaxed_cost(instance, seq)
+            for pos in range(len(seq) + 1):
+                cost = relaxed_cost(instance, seq[:pos] + [c] + seq[pos:]) - base
+                if cost < best[0]:
+                    best = (cost, k, pos)
+        _, k, pos = best
+        if k < 0:
+            if max_routes is None:
+                raise ValueError("no route to insert into")
+            routes.append([c])
+        else:
+            routes[k].insert(pos, c)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hqts.cache import RouteCache
+from hqts.cache import CachedRoute, RouteCache
 from hqts.construction import clarke_wright
 from hqts.evaluation import check_solution, route_distance
 from hqts.instance import Instance
@@ -23,9 +23,11 @@ from hqts.result import Result, RunStats
 from hqts.routing.classical import ClassicalRouter
 from hqts.routing.protocol import Router
 from hqts.search.multistart import MultiStart
-from hqts.search.tabu import TabuEngine, TabuParams
+from hqts.search.protocol import SearchEngine
+from hqts.search.tabu import TabuParams
 from hqts.solution import normalize_routes
 from hqts.stop import StoppingCriterion, iteration_budget
+from hqts.tolerances import FEASIBILITY_TOL
 
 log = logging.getLogger(__name__)
 
@@ -112,59 +114,58 @@ class RoutingPhase:
         self.cache = RouteCache()
         self.stats = RunStats()
 
-    def improve(self, engine: MultiStart | TabuEngine, time_left_s: float) -> int:
+    def improve(self, engine: SearchEngine, time_left_s: float) -> int:
         """Route every route of the engine's best solution; return how many got shorter."""
-        inst = self.instance
-        best = engine.best
         improved = 0
         deadline = time.perf_counter() + time_left_s
-        for slot in range(len(best.rlen)):
-            if best.rlen[slot] < 2:
+        for slot, before in engine.best_slots():
+            if len(before) < 2:
                 continue
             if time.perf_counter() >= deadline:
                 break
-            before = tuple(int(c) for c in best.routes[slot, 1 : best.rlen[slot] + 1])
-            current = route_distance(inst, before)
-            hit = self.cache.get(before)
-            if hit is not None:
-                self.stats.cache_hits += 1
-                candidate = hit
-            else:
-                t0 = time.perf_counter()
-                res = self.router.route(
-                    inst, before, self.rng, time_limit_s=max(0.0, deadline - t0)
-                )
-                t1 = time.perf_counter()
-                if sorted(res.route) != sorted(before):
-                    log.warning("router %s returned a route with other stops; ignored", res.router)
-                    continue
-                outcome = fix_route(inst, res.route, before)
-                t2 = time.perf_counter()
-                self.stats.router_calls += 1
-                self.stats.routing_s += t1 - t0
-                self.stats.repair_s += t2 - t1
-                self.stats.repairs[outcome.step] += 1
-                feasible = route_lateness(inst, outcome.route)[0] <= 1e-6
-                self.stats.calls.append(
-                    {
-                        "router": res.router,
-                        "formulation": res.formulation,
-                        "sampler": res.sampler,
-                        "stops": len(before),
-                        "solve_time_s": round(res.solve_time_s, 6),
-                        "feasible_before_repair": outcome.feasible_before,
-                        "repair_step": outcome.step,
-                        "cache_hit": False,
-                    }
-                )
-                candidate = self.cache.put(
-                    outcome.route, route_distance(inst, outcome.route), feasible
-                )
-            if candidate.feasible and candidate.distance < current - 1e-6:
-                engine.replace_best_route(slot, candidate.route, candidate.distance)
+            candidate = self._route(before, deadline)
+            if candidate is None:
+                continue
+            if candidate.feasible and candidate.distance < (
+                route_distance(self.instance, before) - FEASIBILITY_TOL
+            ):
+                engine.replace_best_route(slot, candidate.route)
                 improved += 1
         self.stats.routing_improvements += improved
         return improved
+
+    def _route(self, before: tuple[int, ...], deadline: float) -> CachedRoute | None:
+        """The cached route of ``before``'s customers, routing and repairing it on a miss."""
+        inst = self.instance
+        hit = self.cache.get(before)
+        if hit is not None:
+            self.stats.cache_hits += 1
+            return hit
+        t0 = time.perf_counter()
+        res = self.router.route(inst, before, self.rng, time_limit_s=max(0.0, deadline - t0))
+        t1 = time.perf_counter()
+        if sorted(res.route) != sorted(before):
+            log.warning("router %s returned a route with other stops; ignored", res.router)
+            return None
+        outcome = fix_route(inst, res.route, before)
+        t2 = time.perf_counter()
+        self.stats.router_calls += 1
+        self.stats.routing_s += t1 - t0
+        self.stats.repair_s += t2 - t1
+        self.stats.repairs[outcome.step] += 1
+        self.stats.calls.append(
+            {
+                "router": res.router,
+                "formulation": res.formulation,
+                "sampler": res.sampler,
+                "stops": len(before),
+                "solve_time_s": round(res.solve_time_s, 6),
+                "feasible_before_repair": outcome.feasible_before,
+                "repair_step": outcome.step,
+            }
+        )
+        feasible = route_lateness(inst, outcome.route)[0] <= FEASIBILITY_TOL
+        return self.cache.put(outcome.route, route_distance(inst, outcome.route), feasible)
 
 
 def solve(
@@ -217,7 +218,7 @@ def solve(
     stats = phase.stats
     history: list[tuple[float, int, float]] = []
     interrupted = False
-    engine: MultiStart | None = None
+    engine: SearchEngine | None = None
     start_routes: list[list[int]] = []
     try:
         t0 = time.perf_counter()
@@ -230,11 +231,11 @@ def solve(
             instance, [tuple(r) for r in start_routes], params, rng, slots, ROUTING_EVERY
         )
         stats.construction_s = time.perf_counter() - t0
-        if math.isfinite(engine.best_cost[0]):
-            history.append((time.perf_counter() - t_run, 0, float(engine.best_cost[0])))
+        if math.isfinite(engine.best_distance):
+            history.append((time.perf_counter() - t_run, 0, engine.best_distance))
         last_report = -math.inf
         while True:
-            budget = iteration_budget(stop)
+            budget = iteration_budget(stop, ROUTING_EVERY)
             if budget <= 0 or stop.remaining_s() <= 0:
                 break
             # Chunks end at fixed iteration counts, where the routing phase runs: a run
@@ -245,12 +246,12 @@ def solve(
             stats.tabu_s += time.perf_counter() - t1
             done = False
             for _ in range(n_it):
-                if stop(float(engine.best_cost[0])):
+                if stop(engine.best_distance):
                     done = True
             if improvements:
                 phase.improve(engine, max(0.0, stop.remaining_s()))
                 history.append(
-                    (time.perf_counter() - t_run, engine.iteration, float(engine.best_cost[0]))
+                    (time.perf_counter() - t_run, engine.iteration, engine.best_distance)
                 )
             now = time.perf_counter()
             if progress is not None and (done or now - last_report >= PROGRESS_SECONDS):
@@ -259,9 +260,9 @@ def solve(
                     Progress(
                         engine.iteration,
                         now - t_run,
-                        float(engine.best_cost[0]),
+                        engine.best_distance,
                         len(engine.best_routes),
-                        math.isfinite(engine.best_cost[0]),
+                        math.isfinite(engine.best_distance),
                     )
                 )
             if done:
@@ -270,11 +271,11 @@ def solve(
         interrupted = True
         log.warning("interrupted: returning the best solution found so far")
     if engine is not None:
-        stats.trajectories = engine.started
-    if engine is not None and math.isfinite(engine.best_cost[0]):
+        stats.trajectories = engine.trajectories
+    if engine is not None and math.isfinite(engine.best_distance):
         routes = normalize_routes(engine.best_routes)
     elif engine is not None:
-        routes = normalize_routes(engine.state.route_list())
+        routes = normalize_routes(engine.current_routes())
     else:
         routes = normalize_routes(start_routes)
     report = check_solution(instance, routes)

@@ -28,6 +28,15 @@ class StoppingCriterion(Protocol):
     def remaining_s(self) -> float:
         """Seconds left before a wall-clock limit (``inf`` when there is none)."""
 
+    def iterations_left(self) -> int | None:
+        """How many more calls can answer False at most (``None``: no iteration bound).
+
+        The search runs compiled chunks of iterations between calls and never runs a chunk
+        longer than this, so that an iteration-bounded criterion stops the run at exactly
+        the iteration where it says so. Criteria without this method are treated as
+        having no iteration bound.
+        """
+
 
 @dataclass
 class MaxRuntime:
@@ -61,6 +70,9 @@ class MaxRuntime:
     def remaining_s(self) -> float:
         return max(0.0, self.seconds - self.elapsed_s())
 
+    def iterations_left(self) -> int | None:
+        return None
+
     def __call__(self, best_cost: float) -> bool:
         return self.elapsed_s() >= self.seconds
 
@@ -82,6 +94,9 @@ class MaxIterations:
     def remaining_s(self) -> float:
         return math.inf
 
+    def iterations_left(self) -> int | None:
+        return max(0, self.iterations - self._count)
+
     def __call__(self, best_cost: float) -> bool:
         self._count += 1
         return self._count > self.iterations
@@ -101,6 +116,10 @@ class NoImprovement:
 
     def remaining_s(self) -> float:
         return math.inf
+
+    def iterations_left(self) -> int | None:
+        # At least one: an improvement in the next chunk resets the count.
+        return max(1, self.iterations - self._since + 1)
 
     def __call__(self, best_cost: float) -> bool:
         if best_cost < self._best - 1e-9:
@@ -124,23 +143,25 @@ class MultipleCriteria:
     def remaining_s(self) -> float:
         return min((c.remaining_s() for c in self.criteria), default=math.inf)
 
+    def iterations_left(self) -> int | None:
+        bounds = [b for c in self.criteria if (b := _iterations_left(c)) is not None]
+        return min(bounds, default=None)
+
     def __call__(self, best_cost: float) -> bool:
         # Evaluate all, so that stateful counters stay in step.
         answers = [c(best_cost) for c in self.criteria]
         return any(answers)
 
 
-def iteration_budget(criterion: object) -> int:
-    """How many more iterations ``criterion`` allows at most (a large number if unbounded).
+def _iterations_left(criterion: object) -> int | None:
+    method = getattr(criterion, "iterations_left", None)
+    return None if method is None else method()
 
-    Lets the search run compiled chunks of iterations without overshooting an iteration
-    limit, so that ``MaxIterations`` runs repeat exactly.
+
+def iteration_budget(criterion: object, unbounded: int) -> int:
+    """Iterations the search may run before it next asks ``criterion``.
+
+    ``criterion.iterations_left()``, or ``unbounded`` when it has no iteration bound.
     """
-    big = 1 << 40
-    if isinstance(criterion, MaxIterations):
-        return max(0, criterion.iterations - criterion._count)
-    if isinstance(criterion, NoImprovement):
-        return max(1, criterion.iterations - criterion._since + 1)
-    if isinstance(criterion, MultipleCriteria):
-        return min((iteration_budget(c) for c in criterion.criteria), default=big)
-    return big
+    left = _iterations_left(criterion)
+    return unbounded if left is None else min(left, unbounded)

@@ -19,8 +19,8 @@ def _multistart(inst: Instance, params: TabuParams, seed: int) -> MultiStart:
 
 
 def _assert_incumbent_holds_the_best(ms: MultiStart) -> None:
-    costs = [float(e.best_cost[0]) for e in ms.engines]
-    assert ms.best_cost[0] == min(costs)
+    costs = [e.best_distance for e in ms.engines]
+    assert ms.best_distance == min(costs)
 
 
 def test_one_trajectory_is_the_single_tabu_search(r101_small: Instance) -> None:
@@ -32,7 +32,7 @@ def test_one_trajectory_is_the_single_tabu_search(r101_small: Instance) -> None:
     eng.run(900)
     assert len(ms.engines) == 1 and ms.started == 1
     assert ms.best.route_list() == eng.best.route_list()
-    assert np.array_equal(ms.best_cost, eng.best_cost)
+    assert ms.best_distance == eng.best_distance
 
 
 def test_a_challenger_starts_only_after_the_stall(r101_small: Instance) -> None:
@@ -71,7 +71,7 @@ def test_stalled_challengers_are_replaced_and_the_incumbent_holds_the_best(
     assert ms.started >= 4  # challengers were replaced, not only started
     assert len(ms.engines) == 2
     assert check_solution(inst, ms.best_routes).feasible
-    assert abs(check_solution(inst, ms.best_routes).distance - ms.best_cost[0]) < 1e-6
+    assert abs(check_solution(inst, ms.best_routes).distance - ms.best_distance) < 1e-6
     # A challenger took the lead at least once over these 6,000 iterations.
     assert len(incumbents) >= 2
 
@@ -98,8 +98,8 @@ def test_the_routing_phase_writes_into_the_incumbent(r101_small: Instance) -> No
     slot = next(s for s in range(25) if ms.best.rlen[s] >= 3)
     route = tuple(int(c) for c in ms.best.routes[slot, 1 : ms.best.rlen[slot] + 1])
     reordered = route[::-1]
-    ms.replace_best_route(slot, reordered, 0.0)
+    ms.replace_best_route(slot, reordered)
     inc = ms.engines[ms.incumbent]
     assert tuple(int(c) for c in inc.best.routes[slot, 1 : inc.best.rlen[slot] + 1]) == reordered
     dist = check_solution(r101_small, [r for r in inc.best.route_list() if r]).distance
-    assert abs(ms.best_cost[0] - dist) < 1e-6
+    assert abs(ms.best_distance - dist) < 1e-6

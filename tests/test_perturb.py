@@ -110,9 +110,9 @@ def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
     continued = 0
     for _ in range(8):
         eng.restart()
-        assert eng.best_cost[1] == math.inf  # a new walk starts at each restart
+        assert eng._walk_cost[0] == math.inf  # a new walk starts at each restart
         eng.run(60)
-        best, walk = eng.best_cost
+        best, walk = eng.best_distance, float(eng._walk_cost[0])
         walk_routes = [r for r in eng.walk.route_list() if r]
         if math.isfinite(walk):
             # The walk is the best feasible solution since the restart, never better

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from hqts.evaluation import evaluate_route
 from hqts.instance import Instance
-from hqts.search.segments import segment_of_route
+from hqts.segments import segment_of_route
 
 
 def _instance(seed: int, n: int) -> Instance:

@@ -10,7 +10,8 @@ def test_max_iterations_counts_calls() -> None:
     s.start()
     assert [s(1.0) for _ in range(4)] == [False, False, False, True]
     s.start()
-    assert iteration_budget(s) == 3
+    assert s.iterations_left() == 3
+    assert iteration_budget(s, 100) == 3 and iteration_budget(s, 2) == 2
 
 
 def test_no_improvement_resets_on_better_cost() -> None:

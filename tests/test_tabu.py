@@ -68,8 +68,8 @@ def test_a_run_does_not_depend_on_how_it_is_chunked(r101_small: Instance) -> Non
     assert parts.restarts == whole.restarts
     assert parts.state.route_list() == whole.state.route_list()
     assert parts.best.route_list() == whole.best.route_list()
-    assert np.array_equal(parts.best_cost, whole.best_cost)
-    assert np.array_equal(parts.weights, whole.weights)
+    assert parts.best_distance == whole.best_distance
+    assert np.array_equal(parts.penalties.weights, whole.penalties.weights)
 
 
 def test_inter_route_moves_are_evaluated_exactly(r101: Instance) -> None:
@@ -77,7 +77,7 @@ def test_inter_route_moves_are_evaluated_exactly(r101: Instance) -> None:
     # inter-route moves (relocate after/before, swap, 2-opt*, or-opt) must match the new
     # routes computed from scratch; only the two routes the move changed are left out.
     from hqts.evaluation import route_distance
-    from hqts.search.segments import segment_of_route
+    from hqts.segments import segment_of_route
 
     start_routes = list(clarke_wright(r101))
     eng = TabuEngine(
@@ -118,13 +118,14 @@ def test_inter_route_moves_are_evaluated_exactly(r101: Instance) -> None:
             rb = [int(c) for c in start.routes[b, 1 : start.rlen[b] + 1]]
             for mtype in range(5):
                 valid = mtype != 4 or i + 1 < len(ra)
-                assert (eng.moves[3, u, kk, mtype] == 1) == valid
+                assert bool(eng.moves.valid[u, kk, mtype]) == valid
                 if not valid:
                     continue
                 new = cost(moved(mtype, ra, i, rb, j))
                 old = cost((ra, rb))
-                for field in range(3):  # distance, capacity excess, time warp
-                    assert abs(eng.moves[field, u, kk, mtype] - (new[field] - old[field])) < 1e-6
+                cached = (eng.moves.distance, eng.moves.excess, eng.moves.warp)
+                for field in range(3):
+                    assert abs(cached[field][u, kk, mtype] - (new[field] - old[field])) < 1e-6
                 checked += 1
     assert checked > 1000
     # Applying the moves keeps the solution whole and its segment data exact.

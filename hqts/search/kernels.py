@@ -1,17 +1,24 @@
 """Compiled kernels of the assignment-phase tabu search (paper §IV, assignment phase).
 
-The search state lives in flat numpy arrays so that numba can evaluate every move of the
-granular neighbourhood in constant time with the segment algebra of
-:mod:`hqts.search.segments`:
+The search state lives in numpy arrays, grouped into a few named tuples that numba takes
+as records, so that every move of the granular neighbourhood is evaluated in constant time
+with the segment algebra of :mod:`hqts.segments`:
 
-``routes[r, 0..len+1]``
-    node sequence of route slot ``r``, depot (0) at both ends.
-``rlen[r]``
-    number of customers on route ``r``.
-``route_of[c]``, ``pos_of[c]``
-    where customer ``c`` is.
-``fw[r, p]``, ``bw[r, p]``
-    segment data of the prefix ``routes[r, 0..p]`` and of the suffix ``routes[r, p..len+1]``.
+:class:`hqts.segments.Problem`
+    the instance's arrays.
+:class:`Solution`
+    one solution: ``routes[r, 0..len+1]``, the node sequence of route slot ``r`` with the
+    depot (0) at both ends; ``rlen[r]``, its number of customers; ``route_of[c]`` and
+    ``pos_of[c]``, where customer ``c`` is; ``fw[r, p]`` and ``bw[r, p]``, the segment data
+    of the prefix ``routes[r, 0..p]`` and of the suffix ``routes[r, p..len+1]``.
+:class:`Record`
+    the best feasible solution so far and the best since the last restart.
+:class:`Memory`
+    the tabu and frequency memories of (customer, route) attributes.
+:class:`MoveCache`
+    the (distance, excess, warp) deltas of every move, kept between iterations.
+:class:`Penalties` and :class:`Schedule`
+    the adaptive penalty weights, and which iterations to run.
 
 Moves (``u`` at position ``i`` of route ``A``; ``v`` at ``j`` of route ``B``); the
 neighbourhood is granular: only pairs where ``v`` is among the nearest neighbours of ``u``.
@@ -31,155 +38,225 @@ code  name                effect
 Infeasible solutions are allowed and penalized (capacity excess times ``alpha``, time warp
 times ``beta``), with weights adapted every iteration as in Cordeau, Laporte and Mercier's
 unified tabu search (2001); attributes are (customer, route) pairs.
+
+One iteration is four phases, each a function: :func:`evaluate_moves` (re-evaluate the
+moves that touch a changed route), :func:`select_move`, :func:`apply_move`, and
+:func:`update_record` with :func:`adapt_weights`. :func:`tabu_iterations` runs them.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
-from hqts.search.segments import merge
+from hqts.segments import TW, C, Problem, Q, cat, load, node_segment, store
+from hqts.tolerances import SEARCH_EPS
 
-_EPS = 1e-7
 _INF = 1e300
 
+RELOCATE_AFTER, RELOCATE_BEFORE, SWAP, TWO_OPT, OR_OPT, RELOCATE_EMPTY = 0, 1, 2, 3, 4, 5
+#: Number of move codes; the intra-route moves are the first ``INTRA_MOVES``.
+NUM_MOVES = 6
+INTRA_MOVES = 5
+
+
+class Solution(NamedTuple):
+    """One solution's arrays (see the module docstring)."""
+
+    routes: NDArray[np.int64]
+    rlen: NDArray[np.int64]
+    route_of: NDArray[np.int64]
+    pos_of: NDArray[np.int64]
+    fw: NDArray[np.float64]
+    bw: NDArray[np.float64]
+
+
+class Record(NamedTuple):
+    """The best feasible solution so far, and the best since the last restart (the walk).
+
+    Only the node sequences are kept (not the segment data); the costs are one-element
+    arrays so that the kernel can update them in place (``inf`` when there is none).
+    """
+
+    best_routes: NDArray[np.int64]
+    best_rlen: NDArray[np.int64]
+    best_cost: NDArray[np.float64]
+    walk_routes: NDArray[np.int64]
+    walk_rlen: NDArray[np.int64]
+    walk_cost: NDArray[np.float64]
+
+
+class Memory(NamedTuple):
+    """Tabu and long-term memories, both ``(N, R)`` over (customer, route slot).
+
+    ``tabu[c, r]`` is the iteration until which ``c`` may not be put in ``r``;
+    ``freq[c, r]`` counts how often it was.
+    """
+
+    tabu: NDArray[np.int64]
+    freq: NDArray[np.float64]
+
+
+class MoveCache(NamedTuple):
+    """Deltas of every move ``[u, k, code]``, ``k`` indexing ``u``'s neighbours (``K``: an
+    empty route), kept between iterations: only moves that touch a changed route are
+    re-evaluated, and the others' deltas are still exact.
+    """
+
+    distance: NDArray[np.float64]
+    excess: NDArray[np.float64]
+    warp: NDArray[np.float64]
+    valid: NDArray[np.bool_]
+
+
+class Penalties(NamedTuple):
+    """Penalty weights and the diversification term.
+
+    Attributes
+    ----------
+    weights
+        ``[alpha, beta]``: the weights of capacity excess and time warp, updated in place.
+    step
+        ``delta`` of the updates ``w *= 1 + delta`` / ``w /= 1 + delta``.
+    diversification
+        ``lambda`` of the frequency penalty on non-improving moves.
+    scale
+        ``sqrt(n m)``, the scale of that penalty (Cordeau et al. 2001).
+    """
+
+    weights: NDArray[np.float64]
+    step: float
+    diversification: float
+    scale: float
+
+
+class Schedule(NamedTuple):
+    """Which iterations to run.
+
+    Attributes
+    ----------
+    first
+        Global number of the first iteration (the memories use it).
+    iterations
+        Iterations to run.
+    tenures
+        Pre-drawn tabu tenure of each of those iterations, so that the kernel needs no
+        random state of its own.
+    last_improvement
+        Global number of the iteration of the last new best (or of the last restart).
+    restart_after
+        Iterations without a new best after which the kernel returns for a restart.
+    """
+
+    first: int
+    iterations: int
+    tenures: NDArray[np.int64]
+    last_improvement: int
+    restart_after: int
+
 
 @njit(cache=True)
-def update_route(r, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand):
+def update_route(problem: Problem, sol: Solution, r: int) -> None:
     """Recompute the prefix/suffix segment data and positions of route ``r``."""
-    m = rlen[r] + 2
-    a = routes[r, 0]
-    fw[r, 0, 0] = service[a]
-    fw[r, 0, 1] = 0.0
-    fw[r, 0, 2] = ready[a]
-    fw[r, 0, 3] = due[a]
-    fw[r, 0, 4] = 0.0
-    fw[r, 0, 5] = demand[a]
+    routes = sol.routes
+    m = sol.rlen[r] + 2
+    store(sol.fw, r, 0, node_segment(problem, routes[r, 0]))
     for p in range(1, m):
         b = routes[r, p]
-        prev = routes[r, p - 1]
-        s = merge(
-            fw[r, p - 1, 0], fw[r, p - 1, 1], fw[r, p - 1, 2],
-            fw[r, p - 1, 3], fw[r, p - 1, 4], fw[r, p - 1, 5],
-            service[b], 0.0, ready[b], due[b], 0.0, demand[b],
-            dist[prev, b],
-        )  # fmt: skip
-        for k in range(6):
-            fw[r, p, k] = s[k]
-    z = routes[r, m - 1]
-    bw[r, m - 1, 0] = service[z]
-    bw[r, m - 1, 1] = 0.0
-    bw[r, m - 1, 2] = ready[z]
-    bw[r, m - 1, 3] = due[z]
-    bw[r, m - 1, 4] = 0.0
-    bw[r, m - 1, 5] = demand[z]
+        s = cat(load(sol.fw, r, p - 1), node_segment(problem, b), problem.dist[routes[r, p - 1], b])
+        store(sol.fw, r, p, s)
+    store(sol.bw, r, m - 1, node_segment(problem, routes[r, m - 1]))
     for p in range(m - 2, -1, -1):
         a = routes[r, p]
-        nxt = routes[r, p + 1]
-        s = merge(
-            service[a], 0.0, ready[a], due[a], 0.0, demand[a],
-            bw[r, p + 1, 0], bw[r, p + 1, 1], bw[r, p + 1, 2],
-            bw[r, p + 1, 3], bw[r, p + 1, 4], bw[r, p + 1, 5],
-            dist[a, nxt],
-        )  # fmt: skip
-        for k in range(6):
-            bw[r, p, k] = s[k]
+        s = cat(node_segment(problem, a), load(sol.bw, r, p + 1), problem.dist[a, routes[r, p + 1]])
+        store(sol.bw, r, p, s)
     for p in range(1, m - 1):
         c = routes[r, p]
-        route_of[c] = r
-        pos_of[c] = p
+        sol.route_of[c] = r
+        sol.pos_of[c] = p
 
 
 @njit(cache=True)
-def _pen(s, alpha, beta, cap):
-    return s[4] + alpha * max(0.0, s[5] - cap) + beta * s[1]
+def totals(problem: Problem, sol: Solution) -> tuple[float, float, float, int, int]:
+    """(distance, capacity excess, time warp, first empty slot or -1, routes used)."""
+    dist = 0.0
+    excess = 0.0
+    warp = 0.0
+    empty = -1
+    used = 0
+    for r in range(sol.rlen.shape[0]):
+        s = load(sol.fw, r, sol.rlen[r] + 1)
+        dist += s[C]
+        excess += max(0.0, s[Q] - problem.capacity)
+        warp += s[TW]
+        if sol.rlen[r] > 0:
+            used += 1
+        elif empty < 0:
+            empty = r
+    return dist, excess, warp, empty, used
 
 
-@njit(cache=True, inline="always")
-def _fw(fw, r, p):
-    return (fw[r, p, 0], fw[r, p, 1], fw[r, p, 2], fw[r, p, 3], fw[r, p, 4], fw[r, p, 5])
-
-
-@njit(cache=True, inline="always")
-def _bw(bw, r, p):
-    return (bw[r, p, 0], bw[r, p, 1], bw[r, p, 2], bw[r, p, 3], bw[r, p, 4], bw[r, p, 5])
-
-
-@njit(cache=True, inline="always")
-def _cat(s1, s2, travel):
-    return merge(
-        s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], s2[0], s2[1], s2[2], s2[3], s2[4], s2[5], travel
-    )
-
-
-@njit(cache=True, inline="always")
-def _node(i, ready, due, service, demand):
-    return (service[i], 0.0, ready[i], due[i], 0.0, demand[i])
+# --- phase 1: evaluate moves -------------------------------------------------------------
 
 
 @njit(cache=True)
-def _seq_with_middle(r, lo, hi, mid, nmid, routes, fw, bw, dist, ready, due, service, demand):
+def _seq_with_middle(problem, sol, r, lo, hi, mid, nmid):  # type: ignore[no-untyped-def]
     """Segment of route ``r`` with positions ``lo..hi`` replaced by ``mid[0:nmid]``."""
-    s = _fw(fw, r, lo - 1)
-    prev = routes[r, lo - 1]
+    s = load(sol.fw, r, lo - 1)
+    prev = sol.routes[r, lo - 1]
     for k in range(nmid):
         b = mid[k]
-        s = _cat(s, _node(b, ready, due, service, demand), dist[prev, b])
+        s = cat(s, node_segment(problem, b), problem.dist[prev, b])
         prev = b
-    nxt = routes[r, hi + 1]
-    return _cat(s, _bw(bw, r, hi + 1), dist[prev, nxt])
+    return cat(s, load(sol.bw, r, hi + 1), problem.dist[prev, sol.routes[r, hi + 1]])
 
 
 @njit(cache=True)
-def _intra_sequence(mtype, r, i, j, routes, rlen, out):
+def _copy_run(routes, r, lo, hi, out, n):  # type: ignore[no-untyped-def]
+    """Append ``routes[r, lo:hi]`` to ``out[n:]``; return the new length."""
+    for p in range(lo, hi):
+        out[n] = routes[r, p]
+        n += 1
+    return n
+
+
+@njit(cache=True)
+def intra_sequence(mtype, sol, r, i, j, out):  # type: ignore[no-untyped-def]
     """Write the new customer order of route ``r`` after an intra-route move into ``out``.
 
     Returns ``(lo, hi, nmid)``: positions ``lo..hi`` of the old route are replaced by
     ``out[0:nmid]``; ``nmid == -1`` when the move is void.
     """
-    if mtype == 0:  # u (at i) right after v (at j)
+    routes = sol.routes
+    if mtype == RELOCATE_AFTER:  # u (at i) right after v (at j)
         if j == i - 1 or j == i:
             return 0, 0, -1
         if i < j:
-            n = 0
-            for p in range(i + 1, j + 1):
-                out[n] = routes[r, p]
-                n += 1
+            n = _copy_run(routes, r, i + 1, j + 1, out, 0)
             out[n] = routes[r, i]
             return i, j, n + 1
         out[0] = routes[r, i]
-        n = 1
-        for p in range(j + 1, i):
-            out[n] = routes[r, p]
-            n += 1
-        return j + 1, i, n
-    if mtype == 1:  # u right before v
+        return j + 1, i, _copy_run(routes, r, j + 1, i, out, 1)
+    if mtype == RELOCATE_BEFORE:
         if j == i + 1 or j == i:
             return 0, 0, -1
         if i < j:
-            n = 0
-            for p in range(i + 1, j):
-                out[n] = routes[r, p]
-                n += 1
+            n = _copy_run(routes, r, i + 1, j, out, 0)
             out[n] = routes[r, i]
             return i, j - 1, n + 1
         out[0] = routes[r, i]
-        n = 1
-        for p in range(j, i):
-            out[n] = routes[r, p]
-            n += 1
-        return j, i, n
-    if mtype == 2:  # swap
+        return j, i, _copy_run(routes, r, j, i, out, 1)
+    if mtype == SWAP:
         lo = min(i, j)
         hi = max(i, j)
-        n = 0
-        for p in range(lo, hi + 1):
-            out[n] = routes[r, p]
-            n += 1
+        n = _copy_run(routes, r, lo, hi + 1, out, 0)
         out[0] = routes[r, hi]
         out[n - 1] = routes[r, lo]
         return lo, hi, n
-    if mtype == 3:  # 2-opt: reverse positions i+1..j (creates arc u -> v)
+    if mtype == TWO_OPT:  # reverse positions i+1..j (creates arc u -> v)
         if j <= i + 1:
             return 0, 0, -1
         n = 0
@@ -187,74 +264,343 @@ def _intra_sequence(mtype, r, i, j, routes, rlen, out):
             out[n] = routes[r, p]
             n += 1
         return i + 1, j, n
-    if mtype == 4:  # or-opt: u and its successor right after v
-        if i + 1 > rlen[r]:
-            return 0, 0, -1
-        if j == i or j == i + 1 or j == i - 1:
+    if mtype == OR_OPT:  # u and its successor right after v
+        if i + 1 > sol.rlen[r] or j == i or j == i + 1 or j == i - 1:
             return 0, 0, -1
         if i < j:
-            n = 0
-            for p in range(i + 2, j + 1):
-                out[n] = routes[r, p]
-                n += 1
+            n = _copy_run(routes, r, i + 2, j + 1, out, 0)
             out[n] = routes[r, i]
             out[n + 1] = routes[r, i + 1]
             return i, j, n + 2
         out[0] = routes[r, i]
         out[1] = routes[r, i + 1]
-        n = 2
-        for p in range(j + 1, i):
-            out[n] = routes[r, p]
-            n += 1
-        return j + 1, i + 1, n
+        return j + 1, i + 1, _copy_run(routes, r, j + 1, i, out, 2)
     return 0, 0, -1
 
 
 @njit(cache=True, inline="always")
-def _inter_segments(
-    mtype, a, i, b, j, u, nu, rem1, pair, rem2, routes, rlen, fw, bw, dist, ready, due, service,
-    demand,
-):  # fmt: skip
+def _inter_segments(problem, sol, mtype, a, i, b, j, u, pieces):  # type: ignore[no-untyped-def]
     """New segments of routes ``a`` and ``b`` after an inter-route move (O(1)).
 
-    ``nu`` is ``u``'s own segment, ``rem1`` route ``a`` without ``u``, and ``pair`` and
-    ``rem2`` the segment of ``u`` and its successor and route ``a`` without both (when
-    ``u`` has a successor): they depend on ``u`` only, so the caller computes them once
-    for all of ``u``'s neighbours.
+    ``pieces = (nu, rem1, pair, rem2)``: ``u``'s own segment, route ``a`` without ``u``, and
+    the segment of ``u`` and its successor and route ``a`` without both (when ``u`` has a
+    successor). They depend on ``u`` only, so the caller computes them once for all of
+    ``u``'s neighbours.
     """
+    routes, fw, bw, dist = sol.routes, sol.fw, sol.bw, problem.dist
+    nu, rem1, pair, rem2 = pieces
     v = routes[b, j]
-    if mtype == 0:  # u after v
-        sb = _cat(_cat(_fw(fw, b, j), nu, dist[v, u]), _bw(bw, b, j + 1), dist[u, routes[b, j + 1]])
+    if mtype == RELOCATE_AFTER:
+        sb = cat(cat(load(fw, b, j), nu, dist[v, u]), load(bw, b, j + 1), dist[u, routes[b, j + 1]])
         return True, rem1, sb
-    if mtype == 1:  # u before v
-        sb = _cat(_cat(_fw(fw, b, j - 1), nu, dist[routes[b, j - 1], u]), _bw(bw, b, j), dist[u, v])
+    if mtype == RELOCATE_BEFORE:
+        sb = cat(cat(load(fw, b, j - 1), nu, dist[routes[b, j - 1], u]), load(bw, b, j), dist[u, v])
         return True, rem1, sb
-    if mtype == 2:  # swap
-        nv = _node(v, ready, due, service, demand)
-        pa = routes[a, i - 1]
-        qa = routes[a, i + 1]
-        pb = routes[b, j - 1]
-        qb = routes[b, j + 1]
-        sa = _cat(_cat(_fw(fw, a, i - 1), nv, dist[pa, v]), _bw(bw, a, i + 1), dist[v, qa])
-        sb = _cat(_cat(_fw(fw, b, j - 1), nu, dist[pb, u]), _bw(bw, b, j + 1), dist[u, qb])
+    if mtype == SWAP:
+        nv = node_segment(problem, v)
+        pa, qa = routes[a, i - 1], routes[a, i + 1]
+        pb, qb = routes[b, j - 1], routes[b, j + 1]
+        sa = cat(cat(load(fw, a, i - 1), nv, dist[pa, v]), load(bw, a, i + 1), dist[v, qa])
+        sb = cat(cat(load(fw, b, j - 1), nu, dist[pb, u]), load(bw, b, j + 1), dist[u, qb])
         return True, sa, sb
-    if mtype == 3:  # 2-opt*: A[..u] + B[v..], B[..v-1] + A[u+1..]
-        sa = _cat(_fw(fw, a, i), _bw(bw, b, j), dist[u, v])
-        sb = _cat(_fw(fw, b, j - 1), _bw(bw, a, i + 1), dist[routes[b, j - 1], routes[a, i + 1]])
+    if mtype == TWO_OPT:  # 2-opt*: A[..u] + B[v..], B[..v-1] + A[u+1..]
+        sa = cat(load(fw, a, i), load(bw, b, j), dist[u, v])
+        sb = cat(load(fw, b, j - 1), load(bw, a, i + 1), dist[routes[b, j - 1], routes[a, i + 1]])
         return True, sa, sb
-    if mtype == 4:  # u, succ(u) after v
-        if i + 1 > rlen[a]:
+    if mtype == OR_OPT:  # u, succ(u) after v
+        if i + 1 > sol.rlen[a]:
             return False, nu, nu
         x = routes[a, i + 1]
-        sb = _cat(
-            _cat(_fw(fw, b, j), pair, dist[v, u]), _bw(bw, b, j + 1), dist[x, routes[b, j + 1]]
-        )
+        after = dist[x, routes[b, j + 1]]
+        sb = cat(cat(load(fw, b, j), pair, dist[v, u]), load(bw, b, j + 1), after)
         return True, rem2, sb
     return False, nu, nu
 
 
+@njit(cache=True, inline="always")
+def _removal_pieces(problem, sol, u, a, i):  # type: ignore[no-untyped-def]
+    """``(nu, rem1, pair, rem2)`` of :func:`_inter_segments` for ``u`` at ``i`` of ``a``."""
+    routes, fw, bw, dist = sol.routes, sol.fw, sol.bw, problem.dist
+    nu = node_segment(problem, u)
+    rem1 = cat(load(fw, a, i - 1), load(bw, a, i + 1), dist[routes[a, i - 1], routes[a, i + 1]])
+    pair = nu
+    rem2 = nu
+    if i + 1 <= sol.rlen[a]:
+        x = routes[a, i + 1]
+        pair = cat(nu, node_segment(problem, x), dist[u, x])
+        rem2 = cat(load(fw, a, i - 1), load(bw, a, i + 2), dist[routes[a, i - 1], routes[a, i + 2]])
+    return nu, rem1, pair, rem2
+
+
+@njit(cache=True, inline="always")
+def _store_move(moves, u, kk, mtype, dc, dex, dtw):  # type: ignore[no-untyped-def]
+    moves.valid[u, kk, mtype] = True
+    moves.distance[u, kk, mtype] = dc
+    moves.excess[u, kk, mtype] = dex
+    moves.warp[u, kk, mtype] = dtw
+
+
 @njit(cache=True)
-def _copy_routes(routes, rlen, dst_routes, dst_rlen):
+def _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch):  # type: ignore[no-untyped-def]
+    """Deltas of the intra-route moves of ``u`` (at ``i``) towards the stop at ``j``."""
+    old = load(sol.fw, a, sol.rlen[a] + 1)
+    ex_old = max(0.0, old[Q] - problem.capacity)
+    for mtype in range(INTRA_MOVES):
+        lo, hi, nmid = intra_sequence(mtype, sol, a, i, j, scratch)
+        if nmid < 0:
+            continue
+        s = _seq_with_middle(problem, sol, a, lo, hi, scratch, nmid)
+        _store_move(
+            moves, u, kk, mtype,
+            s[C] - old[C], max(0.0, s[Q] - problem.capacity) - ex_old, s[TW] - old[TW],
+        )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _store_inter(problem, moves, u, kk, mtype, old_a, old_b, na, nb):  # type: ignore[no-untyped-def]
+    cap = problem.capacity
+    ex_ab = max(0.0, old_a[Q] - cap) + max(0.0, old_b[Q] - cap)
+    _store_move(
+        moves, u, kk, mtype,
+        na[C] + nb[C] - old_a[C] - old_b[C],
+        max(0.0, na[Q] - cap) + max(0.0, nb[Q] - cap) - ex_ab,
+        na[TW] + nb[TW] - old_a[TW] - old_b[TW],
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u):  # type: ignore[no-untyped-def]
+    """Re-evaluate the moves of ``u`` that touch a route changed by the last move."""
+    a = sol.route_of[u]
+    i = sol.pos_of[u]
+    K = nbrs.shape[1]
+    old_a = load(sol.fw, a, sol.rlen[a] + 1)
+    pieces = _removal_pieces(problem, sol, u, a, i)
+    for kk in range(K + 1):
+        if kk < K:
+            v = nbrs[u, kk]
+            b = sol.route_of[v]
+            j = sol.pos_of[v]
+            if not (dirty[a] or dirty[b]):
+                continue
+        else:
+            b = empty
+            j = 0
+        for mtype in range(NUM_MOVES):
+            moves.valid[u, kk, mtype] = False
+        if kk == K:
+            if empty < 0 or sol.rlen[a] == 1:
+                continue
+            # u alone on the empty route: depot -> u -> depot.
+            depot = node_segment(problem, 0)
+            alone = cat(cat(depot, pieces[0], problem.dist[0, u]), depot, problem.dist[u, 0])
+            old_b = load(sol.fw, b, sol.rlen[b] + 1)
+            _store_inter(problem, moves, u, kk, RELOCATE_EMPTY, old_a, old_b, pieces[1], alone)
+        elif b == a:
+            _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch)
+        else:
+            old_b = load(sol.fw, b, sol.rlen[b] + 1)
+            for mtype in range(INTRA_MOVES):
+                ok, na, nb = _inter_segments(problem, sol, mtype, a, i, b, j, u, pieces)
+                if ok:
+                    _store_inter(problem, moves, u, kk, mtype, old_a, old_b, na, nb)
+
+
+@njit(cache=True)
+def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch):  # type: ignore[no-untyped-def]
+    """Phase 1: re-evaluate every move that touches a route marked ``dirty``.
+
+    The cached deltas of all other moves are still exact; only their weighting changes,
+    which :func:`select_move` applies.
+    """
+    for u in range(1, problem.dist.shape[0]):
+        _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u)
+
+
+# --- phase 2: select ---------------------------------------------------------------------
+
+
+@njit(cache=True, inline="always")
+def _attribute(sol, memory, mtype, u, v, a, b, it):  # type: ignore[no-untyped-def]
+    """(is tabu, frequency) of the (customer, route) attributes an inter-route move adds."""
+    tabu, freq = memory.tabu, memory.freq
+    if mtype == SWAP:
+        return tabu[u, b] > it or tabu[v, a] > it, freq[u, b] + freq[v, a]
+    if mtype == TWO_OPT:
+        x = sol.routes[a, sol.pos_of[u] + 1]
+        if x != 0:
+            return tabu[v, a] > it or tabu[x, b] > it, freq[v, a] + freq[x, b]
+        return tabu[v, a] > it, freq[v, a] + 0.0
+    return tabu[u, b] > it, freq[u, b]
+
+
+@njit(cache=True)
+def select_move(problem, nbrs, sol, record, memory, moves, penalties, current, empty, it):  # type: ignore[no-untyped-def]
+    """Phase 2: the best admissible move under the current weights.
+
+    ``current`` is the (distance, excess, warp) of the solution. A tabu move is admissible
+    when it gives a new best feasible solution (aspiration); non-improving inter-route
+    moves pay the frequency penalty. Returns ``(code, u, v)``, code ``-1`` when every move
+    is tabu or void.
+    """
+    alpha = penalties.weights[0]
+    beta = penalties.weights[1]
+    tot_c, tot_ex, tot_tw = current
+    K = nbrs.shape[1]
+    best_val = _INF
+    bm, bu, bv = -1, -1, -1
+    div_base = penalties.diversification * tot_c * penalties.scale / (it + 1.0)
+    for u in range(1, problem.dist.shape[0]):
+        a = sol.route_of[u]
+        for kk in range(K + 1):
+            if kk < K:
+                v = nbrs[u, kk]
+                b = sol.route_of[v]
+            else:
+                v = empty
+                b = empty
+            for mtype in range(NUM_MOVES):
+                if not moves.valid[u, kk, mtype]:
+                    continue
+                dc = moves.distance[u, kk, mtype]
+                dex = moves.excess[u, kk, mtype]
+                dtw = moves.warp[u, kk, mtype]
+                d = dc + alpha * dex + beta * dtw
+                if d >= best_val:
+                    continue  # the diversification term only adds: it cannot win
+                feas = tot_ex + dex <= SEARCH_EPS and tot_tw + dtw <= SEARCH_EPS
+                aspired = feas and tot_c + dc < record.best_cost[0] - SEARCH_EPS
+                if b == a:
+                    if memory.tabu[u, a] > it and not aspired:
+                        continue
+                else:
+                    is_tabu, fr = _attribute(sol, memory, mtype, u, v, a, b, it)
+                    if is_tabu and not aspired:
+                        continue
+                    if d >= 0.0 and not aspired:
+                        d += div_base * fr
+                if d < best_val:
+                    best_val = d
+                    bm, bu, bv = mtype, u, v
+    return bm, bu, bv
+
+
+# --- phase 3: apply ----------------------------------------------------------------------
+
+
+@njit(cache=True)
+def _relocate(sol, memory, mtype, a, i, b, j, it, tenure, newa, newb):  # type: ignore[no-untyped-def]
+    """Sequences after moving ``u`` (or ``u`` and its successor) from ``a`` into ``b``."""
+    routes = sol.routes
+    la, lb = sol.rlen[a], sol.rlen[b]
+    cnt = 2 if mtype == OR_OPT else 1
+    na = 0
+    for p in range(0, la + 2):
+        if p < i or p >= i + cnt:
+            newa[na] = routes[a, p]
+            na += 1
+    if mtype == RELOCATE_AFTER or mtype == OR_OPT:
+        ins = j + 1
+    elif mtype == RELOCATE_BEFORE:
+        ins = j
+    else:
+        ins = 1
+    nb = 0
+    for p in range(0, lb + 2):
+        if p == ins:
+            for t in range(cnt):
+                newb[nb] = routes[a, i + t]
+                nb += 1
+        newb[nb] = routes[b, p]
+        nb += 1
+    for t in range(cnt):
+        c = routes[a, i + t]
+        memory.tabu[c, a] = it + tenure
+        memory.freq[c, b] += 1.0
+    return na, nb
+
+
+@njit(cache=True)
+def _swap(sol, memory, a, i, b, j, it, tenure, newa, newb):  # type: ignore[no-untyped-def]
+    """Sequences after ``u`` (at ``i`` of ``a``) and ``v`` (at ``j`` of ``b``) swap routes."""
+    routes = sol.routes
+    u, v = routes[a, i], routes[b, j]
+    na = _copy_run(routes, a, 0, sol.rlen[a] + 2, newa, 0)
+    newa[i] = v
+    nb = _copy_run(routes, b, 0, sol.rlen[b] + 2, newb, 0)
+    newb[j] = u
+    memory.tabu[u, a] = it + tenure
+    memory.tabu[v, b] = it + tenure
+    memory.freq[u, b] += 1.0
+    memory.freq[v, a] += 1.0
+    return na, nb
+
+
+@njit(cache=True)
+def _two_opt_star(sol, memory, a, i, b, j, it, tenure, newa, newb):  # type: ignore[no-untyped-def]
+    """Sequences after exchanging the tails of ``a`` (after ``i``) and ``b`` (from ``j``)."""
+    routes = sol.routes
+    x = routes[a, i + 1]
+    v = routes[b, j]
+    na = _copy_run(routes, a, 0, i + 1, newa, 0)
+    na = _copy_run(routes, b, j, sol.rlen[b] + 2, newa, na)
+    nb = _copy_run(routes, b, 0, j, newb, 0)
+    nb = _copy_run(routes, a, i + 1, sol.rlen[a] + 2, newb, nb)
+    if x != 0:
+        memory.tabu[x, a] = it + tenure
+        memory.freq[x, b] += 1.0
+    memory.tabu[v, b] = it + tenure
+    memory.freq[v, a] += 1.0
+    return na, nb
+
+
+@njit(cache=True)
+def _write_route(sol, r, seq, n):  # type: ignore[no-untyped-def]
+    for p in range(n):
+        sol.routes[r, p] = seq[p]
+    sol.rlen[r] = n - 2
+
+
+@njit(cache=True)
+def apply_move(problem, sol, memory, mtype, u, v, it, tenure, scratch):  # type: ignore[no-untyped-def]
+    """Phase 3: apply move ``(mtype, u, v)`` and mark its attributes tabu.
+
+    Returns the two route slots it changed (the same slot twice for an intra-route move).
+    """
+    a = sol.route_of[u]
+    i = sol.pos_of[u]
+    if mtype == RELOCATE_EMPTY:
+        b, j = v, 0
+    else:
+        b, j = sol.route_of[v], sol.pos_of[v]
+    if a == b:
+        lo, hi, nmid = intra_sequence(mtype, sol, a, i, j, scratch)
+        for k in range(nmid):
+            sol.routes[a, lo + k] = scratch[k]
+        memory.tabu[u, a] = it + max(1, tenure // 2)
+        update_route(problem, sol, a)
+        return a, b
+    size = sol.rlen[a] + sol.rlen[b] + 2
+    newa = np.empty(size, dtype=np.int64)
+    newb = np.empty(size, dtype=np.int64)
+    if mtype == SWAP:
+        na, nb = _swap(sol, memory, a, i, b, j, it, tenure, newa, newb)
+    elif mtype == TWO_OPT:
+        na, nb = _two_opt_star(sol, memory, a, i, b, j, it, tenure, newa, newb)
+    else:
+        na, nb = _relocate(sol, memory, mtype, a, i, b, j, it, tenure, newa, newb)
+    _write_route(sol, a, newa, na)
+    _write_route(sol, b, newb, nb)
+    update_route(problem, sol, a)
+    update_route(problem, sol, b)
+    return a, b
+
+
+# --- phase 4: record and weights ---------------------------------------------------------
+
+
+@njit(cache=True)
+def _copy_routes(routes, rlen, dst_routes, dst_rlen):  # type: ignore[no-untyped-def]
     """Copy the node sequences (only; not the segment data) of every route slot."""
     for r in range(routes.shape[0]):
         dst_rlen[r] = rlen[r]
@@ -263,381 +609,83 @@ def _copy_routes(routes, rlen, dst_routes, dst_rlen):
 
 
 @njit(cache=True)
-def tabu_iterations(
-    n_iters,
-    it0,
-    routes,
-    rlen,
-    route_of,
-    pos_of,
-    fw,
-    bw,
-    best_routes,
-    best_rlen,
-    best_cost,
-    walk_routes,
-    walk_rlen,
-    tabu,
-    freq,
-    moves,
-    params,
-    tenure_draws,
-    nbrs,
-    dist,
-    ready,
-    due,
-    service,
-    demand,
-    cap,
-    max_routes_used,
-    last_improvement,
-    restart_after,
-):
-    """Run up to ``n_iters`` tabu-search iterations on the state arrays, in place.
+def update_record(problem, sol, record, current, used):  # type: ignore[no-untyped-def]
+    """Phase 4a: keep the solution as the walk's best and the best; True on a new best."""
+    dist, excess, warp = current
+    if excess > SEARCH_EPS or warp > SEARCH_EPS or used > problem.max_routes:
+        return False
+    if dist < record.walk_cost[0] - SEARCH_EPS:
+        record.walk_cost[0] = dist
+        _copy_routes(sol.routes, sol.rlen, record.walk_routes, record.walk_rlen)
+    if dist < record.best_cost[0] - SEARCH_EPS:
+        record.best_cost[0] = dist
+        _copy_routes(sol.routes, sol.rlen, record.best_routes, record.best_rlen)
+        return True
+    return False
 
-    The kernel stops early at the iteration where a restart is due (``restart_after``
-    iterations without a new best) or where no move is admissible, so that restarts happen
-    at the same iteration however the caller splits a run into chunks: a run is a function
-    of its seed and iteration count only.
+
+@njit(cache=True)
+def adapt_weights(penalties, excess, warp):  # type: ignore[no-untyped-def]
+    """Phase 4b: raise a violated constraint's weight, lower a kept one's (bounded)."""
+    w, f = penalties.weights, 1.0 + penalties.step
+    w[0] = min(w[0] * f, 1e4) if excess > SEARCH_EPS else max(w[0] / f, 1e-2)
+    w[1] = min(w[1] * f, 1e4) if warp > SEARCH_EPS else max(w[1] / f, 1e-2)
+
+
+@njit(cache=True)
+def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedule):  # type: ignore[no-untyped-def]
+    """Run up to ``schedule.iterations`` tabu-search iterations, in place.
+
+    The kernel stops early at the iteration where a restart is due
+    (``schedule.restart_after`` iterations without a new best) or where no move is
+    admissible, so that restarts happen at the same iteration however the caller splits a
+    run into chunks: a run is a function of its seed and iteration count only.
 
     Parameters
     ----------
-    n_iters
-        Iterations to run.
-    it0
-        Global number of the first iteration (tabu and frequency memories use it).
-    best_routes, best_rlen, best_cost
-        Best feasible solution so far (``best_cost[0]`` its distance, ``inf`` when none);
-        updated in place.
-    walk_routes, walk_rlen
-        Best feasible solution since the last restart (``best_cost[1]`` its distance): the
-        candidate that the restart's acceptance test may continue from.
-    tabu
-        ``(N, R)``: iteration until which customer ``c`` may not be put in route ``r``.
-    freq
-        ``(N, R)``: how often ``c`` was put in ``r`` (long-term diversification memory).
-    moves
-        ``(4, N, K+1, 6)`` scratch memory of move deltas (distance, capacity excess, time
-        warp, valid flag), kept between iterations so that only moves touching a changed
-        route are re-evaluated (move codes: see the module docstring).
-    params
-        ``[alpha, beta, delta, lambda_div, n_sqrt_m_scale]``; ``alpha`` and ``beta`` (the
-        penalty weights) are updated in place.
-    tenure_draws
-        Pre-drawn tabu tenures of iterations ``it0, it0 + 1, ...`` (see
-        ``TabuEngine._tenures``), so that the kernel needs no random state of its own.
+    problem
+        :class:`hqts.segments.Problem`.
     nbrs
         ``(N, K)`` granular neighbour lists.
-    max_routes_used
-        Slot limit: the number of vehicles.
-    last_improvement
-        Global number of the iteration of the last new best (or of the last restart).
-    restart_after
-        Iterations without a new best after which the kernel returns for a restart.
+    sol, record, memory, moves, penalties, schedule
+        See the module docstring; all but ``schedule`` are updated in place.
 
     Returns
     -------
     improvements : int
         Number of iterations in which the best feasible solution improved.
     steps : int
-        Iterations run (fewer than ``n_iters`` when a restart is due or no move is
+        Iterations run (fewer than ``schedule.iterations`` when a restart is due or no move is
         admissible).
     last_improvement : int
         Updated global number of the iteration of the last new best; when no move is
         admissible, ``restart_after`` iterations before the current one, so that the caller
         restarts.
     """
-    R = routes.shape[0]
-    n_nodes = dist.shape[0]
-    K = nbrs.shape[1]
-    scratch = np.empty(routes.shape[1], dtype=np.int64)
+    scratch = np.empty(sol.routes.shape[1], dtype=np.int64)
+    dirty = np.ones(sol.rlen.shape[0], dtype=np.bool_)
     improvements = 0
-    alpha = params[0]
-    beta = params[1]
-    delta_w = params[2]
-    lam = params[3]
-    divscale = params[4]
-
-    n_mt = 6
-    mv_dc = moves[0]
-    mv_dex = moves[1]
-    mv_dtw = moves[2]
-    mv_ok = moves[3]
-    dirty = np.ones(R, dtype=np.bool_)
     steps = 0
-    for step in range(n_iters):
-        it = it0 + step
+    last = schedule.last_improvement
+    for step in range(schedule.iterations):
+        it = schedule.first + step
         steps = step + 1
-        # Totals of the current solution.
-        tot_c = 0.0
-        tot_ex = 0.0
-        tot_tw = 0.0
-        empty = -1
-        for r in range(R):
-            m = rlen[r] + 1
-            tot_c += fw[r, m, 4]
-            tot_ex += max(0.0, fw[r, m, 5] - cap)
-            tot_tw += fw[r, m, 1]
-            if rlen[r] == 0 and empty < 0:
-                empty = r
-
-        # Phase 1: re-evaluate the moves that touch a route changed by the last move. The
-        # cached (distance, excess, warp) deltas of all other moves are still exact; only
-        # their weighting changes, which phase 2 applies.
-        for u in range(1, n_nodes):
-            a = route_of[u]
-            i = pos_of[u]
-            ma = rlen[a] + 1
-            sa_old = _fw(fw, a, ma)
-            ex_a = max(0.0, sa_old[5] - cap)
-            # Pieces of route a that every neighbour's relocation of u shares.
-            nu = _node(u, ready, due, service, demand)
-            rem1 = _cat(
-                _fw(fw, a, i - 1), _bw(bw, a, i + 1), dist[routes[a, i - 1], routes[a, i + 1]]
-            )
-            pair = nu
-            rem2 = nu
-            if i + 1 <= rlen[a]:
-                x = routes[a, i + 1]
-                pair = _cat(nu, _node(x, ready, due, service, demand), dist[u, x])
-                rem2 = _cat(
-                    _fw(fw, a, i - 1), _bw(bw, a, i + 2), dist[routes[a, i - 1], routes[a, i + 2]]
-                )
-            for kk in range(K + 1):
-                if kk < K:
-                    v = nbrs[u, kk]
-                    b = route_of[v]
-                    j = pos_of[v]
-                    if not (dirty[a] or dirty[b]):
-                        continue
-                else:
-                    for mtype in range(n_mt):
-                        mv_ok[u, kk, mtype] = 0
-                    if empty < 0 or rlen[a] == 1:
-                        continue
-                    b = empty
-                    j = 0
-                for mtype in range(n_mt):
-                    mv_ok[u, kk, mtype] = 0
-                if b == a:
-                    for mtype in range(5):
-                        lo, hi, nmid = _intra_sequence(mtype, a, i, j, routes, rlen, scratch)
-                        if nmid < 0:
-                            continue
-                        s = _seq_with_middle(
-                            a, lo, hi, scratch, nmid, routes, fw, bw, dist, ready, due, service,
-                            demand,
-                        )  # fmt: skip
-                        mv_ok[u, kk, mtype] = 1
-                        mv_dc[u, kk, mtype] = s[4] - sa_old[4]
-                        mv_dex[u, kk, mtype] = max(0.0, s[5] - cap) - ex_a
-                        mv_dtw[u, kk, mtype] = s[1] - sa_old[1]
-                    continue
-                mb = rlen[b] + 1
-                sb_old = _fw(fw, b, mb)
-                ex_ab = ex_a + max(0.0, sb_old[5] - cap)
-                for mtype in range(n_mt):
-                    if kk == K:
-                        if mtype != 5:
-                            continue
-                        na = rem1
-                        nb = _cat(
-                            _cat(_node(0, ready, due, service, demand),
-                                 _node(u, ready, due, service, demand), dist[0, u]),
-                            _node(0, ready, due, service, demand), dist[u, 0],
-                        )  # fmt: skip
-                        ok = True
-                    else:
-                        if mtype == 5:
-                            continue
-                        ok, na, nb = _inter_segments(
-                            mtype, a, i, b, j, u, nu, rem1, pair, rem2, routes, rlen, fw, bw,
-                            dist, ready, due, service, demand,
-                        )  # fmt: skip
-                    if not ok:
-                        continue
-                    mv_ok[u, kk, mtype] = 1
-                    mv_dc[u, kk, mtype] = na[4] + nb[4] - sa_old[4] - sb_old[4]
-                    mv_dex[u, kk, mtype] = max(0.0, na[5] - cap) + max(0.0, nb[5] - cap) - ex_ab
-                    mv_dtw[u, kk, mtype] = na[1] + nb[1] - sa_old[1] - sb_old[1]
-
-        # Phase 2: choose the best admissible move under the current weights.
-        best_val = _INF
-        bm = -1
-        bu = -1
-        bv = -1
-        div_base = lam * tot_c * divscale / (it + 1.0)
-        for u in range(1, n_nodes):
-            a = route_of[u]
-            for kk in range(K + 1):
-                if kk < K:
-                    v = nbrs[u, kk]
-                    b = route_of[v]
-                else:
-                    v = empty
-                    b = empty
-                for mtype in range(n_mt):
-                    if mv_ok[u, kk, mtype] == 0:
-                        continue
-                    dc = mv_dc[u, kk, mtype]
-                    dex = mv_dex[u, kk, mtype]
-                    dtw = mv_dtw[u, kk, mtype]
-                    d = dc + alpha * dex + beta * dtw
-                    if d >= best_val:
-                        continue  # the diversification term only adds: it cannot win
-                    feas = tot_ex + dex <= _EPS and tot_tw + dtw <= _EPS
-                    aspired = feas and tot_c + dc < best_cost[0] - _EPS
-                    if b == a:
-                        if tabu[u, a] > it and not aspired:
-                            continue
-                    else:
-                        if mtype == 2:
-                            is_tabu = tabu[u, b] > it or tabu[v, a] > it
-                            fr = freq[u, b] + freq[v, a]
-                        elif mtype == 3:
-                            x = routes[a, pos_of[u] + 1]
-                            is_tabu = tabu[v, a] > it or (x != 0 and tabu[x, b] > it)
-                            fr = freq[v, a] + (freq[x, b] if x != 0 else 0.0)
-                        else:
-                            is_tabu = tabu[u, b] > it
-                            fr = freq[u, b]
-                        if is_tabu and not aspired:
-                            continue
-                        if d >= 0.0 and not aspired:
-                            d += div_base * fr
-                    if d < best_val:
-                        best_val = d
-                        bm = mtype
-                        bu = u
-                        bv = v
-
-        if bm < 0:
-            # Stuck (every move tabu or void): end the chunk here; the caller restarts.
-            params[0] = alpha
-            params[1] = beta
-            return improvements, steps, it - restart_after
-        # Apply the chosen move.
-        a = route_of[bu]
-        i = pos_of[bu]
-        tenure = tenure_draws[step]
-        if bm == 5:
-            b = bv
-            j = 0
-        else:
-            b = route_of[bv]
-            j = pos_of[bv]
-        if a == b:
-            lo, hi, nmid = _intra_sequence(bm, a, i, j, routes, rlen, scratch)
-            for k in range(nmid):
-                routes[a, lo + k] = scratch[k]
-            tabu[bu, a] = it + max(1, tenure // 2)
-            update_route(
-                a, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand
-            )
-        else:
-            la = rlen[a]
-            lb = rlen[b]
-            newa = np.empty(la + lb + 2, dtype=np.int64)
-            newb = np.empty(la + lb + 2, dtype=np.int64)
-            na_ = 0
-            nb_ = 0
-            if bm == 0 or bm == 1 or bm == 5 or bm == 4:
-                cnt = 2 if bm == 4 else 1
-                for p in range(0, la + 2):
-                    if p < i or p >= i + cnt:
-                        newa[na_] = routes[a, p]
-                        na_ += 1
-                ins = j + 1 if (bm == 0 or bm == 4) else (j if bm == 1 else 1)
-                for p in range(0, lb + 2):
-                    if p == ins:
-                        for t in range(cnt):
-                            newb[nb_] = routes[a, i + t]
-                            nb_ += 1
-                    newb[nb_] = routes[b, p]
-                    nb_ += 1
-                for t in range(cnt):
-                    c = routes[a, i + t]
-                    tabu[c, a] = it + tenure
-                    freq[c, b] += 1.0
-            elif bm == 2:
-                v = routes[b, j]
-                for p in range(0, la + 2):
-                    newa[na_] = v if p == i else routes[a, p]
-                    na_ += 1
-                for p in range(0, lb + 2):
-                    newb[nb_] = bu if p == j else routes[b, p]
-                    nb_ += 1
-                tabu[bu, a] = it + tenure
-                tabu[v, b] = it + tenure
-                freq[bu, b] += 1.0
-                freq[v, a] += 1.0
-            else:  # 2-opt*
-                x = routes[a, i + 1]
-                v = routes[b, j]
-                for p in range(0, i + 1):
-                    newa[na_] = routes[a, p]
-                    na_ += 1
-                for p in range(j, lb + 2):
-                    newa[na_] = routes[b, p]
-                    na_ += 1
-                for p in range(0, j):
-                    newb[nb_] = routes[b, p]
-                    nb_ += 1
-                for p in range(i + 1, la + 2):
-                    newb[nb_] = routes[a, p]
-                    nb_ += 1
-                if x != 0:
-                    tabu[x, a] = it + tenure
-                    freq[x, b] += 1.0
-                tabu[v, b] = it + tenure
-                freq[v, a] += 1.0
-            for p in range(na_):
-                routes[a, p] = newa[p]
-            rlen[a] = na_ - 2
-            for p in range(nb_):
-                routes[b, p] = newb[p]
-            rlen[b] = nb_ - 2
-            update_route(
-                a, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand
-            )
-            update_route(
-                b, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand
-            )
-
+        dist, excess, warp, empty, _ = totals(problem, sol)
+        evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch)
+        mtype, u, v = select_move(
+            problem, nbrs, sol, record, memory, moves, penalties, (dist, excess, warp), empty, it
+        )
+        if mtype < 0:
+            return improvements, steps, it - schedule.restart_after
+        a, b = apply_move(problem, sol, memory, mtype, u, v, it, schedule.tenures[step], scratch)
         dirty[:] = False
         dirty[a] = True
         dirty[b] = True
-        # New totals; best-solution and penalty-weight updates.
-        tot_c = 0.0
-        tot_ex = 0.0
-        tot_tw = 0.0
-        used = 0
-        for r in range(R):
-            m = rlen[r] + 1
-            tot_c += fw[r, m, 4]
-            tot_ex += max(0.0, fw[r, m, 5] - cap)
-            tot_tw += fw[r, m, 1]
-            if rlen[r] > 0:
-                used += 1
-        if tot_ex <= _EPS and tot_tw <= _EPS and used <= max_routes_used:
-            if tot_c < best_cost[1] - _EPS:
-                best_cost[1] = tot_c
-                _copy_routes(routes, rlen, walk_routes, walk_rlen)
-            if tot_c < best_cost[0] - _EPS:
-                best_cost[0] = tot_c
-                _copy_routes(routes, rlen, best_routes, best_rlen)
-                improvements += 1
-                last_improvement = it
-        if tot_ex > _EPS:
-            alpha = min(alpha * (1.0 + delta_w), 1e4)
-        else:
-            alpha = max(alpha / (1.0 + delta_w), 1e-2)
-        if tot_tw > _EPS:
-            beta = min(beta * (1.0 + delta_w), 1e4)
-        else:
-            beta = max(beta / (1.0 + delta_w), 1e-2)
-        if it - last_improvement >= restart_after:
+        dist, excess, warp, _, used = totals(problem, sol)
+        if update_record(problem, sol, record, (dist, excess, warp), used):
+            improvements += 1
+            last = it
+        adapt_weights(penalties, excess, warp)
+        if it - last >= schedule.restart_after:
             break
-    params[0] = alpha
-    params[1] = beta
-    return improvements, steps, last_improvement
+    return improvements, steps, last

@@ -31,10 +31,9 @@ from hqts.search.tabu import TabuEngine, TabuParams
 class MultiStart:
     """Tabu trajectories sharing one iteration budget, in fixed turns.
 
-    It has the interface the pipeline uses of :class:`TabuEngine` (``run``, ``best``,
-    ``best_cost``, ``best_routes``, ``state``, ``iteration``, ``replace_best_route``), so
-    that the routing phase, the repair and the cache work on the incumbent's best solution
-    as they would on a single engine's.
+    It implements :class:`hqts.search.protocol.SearchEngine` on the incumbent, so that the
+    routing phase, the repair and the cache work on the incumbent's best solution as they
+    would on a single engine's.
 
     Parameters
     ----------
@@ -75,26 +74,32 @@ class MultiStart:
         self.stall = params.stall_restarts * self.engines[0].restart_after
         self._last_global = 0
 
-    # The parts of the TabuEngine interface that the pipeline reads: the incumbent's.
+    # hqts.search.protocol.SearchEngine: the incumbent's best solution.
     @property
     def best(self) -> SearchState:
         return self.engines[self.incumbent].best
 
     @property
-    def best_cost(self) -> np.ndarray:
-        return self.engines[self.incumbent].best_cost
+    def best_distance(self) -> float:
+        return self.engines[self.incumbent].best_distance
 
     @property
     def best_routes(self) -> list[tuple[int, ...]]:
         return self.engines[self.incumbent].best_routes
 
     @property
-    def state(self) -> SearchState:
-        return self.engines[self.incumbent].state
+    def trajectories(self) -> int:
+        return self.started
 
-    def replace_best_route(self, slot: int, customers: tuple[int, ...], distance: float) -> None:
+    def best_slots(self) -> list[tuple[int, tuple[int, ...]]]:
+        return self.engines[self.incumbent].best_slots()
+
+    def current_routes(self) -> list[tuple[int, ...]]:
+        return self.engines[self.incumbent].current_routes()
+
+    def replace_best_route(self, slot: int, customers: tuple[int, ...]) -> None:
         """Put a shorter order of the same customers into the incumbent's best solution."""
-        self.engines[self.incumbent].replace_best_route(slot, customers, distance)
+        self.engines[self.incumbent].replace_best_route(slot, customers)
 
     def run(self, iterations: int) -> int:
         """Run ``iterations`` iterations in turns; return how many turns improved the best overall.
@@ -107,11 +112,11 @@ class MultiStart:
             k = (self.iteration // self.turn) % len(self.engines)
             n_it = min(left, self.turn - self.iteration % self.turn)
             engine = self.engines[k]
-            before = float(self.best_cost[0])
+            before = self.best_distance
             engine.run(n_it)
             self.iteration += n_it
             left -= n_it
-            if engine.best_cost[0] < before:
+            if engine.best_distance < before:
                 # Ties stay with the incumbent, whose routes the routing phase has seen.
                 self.incumbent = k
                 self._last_global = self.iteration

@@ -19,8 +19,9 @@ from numpy.typing import NDArray
 
 from hqts.instance import Instance
 from hqts.search.kernels import update_route
-from hqts.search.segments import merge
 from hqts.search.state import SearchState
+from hqts.segments import TW, C, Q, cat, load, node_segment, problem_of
+from hqts.tolerances import SEARCH_EPS
 
 _BLINK = 0.01
 # An insertion that breaks a window or the capacity costs _INFEASIBLE plus this much per
@@ -30,11 +31,24 @@ _INFEASIBLE = 1e9
 
 
 @njit(cache=True)
-def _insert_all(
-    order, blinks, blink, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand,
-    cap, max_routes,
-):  # fmt: skip
+def _position_cost(problem, sol, r, p, c, old):  # type: ignore[no-untyped-def]
+    """Penalized cost of putting ``c`` between positions ``p`` and ``p+1`` of route ``r``."""
+    a = sol.routes[r, p]
+    b = sol.routes[r, p + 1]
+    s = cat(cat(load(sol.fw, r, p), node_segment(problem, c), problem.dist[a, c]),
+            load(sol.bw, r, p + 1), problem.dist[c, b])  # fmt: skip
+    cap = problem.capacity
+    pen = s[C] - old[C]
+    viol = s[TW] + max(0.0, s[Q] - cap) - (old[TW] + max(0.0, old[Q] - cap))
+    if viol > SEARCH_EPS:  # lexicographic: any feasible position comes first
+        pen += _INFEASIBLE + _PENALTY * viol
+    return pen
+
+
+@njit(cache=True)
+def _insert_all(problem, sol, order, blinks, blink):  # type: ignore[no-untyped-def]
     """Insert the customers of ``order`` one by one at their cheapest penalized position."""
+    routes, rlen = sol.routes, sol.rlen
     R = routes.shape[0]
     draw = 0
     for c in order:
@@ -50,30 +64,15 @@ def _insert_all(
         bp = -1
         for r in range(R):
             m = rlen[r]
-            if m == 0 and (r != empty or used >= max_routes):
+            if m == 0 and (r != empty or used >= problem.max_routes):
                 continue
-            old = fw[r, m + 1]
-            old_viol = old[1] + max(0.0, old[5] - cap)
+            old = load(sol.fw, r, m + 1)
             for p in range(m + 1):
                 if blinks[draw % blinks.shape[0]] < blink:
                     draw += 1
                     continue
                 draw += 1
-                a = routes[r, p]
-                b = routes[r, p + 1]
-                s = merge(
-                    fw[r, p, 0], fw[r, p, 1], fw[r, p, 2], fw[r, p, 3], fw[r, p, 4], fw[r, p, 5],
-                    service[c], 0.0, ready[c], due[c], 0.0, demand[c], dist[a, c],
-                )  # fmt: skip
-                s = merge(
-                    s[0], s[1], s[2], s[3], s[4], s[5],
-                    bw[r, p + 1, 0], bw[r, p + 1, 1], bw[r, p + 1, 2], bw[r, p + 1, 3],
-                    bw[r, p + 1, 4], bw[r, p + 1, 5], dist[c, b],
-                )  # fmt: skip
-                pen = s[4] - old[4]
-                viol = s[1] + max(0.0, s[5] - cap) - old_viol
-                if viol > 1e-7:  # lexicographic: any feasible position comes first
-                    pen += _INFEASIBLE + _PENALTY * viol
+                pen = _position_cost(problem, sol, r, p, c, old)
                 if pen < best:
                     best = pen
                     br = r
@@ -90,7 +89,7 @@ def _insert_all(
         routes[br, bp + 1] = c
         rlen[br] = m + 1
         routes[br, m + 2] = 0
-        update_route(br, routes, rlen, route_of, pos_of, fw, bw, dist, ready, due, service, demand)
+        update_route(problem, sol, br)
 
 
 def string_removal(
@@ -172,12 +171,7 @@ def recreate(
     else:
         arr = arr[np.argsort(instance.distance[0, arr], kind="stable")]
     blinks = rng.random(len(arr) * (instance.num_nodes + len(state.rlen)) + 1)
-    _insert_all(
-        arr, blinks, blink, state.routes, state.rlen, state.route_of, state.pos_of, state.fw,
-        state.bw,
-        instance.distance, instance.ready, instance.due, instance.service, instance.demand,
-        float(instance.capacity), int(instance.num_vehicles),
-    )  # fmt: skip
+    _insert_all(problem_of(instance), state.arrays(), arr, blinks, blink)
 
 
 def closest_customers(instance: Instance) -> NDArray[np.int64]:

@@ -9,8 +9,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqts.instance import Instance
-from hqts.search.kernels import update_route
-from hqts.search.segments import NFIELDS
+from hqts.search.kernels import Solution, update_route
+from hqts.segments import NFIELDS, TW, C, Q, problem_of
 
 
 def granular_neighbours(instance: Instance, k: int) -> NDArray[np.int64]:
@@ -73,16 +73,19 @@ class SearchState:
         st.refresh_all(instance)
         return st
 
+    def arrays(self) -> Solution:
+        """The kernels' view of this state (the same arrays, not copies)."""
+        return Solution(self.routes, self.rlen, self.route_of, self.pos_of, self.fw, self.bw)
+
     def refresh(self, instance: Instance, r: int) -> None:
-        update_route(
-            r, self.routes, self.rlen, self.route_of, self.pos_of, self.fw, self.bw,
-            instance.distance, instance.ready, instance.due, instance.service, instance.demand,
-        )  # fmt: skip
+        """Rebuild slot ``r``'s segment data and positions from its node sequence."""
+        update_route(problem_of(instance), self.arrays(), r)
 
     def refresh_all(self, instance: Instance) -> None:
         """Rebuild every slot's derived arrays from its node sequence."""
+        problem, sol = problem_of(instance), self.arrays()
         for r in range(len(self.rlen)):
-            self.refresh(instance, r)
+            update_route(problem, sol, r)
 
     def set_route(self, instance: Instance, r: int, customers: Sequence[int]) -> None:
         """Replace the order of slot ``r`` (used by the routing phase)."""
@@ -91,12 +94,13 @@ class SearchState:
         self.rlen[r] = len(customers)
         self.refresh(instance, r)
 
+    def route(self, r: int) -> tuple[int, ...]:
+        """The customers of slot ``r``, in order."""
+        return tuple(int(c) for c in self.routes[r, 1 : self.rlen[r] + 1])
+
     def route_list(self) -> list[tuple[int, ...]]:
         """All slots as tuples of customers (empty ones included)."""
-        return [
-            tuple(int(c) for c in self.routes[r, 1 : self.rlen[r] + 1])
-            for r in range(len(self.rlen))
-        ]
+        return [self.route(r) for r in range(len(self.rlen))]
 
     def copy(self) -> SearchState:
         return SearchState(
@@ -109,7 +113,7 @@ class SearchState:
         idx = self.rlen + 1
         last = self.fw[np.arange(len(self.rlen)), idx]
         return (
-            float(last[:, 4].sum()),
-            float(np.maximum(last[:, 5] - capacity, 0.0).sum()),
-            float(last[:, 1].sum()),
+            float(last[:, C].sum()),
+            float(np.maximum(last[:, Q] - capacity, 0.0).sum()),
+            float(last[:, TW].sum()),
         )

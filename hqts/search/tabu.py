@@ -12,11 +12,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hqts.construction import cheapest_insertion
 from hqts.instance import Instance
-from hqts.search.kernels import tabu_iterations
+from hqts.search.kernels import (
+    NUM_MOVES,
+    Memory,
+    MoveCache,
+    Penalties,
+    Record,
+    Schedule,
+    tabu_iterations,
+)
 from hqts.search.perturb import closest_customers, recreate, string_removal
-from hqts.search.segments import segment_of_route
 from hqts.search.state import SearchState, granular_neighbours
+from hqts.segments import problem_of
+from hqts.tolerances import SEARCH_EPS
 
 
 @dataclass(frozen=True)
@@ -89,12 +99,6 @@ class TabuParams:
             raise ValueError("stall_restarts must be >= 0")
 
 
-def _penalized(instance: Instance, seq: list[int]) -> float:
-    """Distance plus time warp and overload, the relaxed cost of an insertion."""
-    seg = segment_of_route(instance, seq)
-    return seg[4] + seg[1] + max(0.0, seg[5] - instance.capacity)
-
-
 class TabuEngine:
     """Runs tabu iterations on one solution, in compiled chunks.
 
@@ -126,21 +130,28 @@ class TabuEngine:
         self.params = params
         self.rng = rng
         n = instance.num_customers
+        self.problem = problem_of(instance)
         self.state = SearchState.from_routes(instance, initial, slots)
         self.best = self.state.copy()
         dist, ex, tw = self.state.totals(instance.capacity)
         used = int((self.state.rlen > 0).sum())
-        feasible = ex <= 1e-7 and tw <= 1e-7 and used <= instance.num_vehicles
-        self.best_cost = np.array([dist if feasible else math.inf] * 2)
+        feasible = ex <= SEARCH_EPS and tw <= SEARCH_EPS and used <= instance.num_vehicles
+        self._best_cost = np.array([dist if feasible else math.inf])
+        self._walk_cost = self._best_cost.copy()
         self.walk = self.state.copy()
         self.nbrs = granular_neighbours(instance, params.neighbours)
-        self.tabu = np.zeros((instance.num_nodes, slots), dtype=np.int64)
-        self.freq = np.zeros((instance.num_nodes, slots))
-        self.moves = np.zeros((4, instance.num_nodes, self.nbrs.shape[1] + 1, 6))
+        self.memory = Memory(
+            np.zeros((instance.num_nodes, slots), dtype=np.int64),
+            np.zeros((instance.num_nodes, slots)),
+        )
+        shape = (instance.num_nodes, self.nbrs.shape[1] + 1, NUM_MOVES)
+        self.moves = MoveCache(
+            np.zeros(shape), np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=np.bool_)
+        )
         self.tenure = params.tenure or max(5.0, 7.5 * math.log10(max(n, 2)))
         self.restart_after = params.restart_after or max(300, 5 * n)
-        self.weights = np.array(
-            [1.0, 1.0, params.penalty_step, params.diversification, math.sqrt(n * slots)]
+        self.penalties = Penalties(
+            np.ones(2), params.penalty_step, params.diversification, math.sqrt(n * slots)
         )
         self.iteration = 0
         self.last_improvement = 0
@@ -154,9 +165,30 @@ class TabuEngine:
         self._tenure_table = np.zeros(0, dtype=np.int64)
         self._tenure_base = 0  # iteration number of _tenure_table[0], minus one
 
+    # --- what the pipeline uses (hqts.search.protocol.SearchEngine) ---------------------
+
+    @property
+    def best_distance(self) -> float:
+        """Distance of the best feasible solution (``inf`` while there is none)."""
+        return float(self._best_cost[0])
+
     @property
     def best_routes(self) -> list[tuple[int, ...]]:
+        """The best feasible solution's routes (the start's while there is none)."""
         return [r for r in self.best.route_list() if r]
+
+    def best_slots(self) -> list[tuple[int, tuple[int, ...]]]:
+        """``(slot, customers)`` of every non-empty route of the best solution."""
+        return [(r, route) for r, route in enumerate(self.best.route_list()) if route]
+
+    def current_routes(self) -> list[tuple[int, ...]]:
+        """The routes of the solution the search is at (possibly infeasible)."""
+        return [r for r in self.state.route_list() if r]
+
+    @property
+    def trajectories(self) -> int:
+        """Trajectories started (always 1 for a single engine)."""
+        return 1
 
     def run(self, iterations: int) -> int:
         """Run ``iterations`` iterations, restarting where due; returns how many improved the best.
@@ -167,17 +199,18 @@ class TabuEngine:
         """
         total = 0
         done = 0
-        inst = self.instance
         while done < iterations:
             n_it = iterations - done
-            st, best = self.state, self.best
+            schedule = Schedule(
+                self.iteration + 1,
+                n_it,
+                self._tenures(self.iteration, n_it),
+                self.last_improvement,
+                self.restart_after,
+            )
             improvements, steps, last = tabu_iterations(
-                n_it, self.iteration + 1, st.routes, st.rlen, st.route_of, st.pos_of,
-                st.fw, st.bw, best.routes, best.rlen, self.best_cost,
-                self.walk.routes, self.walk.rlen, self.tabu, self.freq,
-                self.moves, self.weights, self._tenures(self.iteration, n_it), self.nbrs,
-                inst.distance, inst.ready, inst.due, inst.service, inst.demand, inst.capacity,
-                inst.num_vehicles, self.last_improvement, self.restart_after,
+                self.problem, self.nbrs, self.state.arrays(), self._record(), self.memory,
+                self.moves, self.penalties, schedule,
             )  # fmt: skip
             done += steps
             self.iteration += steps
@@ -185,12 +218,18 @@ class TabuEngine:
             if improvements:
                 total += improvements
                 # The best's derived arrays were not maintained by the kernel: rebuild them.
-                best.refresh_all(inst)
+                self.best.refresh_all(self.instance)
             if self.iteration - self.last_improvement >= self.restart_after:
                 self.restart()
         if total:
             self.best_iteration = self.iteration
         return total
+
+    def _record(self) -> Record:
+        best, walk = self.best, self.walk
+        return Record(
+            best.routes, best.rlen, self._best_cost, walk.routes, walk.rlen, self._walk_cost
+        )
 
     def _tenures(self, start: int, count: int) -> np.ndarray:
         """Tabu tenures of iterations ``start + 1 .. start + count``.
@@ -228,15 +267,14 @@ class TabuEngine:
         in a row, and on loose-window instances the solutions with fewer routes are the
         short ones.
         """
-        best, walk = self.best_cost
+        best, walk = self.best_distance, float(self._walk_cost[0])
         if math.isfinite(walk) and best < walk <= best * (1 + self.params.accept):
             self.walk.refresh_all(self.instance)
             self.state = self.walk.copy()
         elif math.isfinite(best):
             self.state = self.best.copy()
-        self.best_cost[1] = math.inf
-        self.weights[0] = 1.0
-        self.weights[1] = 1.0
+        self._walk_cost[0] = math.inf
+        self.penalties.weights[:] = 1.0
         self.restarts += 1
         if self.params.eliminate_routes and self.restarts % self.params.dissolve_every == 0:
             self._dissolve_route()
@@ -255,25 +293,15 @@ class TabuEngine:
         # One of the three shortest routes, chosen at random.
         used.sort(key=lambda r: (st.rlen[r], r))
         victim = used[int(self.rng.integers(min(3, len(used))))]
-        customers = [int(c) for c in st.routes[victim, 1 : st.rlen[victim] + 1]]
+        customers = list(st.route(victim))
         st.set_route(self.instance, victim, [])
-        routes = {r: [int(c) for c in st.routes[r, 1 : st.rlen[r] + 1]] for r in used}
-        del routes[victim]
-        inst = self.instance
-        for c in customers:
-            best = (math.inf, -1, -1)
-            for r, seq in routes.items():
-                base = _penalized(inst, seq)
-                for pos in range(len(seq) + 1):
-                    cost = _penalized(inst, seq[:pos] + [c] + seq[pos:]) - base
-                    if cost < best[0]:
-                        best = (cost, r, pos)
-            _, r, pos = best
-            routes[r].insert(pos, c)
-        for r, seq in routes.items():
-            st.set_route(inst, r, seq)
+        kept = [r for r in used if r != victim]
+        routes = [list(st.route(r)) for r in kept]
+        cheapest_insertion(self.instance, routes, customers)
+        for r, seq in zip(kept, routes, strict=True):
+            st.set_route(self.instance, r, seq)
 
-    def replace_best_route(self, slot: int, customers: tuple[int, ...], distance: float) -> None:
+    def replace_best_route(self, slot: int, customers: tuple[int, ...]) -> None:
         """Put a shorter order of the same customers into the best solution (routing phase)."""
         self.best.set_route(self.instance, slot, customers)
-        self.best_cost[0] = self.best.totals(self.instance.capacity)[0]
+        self._best_cost[0] = self.best.totals(self.instance.capacity)[0]
