@@ -29,7 +29,7 @@ from hqts.segments import (
     store,
 )
 from hqts.solution import Routes
-from hqts.tolerances import SEARCH_EPS
+from hqts.tolerances import FEASIBILITY_TOL
 
 
 @njit(cache=True)
@@ -55,7 +55,7 @@ def _savings_kernel(problem, order_i, order_j):  # type: ignore[no-untyped-def]
                 continue
             s = cat(load(seg, 0, ri), load(seg, 0, rj), problem.dist[i, j])
             full = cat(cat(dep, s, problem.dist[0, first[ri]]), dep, problem.dist[last[rj], 0])
-            if full[TW] > SEARCH_EPS:
+            if full[TW] > FEASIBILITY_TOL:
                 continue
             # Merge rj into ri.
             succ[i] = j

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 from typing import Literal
 
 from hqts.instance import Instance
+from hqts.tolerances import FEASIBILITY_TOL as TOL
 
 RepairStep = Literal["feasible", "swap", "2-opt", "3-opt", "none"]
-_EPS = 1e-6
 
 
 def route_lateness(instance: Instance, route: Sequence[int]) -> tuple[float, float]:
@@ -92,13 +92,13 @@ def _descend(instance: Instance, route: list[int], moves: Move, max_passes: int)
     best = route
     best_key = route_lateness(instance, best)
     for _ in range(max_passes):
-        if best_key[0] <= _EPS:
+        if best_key[0] <= TOL:
             break
         improved = False
         for cand in moves(best):
             key = route_lateness(instance, cand)
-            if key[0] < best_key[0] - _EPS or (
-                abs(key[0] - best_key[0]) <= _EPS and key[1] < best_key[1] - _EPS
+            if key[0] < best_key[0] - TOL or (
+                abs(key[0] - best_key[0]) <= TOL and key[1] < best_key[1] - TOL
             ):
                 best, best_key, improved = cand, key, True
         if not improved:
@@ -155,11 +155,11 @@ def fix_route(
     Paper §IV, Algorithm 1 "Fix Route Heuristic".
     """
     r = [int(c) for c in routed]
-    if route_lateness(instance, r)[0] <= _EPS:
+    if route_lateness(instance, r)[0] <= TOL:
         return RepairOutcome(tuple(r), "feasible", True)
     for step, moves in _STEPS:
         # Each step starts from the router's route, as in Algorithm 1.
         fixed = _descend(instance, r, moves, max_passes)
-        if route_lateness(instance, fixed)[0] <= _EPS:
+        if route_lateness(instance, fixed)[0] <= TOL:
             return RepairOutcome(tuple(fixed), step, False)
     return RepairOutcome(tuple(int(c) for c in before), "none", False)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 from dataclasses import asdict, dataclass, field
 
 from hqts.solution import Routes
@@ -97,18 +95,6 @@ class Result:
     @property
     def num_routes(self) -> int:
         return len(self.routes)
-
-    def stats_table(self) -> list[dict[str, object]]:
-        """The history as rows (elapsed_s, iteration, best_distance)."""
-        return [{"elapsed_s": t, "iteration": it, "best_distance": d} for t, it, d in self.history]
-
-    def history_csv(self) -> str:
-        """The statistics table as CSV text (round-trips through :func:`csv.DictReader`)."""
-        buf = io.StringIO()
-        w = csv.DictWriter(buf, fieldnames=["elapsed_s", "iteration", "best_distance"])
-        w.writeheader()
-        w.writerows(self.stats_table())
-        return buf.getvalue()
 
 
 def result_to_dict(

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hqts.cache import CachedRoute, RouteCache
-from hqts.construction import clarke_wright
+from hqts.construction import cheapest_insertion, clarke_wright
 from hqts.evaluation import check_solution, route_distance
 from hqts.instance import Instance
 from hqts.repair import fix_route, route_lateness
@@ -54,23 +54,14 @@ class Progress:
 ProgressCallback = Callable[[Progress], None]
 
 
-def _penalised(instance: Instance, route: Sequence[int]) -> float:
-    """Distance plus heavy penalties for lateness and overload: the cost of a relaxed route."""
-    if not route:
-        return 0.0
-    late, dist = route_lateness(instance, route)
-    load = float(instance.demand[list(route)].sum())
-    return dist + 1000.0 * late + 1000.0 * max(0.0, load - instance.capacity)
-
-
 def fit_to_fleet(instance: Instance, routes: Sequence[Sequence[int]]) -> list[list[int]]:
     """Make every customer appear once in at most ``num_vehicles`` routes.
 
     Customers missing from ``routes`` are inserted, repeated ones dropped after their first
     visit, and the smallest routes dissolved into the others while there are too many. Each
-    customer goes where it adds least to the relaxed cost (:func:`_penalised`), or onto a
-    route of its own while vehicles are left; the result may be infeasible, which the
-    penalized tabu search then repairs.
+    customer goes where it adds least to the relaxed cost, or onto a route of its own while
+    vehicles are left (:func:`hqts.construction.cheapest_insertion`); the result may be
+    infeasible, which the penalized tabu search then repairs.
     """
     seen: set[int] = set()
     out: list[list[int]] = []
@@ -83,20 +74,7 @@ def fit_to_fleet(instance: Instance, routes: Sequence[Sequence[int]]) -> list[li
     while len(out) > instance.num_vehicles:
         smallest = min(range(len(out)), key=lambda k: (len(out[k]), k))
         pending.extend(out.pop(smallest))
-    for c in pending:
-        best = (_penalised(instance, [c]), -1, 0) if len(out) < instance.num_vehicles else None
-        for k, r in enumerate(out):
-            base = _penalised(instance, r)
-            for pos in range(len(r) + 1):
-                delta = _penalised(instance, r[:pos] + [c] + r[pos:]) - base
-                if best is None or delta < best[0]:
-                    best = (delta, k, pos)
-        assert best is not None  # num_vehicles >= 1, so some option exists
-        _, k, pos = best
-        if k < 0:
-            out.append([c])
-        else:
-            out[k].insert(pos, c)
+    cheapest_insertion(instance, out, pending, max_routes=instance.num_vehicles)
     return out
 
 

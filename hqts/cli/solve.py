@@ -136,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     for target in (args.json, args.sol, args.plot):
         if target:
             writable(target)
-    from hqts.search.warmup import warmup
+    from hqts.cli.warmup import warmup
 
     compile_s = warmup()
     if compile_s > 1.0:

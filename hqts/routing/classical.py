@@ -11,8 +11,7 @@ from numba import njit
 
 from hqts.instance import Instance
 from hqts.routing.protocol import RouteResult
-
-_EPS = 1e-7
+from hqts.tolerances import FEASIBILITY_TOL as TOL
 
 
 @njit(cache=True)
@@ -37,7 +36,7 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
     for a in range(k):
         c = nodes[a]
         start = max(t0 + dist[0, c], ready[c])
-        if start <= due[c] + _EPS:
+        if start <= due[c] + TOL:
             cost[1 << a, a, 0] = dist[0, c]
             dep[1 << a, a, 0] = start + service[c]
             cnt[1 << a, a] = 1
@@ -54,7 +53,7 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
                         continue
                     cb = nodes[b]
                     start = max(tdep + dist[ca, cb], ready[cb])
-                    if start > due[cb] + _EPS:
+                    if start > due[cb] + TOL:
                         continue
                     nm = mask | (1 << b)
                     nc = cst + dist[ca, cb]
@@ -63,14 +62,14 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
                     dominated = False
                     m = cnt[nm, b]
                     for q in range(m):
-                        if cost[nm, b, q] <= nc + _EPS and dep[nm, b, q] <= nd + _EPS:
+                        if cost[nm, b, q] <= nc + TOL and dep[nm, b, q] <= nd + TOL:
                             dominated = True
                             break
                     if dominated:
                         continue
                     w = 0
                     for q in range(m):
-                        if not (nc <= cost[nm, b, q] + _EPS and nd <= dep[nm, b, q] + _EPS):
+                        if not (nc <= cost[nm, b, q] + TOL and nd <= dep[nm, b, q] + TOL):
                             cost[nm, b, w] = cost[nm, b, q]
                             dep[nm, b, w] = dep[nm, b, q]
                             par_last[nm, b, w] = par_last[nm, b, q]
@@ -100,9 +99,9 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
     for a in range(k):
         ca = nodes[a]
         for lab in range(cnt[full, a]):
-            if dep[full, a, lab] + dist[ca, 0] <= due[0] + _EPS:
+            if dep[full, a, lab] + dist[ca, 0] <= due[0] + TOL:
                 tot = cost[full, a, lab] + dist[ca, 0]
-                if tot < best - _EPS:
+                if tot < best - TOL:
                     best = tot
                     ba = a
                     bl = lab
@@ -171,7 +170,7 @@ def _route_descent(seq, dist, ready, due, service, max_passes):
                     for t in range(seglen):
                         cand[j + t] = cur[i + t]
                     lt, dt = _eval(cand, dist, ready, due, service)
-                    if lt < bl - _EPS or (abs(lt - bl) <= _EPS and dt < bd - _EPS):
+                    if lt < bl - TOL or (abs(lt - bl) <= TOL and dt < bd - TOL):
                         bl, bd = lt, dt
                         best[:] = cand
                         found = True
@@ -182,7 +181,7 @@ def _route_descent(seq, dist, ready, due, service, max_passes):
                 for p in range(j - i + 1):
                     cand[i + p] = cur[j - p]
                 lt, dt = _eval(cand, dist, ready, due, service)
-                if lt < bl - _EPS or (abs(lt - bl) <= _EPS and dt < bd - _EPS):
+                if lt < bl - TOL or (abs(lt - bl) <= TOL and dt < bd - TOL):
                     bl, bd = lt, dt
                     best[:] = cand
                     found = True

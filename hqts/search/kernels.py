@@ -53,7 +53,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from hqts.segments import TW, C, Problem, Q, cat, load, node_segment, store
-from hqts.tolerances import SEARCH_EPS
+from hqts.tolerances import FEASIBILITY_TOL
 
 _INF = 1e300
 
@@ -468,8 +468,8 @@ def select_move(problem, nbrs, sol, record, memory, moves, penalties, current, e
                 d = dc + alpha * dex + beta * dtw
                 if d >= best_val:
                     continue  # the diversification term only adds: it cannot win
-                feas = tot_ex + dex <= SEARCH_EPS and tot_tw + dtw <= SEARCH_EPS
-                aspired = feas and tot_c + dc < record.best_cost[0] - SEARCH_EPS
+                feas = tot_ex + dex <= FEASIBILITY_TOL and tot_tw + dtw <= FEASIBILITY_TOL
+                aspired = feas and tot_c + dc < record.best_cost[0] - FEASIBILITY_TOL
                 if b == a:
                     if memory.tabu[u, a] > it and not aspired:
                         continue
@@ -612,12 +612,12 @@ def _copy_routes(routes, rlen, dst_routes, dst_rlen):  # type: ignore[no-untyped
 def update_record(problem, sol, record, current, used):  # type: ignore[no-untyped-def]
     """Phase 4a: keep the solution as the walk's best and the best; True on a new best."""
     dist, excess, warp = current
-    if excess > SEARCH_EPS or warp > SEARCH_EPS or used > problem.max_routes:
+    if excess > FEASIBILITY_TOL or warp > FEASIBILITY_TOL or used > problem.max_routes:
         return False
-    if dist < record.walk_cost[0] - SEARCH_EPS:
+    if dist < record.walk_cost[0] - FEASIBILITY_TOL:
         record.walk_cost[0] = dist
         _copy_routes(sol.routes, sol.rlen, record.walk_routes, record.walk_rlen)
-    if dist < record.best_cost[0] - SEARCH_EPS:
+    if dist < record.best_cost[0] - FEASIBILITY_TOL:
         record.best_cost[0] = dist
         _copy_routes(sol.routes, sol.rlen, record.best_routes, record.best_rlen)
         return True
@@ -628,8 +628,8 @@ def update_record(problem, sol, record, current, used):  # type: ignore[no-untyp
 def adapt_weights(penalties, excess, warp):  # type: ignore[no-untyped-def]
     """Phase 4b: raise a violated constraint's weight, lower a kept one's (bounded)."""
     w, f = penalties.weights, 1.0 + penalties.step
-    w[0] = min(w[0] * f, 1e4) if excess > SEARCH_EPS else max(w[0] / f, 1e-2)
-    w[1] = min(w[1] * f, 1e4) if warp > SEARCH_EPS else max(w[1] / f, 1e-2)
+    w[0] = min(w[0] * f, 1e4) if excess > FEASIBILITY_TOL else max(w[0] / f, 1e-2)
+    w[1] = min(w[1] * f, 1e4) if warp > FEASIBILITY_TOL else max(w[1] / f, 1e-2)
 
 
 @njit(cache=True)

@@ -21,7 +21,7 @@ from hqts.instance import Instance
 from hqts.search.kernels import update_route
 from hqts.search.state import SearchState
 from hqts.segments import TW, C, Q, cat, load, node_segment, problem_of
-from hqts.tolerances import SEARCH_EPS
+from hqts.tolerances import FEASIBILITY_TOL
 
 _BLINK = 0.01
 # An insertion that breaks a window or the capacity costs _INFEASIBLE plus this much per
@@ -40,7 +40,7 @@ def _position_cost(problem, sol, r, p, c, old):  # type: ignore[no-untyped-def]
     cap = problem.capacity
     pen = s[C] - old[C]
     viol = s[TW] + max(0.0, s[Q] - cap) - (old[TW] + max(0.0, old[Q] - cap))
-    if viol > SEARCH_EPS:  # lexicographic: any feasible position comes first
+    if viol > FEASIBILITY_TOL:  # lexicographic: any feasible position comes first
         pen += _INFEASIBLE + _PENALTY * viol
     return pen
 

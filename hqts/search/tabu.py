@@ -26,7 +26,7 @@ from hqts.search.kernels import (
 from hqts.search.perturb import closest_customers, recreate, string_removal
 from hqts.search.state import SearchState, granular_neighbours
 from hqts.segments import problem_of
-from hqts.tolerances import SEARCH_EPS
+from hqts.tolerances import FEASIBILITY_TOL
 
 
 @dataclass(frozen=True)
@@ -135,7 +135,9 @@ class TabuEngine:
         self.best = self.state.copy()
         dist, ex, tw = self.state.totals(instance.capacity)
         used = int((self.state.rlen > 0).sum())
-        feasible = ex <= SEARCH_EPS and tw <= SEARCH_EPS and used <= instance.num_vehicles
+        feasible = (
+            ex <= FEASIBILITY_TOL and tw <= FEASIBILITY_TOL and used <= instance.num_vehicles
+        )
         self._best_cost = np.array([dist if feasible else math.inf])
         self._walk_cost = self._best_cost.copy()
         self.walk = self.state.copy()
