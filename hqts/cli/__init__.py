@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from hqts.errors import HQTSError
 
 #: Modules under ``hqts.cli`` that provide sub-commands, in help order.
-COMMANDS = ("solve", "check", "generate", "tsptw", "cqm", "bench", "experiment")
+COMMANDS = ("solve", "check", "generate", "tsptw", "cqm", "bench", "experiment", "report")
 
 
 def build_parser() -> argparse.ArgumentParser:

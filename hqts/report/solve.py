@@ -1,0 +1,519 @@
+"""The report of one solve: map, per-route timelines and tables, and the run's facts.
+
+Built from the document ``hqts solve --json`` writes (:func:`hqts.result.result_to_dict`) and
+the instance it solved. Every drawn element can be counted from the page: plotly traces carry
+``meta`` (``role``, ``route``, ``nodes``) and table rows carry ``data-route`` / ``data-node``
+and the classes ``stop`` and ``late``.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from hqts.evaluation import CheckReport, check_solution, round_cost
+from hqts.instance import Instance
+from hqts.report.page import (
+    LATE,
+    esc,
+    facts_html,
+    figure_html,
+    fmt,
+    page_html,
+    require_plotly,
+    route_colour,
+    sort_key,
+    table_html,
+)
+from hqts.report.schedule import RouteSchedule, StopTime, solution_schedule
+
+#: Above this many customers the map drops the customer numbers beside the points.
+MAX_LABELLED = 60
+
+
+def has_coordinates(instance: Instance) -> bool:
+    """The instance places its nodes somewhere (a TSPTW matrix instance has all zeros)."""
+    coords = np.asarray(instance.coords, dtype=float)
+    return coords.size > 0 and bool(np.ptp(coords, axis=0).max() > 0)
+
+
+def stop_name(node: int) -> str:
+    """How a node is named on the page."""
+    return "depot" if node == 0 else f"customer {node}"
+
+
+def stop_hover(stop: StopTime, capacity: float) -> str:
+    """Hover text of a stop: id, window, arrival, start and load."""
+    text = (
+        f"<b>{stop_name(stop.node)}</b><br>window [{stop.ready:g}, {stop.due:g}]"
+        f"<br>arrival {stop.arrival:.1f}"
+    )
+    if stop.wait > 0:
+        text += f" (waits {stop.wait:.1f})"
+    text += f"<br>service {stop.start:.1f} to {stop.departure:.1f}"
+    text += f"<br>load {stop.load:g} / {capacity:g}"
+    if stop.late:
+        text += f"<br><b>LATE by {stop.lateness:.1f}</b>"
+    return text
+
+
+def _layout(**kw: Any) -> dict[str, Any]:
+    base: dict[str, Any] = {
+        "template": "plotly_white",
+        "margin": {"l": 60, "r": 20, "t": 40, "b": 45},
+        "hoverlabel": {"align": "left"},
+        "font": {"size": 12},
+    }
+    base.update(kw)
+    return base
+
+
+def map_figure(instance: Instance, schedules: Sequence[RouteSchedule]) -> Any:
+    """Routes on the plane: a line and a marker trace per route, the depot, late stops as ×."""
+    go = require_plotly()
+    xy = np.asarray(instance.coords, dtype=float)
+    labelled = instance.num_customers <= MAX_LABELLED
+    fig = go.Figure()
+    for sch in schedules:
+        colour = route_colour(sch.index)
+        seq = [0, *(s.node for s in sch.customers), 0]
+        fig.add_trace(
+            go.Scatter(
+                x=xy[seq, 0],
+                y=xy[seq, 1],
+                mode="lines",
+                line={"color": colour, "width": 2},
+                name=f"route {sch.index}",
+                legendgroup=f"r{sch.index}",
+                hoverinfo="skip",
+                meta={"role": "route", "route": sch.index},
+            )
+        )
+        stops = sch.customers
+        nodes = [s.node for s in stops]
+        fig.add_trace(
+            go.Scatter(
+                x=xy[nodes, 0],
+                y=xy[nodes, 1],
+                mode="markers+text" if labelled else "markers",
+                text=[str(n) for n in nodes] if labelled else None,
+                textposition="top center",
+                textfont={"size": 9, "color": "#444"},
+                marker={
+                    "color": [LATE if s.late else colour for s in stops],
+                    "symbol": ["x" if s.late else "circle" for s in stops],
+                    "size": [13 if s.late else 8 for s in stops],
+                    "line": {"width": 0},
+                },
+                hovertext=[stop_hover(s, sch.capacity) for s in stops],
+                hovertemplate="%{hovertext}<extra>route " + str(sch.index) + "</extra>",
+                name=f"route {sch.index} stops",
+                legendgroup=f"r{sch.index}",
+                showlegend=False,
+                meta={
+                    "role": "stops",
+                    "route": sch.index,
+                    "nodes": nodes,
+                    "late": [s.node for s in stops if s.late],
+                },
+            )
+        )
+    fig.add_trace(
+        go.Scatter(
+            x=[xy[0, 0]],
+            y=[xy[0, 1]],
+            mode="markers",
+            marker={"symbol": "square", "size": 13, "color": "black"},
+            name="depot",
+            hovertemplate=(
+                f"<b>depot</b><br>open [{instance.ready[0]:g}, {instance.due[0]:g}]<extra></extra>"
+            ),
+            meta={"role": "depot"},
+        )
+    )
+    fig.update_layout(
+        **_layout(
+            height=560,
+            legend={"orientation": "v", "x": 1.01, "y": 1},
+            xaxis={"title": "x"},
+            yaxis={"title": "y", "scaleanchor": "x", "scaleratio": 1},
+        )
+    )
+    return fig
+
+
+def _gantt_range(sch: RouteSchedule) -> list[float]:
+    lo = sch.depart
+    hi = max(sch.end_time, max(s.departure for s in sch.stops))
+    pad = 0.03 * max(hi - lo, 1.0)
+    return [lo - pad, hi + pad]
+
+
+def gantt_figure(sch: RouteSchedule) -> Any:
+    """The timeline of one route: per stop its window, arrival, waiting and service.
+
+    Rows run top to bottom in visiting order, the return to the depot last. A late stop gets a
+    red window, a red bar from its due date to its start of service and a red ×.
+    """
+    go = require_plotly()
+    colour = route_colour(sch.index)
+    stops = sch.stops
+    labels = [
+        f"{k}: cust {s.node}" if s.node else "return to depot" for k, s in enumerate(stops, 1)
+    ]
+    hover = [stop_hover(s, sch.capacity) for s in stops]
+    customers = sch.customers
+    clabels = labels[:-1]
+    late = [(lab, s) for lab, s in zip(labels, stops, strict=True) if s.late]
+    fig = go.Figure()
+    fig.add_trace(
+        go.Bar(
+            orientation="h",
+            y=labels,
+            base=[s.ready for s in stops],
+            x=[s.due - s.ready for s in stops],
+            width=0.7,
+            marker={
+                "color": [
+                    "rgba(214,39,40,0.18)" if s.late else "rgba(120,144,170,0.22)" for s in stops
+                ],
+                "line": {
+                    "color": [LATE if s.late else "rgba(90,110,140,0.6)" for s in stops],
+                    "width": [2 if s.late else 1 for s in stops],
+                },
+            },
+            name="time window",
+            hovertext=hover,
+            hovertemplate="%{hovertext}<extra>window</extra>",
+            meta={"role": "window", "route": sch.index},
+        )
+    )
+    fig.add_trace(
+        go.Bar(
+            orientation="h",
+            y=clabels,
+            base=[s.arrival for s in customers],
+            x=[s.wait for s in customers],
+            width=0.22,
+            marker={"color": "#b0b0b0"},
+            name="waiting",
+            hoverinfo="skip",
+            meta={"role": "wait", "route": sch.index},
+        )
+    )
+    fig.add_trace(
+        go.Bar(
+            orientation="h",
+            y=clabels,
+            base=[s.start for s in customers],
+            x=[s.service for s in customers],
+            width=0.4,
+            marker={"color": colour},
+            name="service",
+            hovertext=hover[:-1],
+            hovertemplate="%{hovertext}<extra>service</extra>",
+            meta={"role": "service", "route": sch.index},
+        )
+    )
+    if late:
+        fig.add_trace(
+            go.Bar(
+                orientation="h",
+                y=[lab for lab, _ in late],
+                base=[s.due for _, s in late],
+                x=[s.lateness for _, s in late],
+                width=0.4,
+                marker={"color": LATE},
+                name="lateness",
+                hoverinfo="skip",
+                meta={"role": "lateness", "route": sch.index},
+            )
+        )
+    fig.add_trace(
+        go.Scatter(
+            y=clabels,
+            x=[s.arrival for s in customers],
+            mode="markers",
+            marker={"symbol": "diamond", "size": 9, "color": "#222"},
+            name="arrival",
+            hovertext=hover[:-1],
+            hovertemplate="%{hovertext}<extra>arrival</extra>",
+            meta={"role": "arrival", "route": sch.index, "nodes": [s.node for s in customers]},
+        )
+    )
+    ret = stops[-1]
+    fig.add_trace(
+        go.Scatter(
+            y=labels[-1:],
+            x=[ret.arrival],
+            mode="markers",
+            marker={"symbol": "square", "size": 9, "color": "black"},
+            name="back at depot",
+            hovertext=hover[-1:],
+            hovertemplate="%{hovertext}<extra></extra>",
+            meta={"role": "depot", "route": sch.index},
+        )
+    )
+    if late:
+        fig.add_trace(
+            go.Scatter(
+                y=[lab for lab, _ in late],
+                x=[s.start for _, s in late],
+                mode="markers+text",
+                marker={"symbol": "x", "size": 13, "color": LATE},
+                text=[f"LATE +{s.lateness:.1f}" for _, s in late],
+                textposition="middle right",
+                textfont={"color": LATE, "size": 11},
+                name="late",
+                hovertext=[stop_hover(s, sch.capacity) for _, s in late],
+                hovertemplate="%{hovertext}<extra>late</extra>",
+                meta={"role": "late", "route": sch.index, "nodes": [s.node for _, s in late]},
+            )
+        )
+    fig.update_layout(
+        **_layout(
+            height=90 + 24 * len(stops),
+            barmode="overlay",
+            title={"text": f"Route {sch.index}: timeline", "font": {"size": 13}},
+            xaxis={"title": "time", "range": _gantt_range(sch)},
+            yaxis={
+                "categoryorder": "array",
+                "categoryarray": labels,
+                "autorange": "reversed",
+                "title": "stop",
+            },
+            legend={"orientation": "h", "y": 1.02, "x": 1, "xanchor": "right", "yanchor": "bottom"},
+            margin={"l": 120, "r": 20, "t": 50, "b": 45},
+        )
+    )
+    return fig
+
+
+def history_figure(doc: Mapping[str, Any]) -> Any | None:
+    """Best feasible distance against elapsed time; ``None`` without a history."""
+    go = require_plotly()
+    hist = [h for h in doc.get("history") or [] if isinstance(h, Mapping)]
+    if not hist:
+        return None
+    t = [float(h["elapsed_s"]) for h in hist]
+    d = [float(h["best_distance"]) for h in hist]
+    its = [int(h.get("iteration", 0)) for h in hist]
+    runtime = doc.get("runtime_s")
+    if isinstance(runtime, (int, float)) and runtime > t[-1]:
+        t, d, its = [*t, float(runtime)], [*d, d[-1]], [*its, int(doc.get("iterations") or 0)]
+    fig = go.Figure(
+        go.Scatter(
+            x=t,
+            y=d,
+            mode="lines+markers",
+            line={"shape": "hv", "color": "#1f77b4"},
+            customdata=its,
+            hovertemplate="%{x:.2f} s, iteration %{customdata}<br>best %{y:.1f}<extra></extra>",
+            name="best distance",
+            meta={"role": "history"},
+        )
+    )
+    bks = doc.get("bks")
+    if isinstance(bks, (int, float)):
+        fig.add_hline(
+            y=float(bks),
+            line_dash="dash",
+            line_color="#555",
+            annotation_text=f"BKS {bks:g}",
+            annotation_position="top left",
+        )
+    fig.update_layout(
+        **_layout(height=300, xaxis={"title": "elapsed (s)"}, yaxis={"title": "best distance"})
+    )
+    return fig
+
+
+def _sampler_text(doc: Mapping[str, Any]) -> tuple[str, str]:
+    """What the sampler was set to and what ran, and whether a fallback ran."""
+    stats = doc.get("stats") or {}
+    calls = [c for c in stats.get("calls") or [] if isinstance(c, Mapping)]
+    ran = Counter(str(c.get("sampler")) for c in calls if c.get("sampler") is not None)
+    configured = doc.get("sampler")
+    ran_text = ", ".join(f"{esc(k)} ({v} calls)" for k, v in ran.most_common()) or "none"
+    sampler = f"{esc(configured) if configured else 'the router default'}; ran: {ran_text}"
+    fell_back = sum(v for k, v in ran.items() if configured and k != configured)
+    if fell_back:
+        fallback = f'<span class="bad">yes, {fell_back} of {sum(ran.values())} calls</span>'
+    else:
+        fallback = "no"
+    return sampler, fallback
+
+
+def facts(doc: Mapping[str, Any], instance: Instance, check: CheckReport) -> list[tuple[str, str]]:
+    """The run's facts as ``(label, html)`` pairs."""
+    gap = doc.get("gap_pct")
+    bks = doc.get("bks")
+    distance = round_cost(instance, check.distance)
+    verdict = (
+        '<span class="good">feasible</span>'
+        if check.feasible
+        else f'<span class="bad">INFEASIBLE ({len(check.violations)} violations)</span>'
+    )
+    dist_text = f"{distance:g}"
+    claimed = doc.get("distance")
+    if isinstance(claimed, (int, float)) and abs(float(claimed) - check.distance) > 1e-3:
+        dist_text += f' <span class="bad">(the result says {claimed:g})</span>'
+    sampler, fallback = _sampler_text(doc)
+    stats = doc.get("stats") or {}
+    limit = doc.get("time_limit_s")
+    return [
+        (
+            "instance",
+            f"{esc(instance.name)} <span class='note'>{esc(doc.get('source') or '')}</span>",
+        ),
+        ("distance", dist_text),
+        ("verdict", verdict),
+        ("best known", "none known" if bks is None else f"{float(bks):g}"),
+        ("gap to best known", "no best known" if gap is None else f"{float(gap):.2f} %"),
+        ("routes", f"{check.num_routes} (at most {instance.num_vehicles})"),
+        ("router", esc(doc.get("router") or "")),
+        ("formulation", esc(doc.get("formulation") or "none (not a CQM router)")),
+        ("sampler", sampler),
+        ("fallback ran", fallback),
+        ("seed", esc(doc.get("seed", ""))),
+        (
+            "time",
+            f"{float(doc.get('runtime_s') or 0):.2f} s"
+            + (f" (limit {float(limit):g} s)" if isinstance(limit, (int, float)) else "")
+            + (" <span class='bad'>interrupted</span>" if doc.get("interrupted") else ""),
+        ),
+        ("iterations", esc(doc.get("iterations", ""))),
+        (
+            "router calls",
+            f"{stats.get('router_calls', 0)} (+{stats.get('cache_hits', 0)} "
+            "answered by the route cache)",
+        ),
+    ]
+
+
+def routes_table(schedules: Sequence[RouteSchedule]) -> str:
+    """One row per route: stops, load, distance, duration, slack to the tightest window."""
+    head = [
+        "route",
+        "stops",
+        "load",
+        "distance",
+        "start",
+        "end",
+        "duration",
+        "slack (tightest stop)",
+        "late stops",
+    ]
+    rows = []
+    for sch in schedules:
+        tight = min(sch.stops, key=lambda s: s.slack)
+        late = len(sch.late_stops)
+        cls = "route late" if late or sch.overloaded else "route"
+        load_cls = ' class="late"' if sch.overloaded else ""
+        rows.append(
+            f'<tr class="{cls}" data-route="{sch.index}">'
+            f'<td class="text" data-sort="{sch.index}"><span class="swatch" '
+            f'style="background:{route_colour(sch.index)}"></span>route {sch.index}</td>'
+            f"<td>{len(sch.customers)}</td>"
+            f'<td{load_cls} data-sort="{sort_key(sch.load)}">{sch.load:g} / {sch.capacity:g}</td>'
+            f'<td data-sort="{sort_key(sch.distance)}">{fmt(sch.distance)}</td>'
+            f"<td>{fmt(sch.depart)}</td><td>{fmt(sch.end_time)}</td>"
+            f'<td data-sort="{sort_key(sch.duration)}">{fmt(sch.duration)}</td>'
+            f'<td data-sort="{sort_key(tight.slack)}">{fmt(tight.slack)} '
+            f"({esc(stop_name(tight.node))})</td>"
+            f"<td>{late}</td></tr>"
+        )
+    return table_html(head, rows, "sortable", text_columns=(0,), table_id="routes-table")
+
+
+def stops_table(sch: RouteSchedule) -> str:
+    """One row per stop of a route, the return to the depot last; late rows are marked."""
+    head = ["#", "stop", "ready", "due", "arrival", "wait", "start", "departure", "load", "slack"]
+    rows = []
+    for k, s in enumerate(sch.stops, start=1):
+        cls = ("stop" if s.node else "depot-return") + (" late" if s.late else "")
+        slack = fmt(s.slack) + (f" (LATE by {s.lateness:.1f})" if s.late else "")
+        rows.append(
+            f'<tr class="{cls}" data-route="{sch.index}" data-node="{s.node}">'
+            f"<td>{k}</td><td class='text'>{esc(stop_name(s.node))}</td>"
+            f"<td>{s.ready:g}</td><td>{s.due:g}</td><td>{fmt(s.arrival)}</td>"
+            f"<td>{fmt(s.wait)}</td><td>{fmt(s.start)}</td><td>{fmt(s.departure)}</td>"
+            f"<td>{s.load:g}</td><td>{slack}</td></tr>"
+        )
+    return table_html(head, rows, "stops", text_columns=(1,), table_id=f"stops-{sch.index}")
+
+
+def list_view(schedules: Sequence[RouteSchedule]) -> str:
+    """The routes as lists of stops, for instances without coordinates."""
+    items = []
+    for sch in schedules:
+        stops = " &rarr; ".join(
+            f'<span class="stop{" late" if s.late else ""}" data-node="{s.node}">'
+            f"{s.node}{' (late)' if s.late else ''}</span>"
+            for s in sch.customers
+        )
+        items.append(
+            f'<li data-route="{sch.index}"><span class="swatch" '
+            f'style="background:{route_colour(sch.index)}"></span>route {sch.index}: '
+            f"depot &rarr; {stops} &rarr; depot</li>"
+        )
+    return f'<ol class="route-list" id="route-list">{"".join(items)}</ol>'
+
+
+def solve_report_html(doc: Mapping[str, Any], instance: Instance) -> str:
+    """The whole solve report as one self-contained HTML page.
+
+    Parameters
+    ----------
+    doc
+        The result document of ``hqts solve --json``.
+    instance
+        The instance the result solves.
+
+    Returns
+    -------
+    str
+        The page.
+    """
+    routes = [[int(c) for c in r] for r in doc.get("routes") or []]
+    schedules = solution_schedule(instance, routes)
+    check = check_solution(instance, routes)
+    title = f"hqts solve: {instance.name}"
+    parts = [f"<h1>{esc(title)}</h1>", facts_html(facts(doc, instance, check))]
+    if check.violations:
+        items = "".join(f"<li>{esc(v)}</li>" for v in check.violations)
+        parts.append(f'<h2>Violations</h2><ul class="violations bad">{items}</ul>')
+    parts.append("<h2>Routes</h2>")
+    if has_coordinates(instance):
+        parts.append(figure_html(map_figure(instance, schedules), "map"))
+        parts.append(
+            '<p class="note">Hover a stop for its window, arrival and load; '
+            "a red &times; is a stop served after its due date.</p>"
+        )
+    else:
+        parts.append('<p class="note">The instance has no coordinates: the routes as lists.</p>')
+        parts.append(list_view(schedules))
+    parts.append(routes_table(schedules))
+    hist = history_figure(doc)
+    parts.append("<h2>Best distance over time</h2>")
+    parts.append(
+        figure_html(hist, "history")
+        if hist is not None
+        else '<p class="note">The result holds no history.</p>'
+    )
+    parts.append("<h2>Timelines</h2>")
+    parts.append(
+        '<p class="note">Per stop: its window (pale bar), the arrival (&#9670;), the waiting '
+        "(grey) and the service (coloured); late stops in red.</p>"
+    )
+    for sch in schedules:
+        parts.append(f'<section class="route" data-route="{sch.index}">')
+        parts.append(figure_html(gantt_figure(sch), f"gantt-{sch.index}"))
+        parts.append(
+            f"<details><summary>route {sch.index}: schedule table</summary>"
+            f"{stops_table(sch)}</details></section>"
+        )
+    return page_html(title, "\n".join(parts))
