@@ -111,7 +111,7 @@ def register(subparsers: Any) -> None:
             "Run every solver on every instance with every seed, under the same time limit. "
             "One CSV row per run, appended as it finishes; rerunning the same command skips "
             "the runs already in the CSV. Writes <out>.md and <out>.png (mean gap per "
-            "Solomon family) and run.json beside the CSV."
+            "Solomon family), <out>.html (an interactive report) and run.json beside the CSV."
         ),
     )
     p.add_argument("instances", nargs="+", help="instance files (.vrp) or directories of them")
@@ -219,6 +219,18 @@ def print_records(records: Sequence[dict[str, object]], title: str) -> None:
     Console().print(table)
 
 
+def write_bench_html_if_possible(csv_path: Path) -> Path | None:
+    """Write ``<out>.html`` beside the CSV; without plotly, say so and write nothing."""
+    from hqts.report import write_bench_html
+    from hqts.report.page import ReportUnavailableError
+
+    try:
+        return write_bench_html(csv_path.with_suffix(".html"), csv_path)
+    except ReportUnavailableError as exc:
+        print(f"hqts: no HTML report: {exc}", file=sys.stderr)
+        return None
+
+
 def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
     from hqts.experiments.bench import (
         check_solvers,
@@ -268,6 +280,7 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
             )
     finally:
         report = write_bench_report(out) if out.exists() else None
+        html = write_bench_html_if_possible(out) if out.exists() else None
     failed = sum(not r.ok for r in rows)
     skipped = len(specs) - len(rows)
     print(
@@ -277,4 +290,6 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
     if report is not None:
         print_summary(report.summary, f"Mean gap to BKS ({out.name})")
         print(f"wrote {out}, {report.markdown}, {report.png}, {out.parent / 'run.json'}")
+    if html is not None:
+        print(f"wrote {html}")
     return 1 if failed and failed == len(rows) else 0

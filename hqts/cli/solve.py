@@ -54,6 +54,11 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--sol", metavar="FILE", help="write the best solution as a VRPLIB .sol")
     p.add_argument("--plot", metavar="FILE.png", help="write a PNG of the routes")
     p.add_argument(
+        "--html",
+        metavar="FILE.html",
+        help="write an HTML report: map, timelines, tables (needs hqts[report])",
+    )
+    p.add_argument(
         "--router",
         choices=ROUTER_CHOICES,
         default="classical",
@@ -133,9 +138,13 @@ def run(args: argparse.Namespace) -> int:
     console = Console(stderr=True)
     out = Console()
     path = args.instance or str(demo_path())
-    for target in (args.json, args.sol, args.plot):
+    for target in (args.json, args.sol, args.plot, args.html):
         if target:
             writable(target)
+    if args.html:
+        from hqts.report.page import require_plotly
+
+        require_plotly()  # fail before the run, not after it
     from hqts.search.warmup import warmup
 
     compile_s = warmup()
@@ -198,22 +207,24 @@ def run(args: argparse.Namespace) -> int:
     gap = gap_pct(result.distance, bks) if result.feasible else None
     if args.sol:
         write_solution(args.sol, result.routes, round_cost(instance, result.distance))
+    doc = result_to_dict(
+        result,
+        bks,
+        gap,
+        {
+            "rounding": instance.rounding,
+            "source": str(path),
+            "time_limit_s": args.time_limit,
+            "formulation": getattr(router, "formulation", None),
+            "sampler": router_sampler(router),
+        },
+    )
     if args.json:
-        write_json(
-            args.json,
-            result_to_dict(
-                result,
-                bks,
-                gap,
-                {
-                    "rounding": instance.rounding,
-                    "source": str(path),
-                    "time_limit_s": args.time_limit,
-                    "formulation": getattr(router, "formulation", None),
-                    "sampler": router_sampler(router),
-                },
-            ),
-        )
+        write_json(args.json, doc)
+    if args.html:
+        from hqts.report import write_solve_html
+
+        write_solve_html(args.html, doc, instance)
     if args.plot:
         from hqts.plot import plot_routes
 
