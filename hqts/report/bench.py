@@ -92,6 +92,13 @@ def best_solvers(
     return [s for d, s in scored if d <= low + 1e-6]
 
 
+def fmt_mean(value: float | None) -> str:
+    """A mean that is often a whole number (routes): no decimals then, else one."""
+    if value is None:
+        return ""
+    return f"{value:.0f}" if abs(value - round(value)) < 1e-9 else f"{value:.1f}"
+
+
 def family_figure(summary: Any) -> Any:
     """Grouped bars: mean gap per family (and ``all``), one bar group per solver."""
     go = require_plotly()
@@ -112,8 +119,9 @@ def family_figure(summary: Any) -> Any:
     fig.update_layout(
         template="plotly_white",
         barmode="group",
-        height=360,
+        height=330,
         margin={"l": 60, "r": 20, "t": 30, "b": 45},
+        legend={"orientation": "h", "x": 0, "y": 1.0, "yanchor": "bottom"},
         xaxis={"title": "family"},
         yaxis={"title": "mean gap to BKS (%)", "zeroline": True},
     )
@@ -189,10 +197,11 @@ def scatter_figure(
     )
     fig.update_layout(
         template="plotly_white",
-        height=480,
+        height=520,
         margin={"l": 60, "r": 20, "t": 30, "b": 45},
-        xaxis={"title": "HQTS gap to BKS (%)"},
-        yaxis={"title": "peer's gap to BKS (%)", "scaleanchor": "x", "scaleratio": 1},
+        legend={"orientation": "h", "x": 0, "y": 1.0, "yanchor": "bottom"},
+        xaxis={"title": "HQTS gap to BKS (%)", "range": [lo - pad, hi + pad]},
+        yaxis={"title": "peer's gap to BKS (%)", "range": [lo - pad, hi + pad]},
     )
     return fig
 
@@ -240,7 +249,7 @@ def instance_table(
                 gap = "&#9733; " + gap
             tds += [
                 f'<td{mark} data-sort="{sort_key(c.gap)}">{gap}</td>',
-                f'<td data-sort="{sort_key(c.routes)}">{fmt(c.routes, 1)}</td>',
+                f'<td data-sort="{sort_key(c.routes)}">{fmt_mean(c.routes)}</td>',
                 f'<td data-sort="{sort_key(c.runtime)}">{fmt(c.runtime, 1)}</td>',
             ]
         tds.append(f'<td class="text">{esc(", ".join(best))}</td>')
@@ -294,19 +303,20 @@ def bench_report_html(csv_path: str | Path) -> str:
             ]
         )
     )
-    parts.append("<h2>Mean gap per family</h2>")
-    parts.append(figure_html(family_figure(summary), "family-gap"))
-    parts.append(summary_table(summary))
-    parts.append("<h2>HQTS against its peers</h2>")
     scatter = scatter_figure(table, instances, solvers)
     if scatter is None:
-        parts.append('<p class="note">No instance has a gap from HQTS and a peer.</p>')
+        peers = '<p class="note">No instance has a gap from HQTS and a peer.</p>'
     else:
-        parts.append(figure_html(scatter, "scatter"))
-        parts.append(
+        peers = figure_html(scatter, "scatter") + (
             '<p class="note">One point per instance: above the diagonal, HQTS came '
             "closer to the best known distance.</p>"
         )
+    parts.append(
+        '<div class="pair"><div><h2>Mean gap per family</h2>'
+        + figure_html(family_figure(summary), "family-gap")
+        + summary_table(summary)
+        + f"</div><div><h2>HQTS against its peers</h2>{peers}</div></div>"
+    )
     parts.append("<h2>Per instance</h2>")
     parts.append(
         '<p class="note">Means over the seeds; gap and routes over feasible runs '

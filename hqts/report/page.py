@@ -55,6 +55,11 @@ table.sortable th.asc::after { content: " \\25B2"; }
 table.sortable th.desc::after { content: " \\25BC"; }
 tr.late td, td.late { background: #fde0e0; color: #9b1111; font-weight: 600; }
 td.best { background: #e3f4e3; font-weight: 600; }
+#instance-table td { white-space: nowrap; }
+.top, .pair { display: grid; grid-template-columns: minmax(300px, 420px) minmax(0, 1fr);
+             gap: 1.5em; align-items: start; }
+.pair { grid-template-columns: minmax(0, 1fr) minmax(0, 1fr); }
+.top .side, .top .main, .pair > div { min-width: 0; }
 .facts { display: grid; grid-template-columns: max-content auto; gap: 0.15em 1.2em;
          font-size: 0.92em; }
 .facts dt { font-weight: 600; }

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -136,8 +137,9 @@ def map_figure(instance: Instance, schedules: Sequence[RouteSchedule]) -> Any:
     )
     fig.update_layout(
         **_layout(
-            height=560,
-            legend={"orientation": "v", "x": 1.01, "y": 1},
+            height=640,
+            legend={"orientation": "h", "x": 0, "y": 1.0, "yanchor": "bottom"},
+            margin={"l": 45, "r": 10, "t": 40, "b": 40},
             xaxis={"title": "x"},
             yaxis={"title": "y", "scaleanchor": "x", "scaleratio": 1},
         )
@@ -146,10 +148,12 @@ def map_figure(instance: Instance, schedules: Sequence[RouteSchedule]) -> Any:
 
 
 def _gantt_range(sch: RouteSchedule) -> list[float]:
+    """From leaving the depot to coming back, with room for the lateness labels."""
     lo = sch.depart
     hi = max(sch.end_time, max(s.departure for s in sch.stops))
-    pad = 0.03 * max(hi - lo, 1.0)
-    return [lo - pad, hi + pad]
+    span = max(hi - lo, 1.0)
+    late_end = max((s.departure for s in sch.late_stops), default=lo)
+    return [lo - 0.03 * span, max(hi + 0.03 * span, late_end + 0.12 * span)]
 
 
 def gantt_figure(sch: RouteSchedule) -> Any:
@@ -262,17 +266,28 @@ def gantt_figure(sch: RouteSchedule) -> Any:
             go.Scatter(
                 y=[lab for lab, _ in late],
                 x=[s.start for _, s in late],
-                mode="markers+text",
+                mode="markers",
                 marker={"symbol": "x", "size": 13, "color": LATE},
-                text=[f"LATE +{s.lateness:.1f}" for _, s in late],
-                textposition="middle right",
-                textfont={"color": LATE, "size": 11},
                 name="late",
                 hovertext=[stop_hover(s, sch.capacity) for _, s in late],
                 hovertemplate="%{hovertext}<extra>late</extra>",
                 meta={"role": "late", "route": sch.index, "nodes": [s.node for _, s in late]},
             )
         )
+        for lab, s in late:
+            fig.add_annotation(
+                x=s.departure,
+                y=lab,
+                text=f"<b>LATE +{s.lateness:.1f}</b>",
+                showarrow=False,
+                xanchor="left",
+                xshift=6,
+                font={"color": LATE, "size": 11},
+            )
+    ticks = [
+        f'<span style="color:{LATE}"><b>{lab}</b></span>' if s.late else lab
+        for lab, s in zip(labels, stops, strict=True)
+    ]
     fig.update_layout(
         **_layout(
             height=90 + 24 * len(stops),
@@ -283,6 +298,8 @@ def gantt_figure(sch: RouteSchedule) -> Any:
                 "categoryorder": "array",
                 "categoryarray": labels,
                 "autorange": "reversed",
+                "tickvals": labels,
+                "ticktext": ticks,
                 "title": "stop",
             },
             legend={"orientation": "h", "y": 1.02, "x": 1, "xanchor": "right", "yanchor": "bottom"},
@@ -326,7 +343,13 @@ def history_figure(doc: Mapping[str, Any]) -> Any | None:
             annotation_position="top left",
         )
     fig.update_layout(
-        **_layout(height=300, xaxis={"title": "elapsed (s)"}, yaxis={"title": "best distance"})
+        **_layout(
+            height=240,
+            showlegend=False,
+            margin={"l": 55, "r": 10, "t": 10, "b": 40},
+            xaxis={"title": "elapsed (s)"},
+            yaxis={"title": "best distance"},
+        )
     )
     return fig
 
@@ -347,6 +370,13 @@ def _sampler_text(doc: Mapping[str, Any]) -> tuple[str, str]:
     return sampler, fallback
 
 
+def _source_html(source: object) -> str:
+    """The instance file's name, its full path on hover."""
+    if not isinstance(source, str) or not source:
+        return ""
+    return f'<span class="note" title="{esc(source)}">({esc(Path(source).name)})</span>'
+
+
 def facts(doc: Mapping[str, Any], instance: Instance, check: CheckReport) -> list[tuple[str, str]]:
     """The run's facts as ``(label, html)`` pairs."""
     gap = doc.get("gap_pct")
@@ -365,10 +395,7 @@ def facts(doc: Mapping[str, Any], instance: Instance, check: CheckReport) -> lis
     stats = doc.get("stats") or {}
     limit = doc.get("time_limit_s")
     return [
-        (
-            "instance",
-            f"{esc(instance.name)} <span class='note'>{esc(doc.get('source') or '')}</span>",
-        ),
+        ("instance", f"{esc(instance.name)} {_source_html(doc.get('source'))}"),
         ("distance", dist_text),
         ("verdict", verdict),
         ("best known", "none known" if bks is None else f"{float(bks):g}"),
@@ -482,28 +509,35 @@ def solve_report_html(doc: Mapping[str, Any], instance: Instance) -> str:
     schedules = solution_schedule(instance, routes)
     check = check_solution(instance, routes)
     title = f"hqts solve: {instance.name}"
-    parts = [f"<h1>{esc(title)}</h1>", facts_html(facts(doc, instance, check))]
+    side = [facts_html(facts(doc, instance, check))]
     if check.violations:
         items = "".join(f"<li>{esc(v)}</li>" for v in check.violations)
-        parts.append(f'<h2>Violations</h2><ul class="violations bad">{items}</ul>')
-    parts.append("<h2>Routes</h2>")
-    if has_coordinates(instance):
-        parts.append(figure_html(map_figure(instance, schedules), "map"))
-        parts.append(
-            '<p class="note">Hover a stop for its window, arrival and load; '
-            "a red &times; is a stop served after its due date.</p>"
-        )
-    else:
-        parts.append('<p class="note">The instance has no coordinates: the routes as lists.</p>')
-        parts.append(list_view(schedules))
-    parts.append(routes_table(schedules))
+        side.append(f'<h3>Violations</h3><ul class="violations bad">{items}</ul>')
     hist = history_figure(doc)
-    parts.append("<h2>Best distance over time</h2>")
-    parts.append(
+    side.append("<h3>Best distance over time</h3>")
+    side.append(
         figure_html(hist, "history")
         if hist is not None
         else '<p class="note">The result holds no history.</p>'
     )
+    if has_coordinates(instance):
+        main = [
+            figure_html(map_figure(instance, schedules), "map"),
+            '<p class="note">Hover a stop for its window, arrival and load; '
+            "a red &times; is a stop served after its due date.</p>",
+        ]
+    else:
+        main = [
+            '<p class="note">The instance has no coordinates: the routes as lists.</p>',
+            list_view(schedules),
+        ]
+    parts = [
+        f"<h1>{esc(title)}</h1>",
+        f'<div class="top"><div class="side">{"".join(side)}</div>'
+        f'<div class="main">{"".join(main)}</div></div>',
+        "<h2>Routes</h2>",
+        routes_table(schedules),
+    ]
     parts.append("<h2>Timelines</h2>")
     parts.append(
         '<p class="note">Per stop: its window (pale bar), the arrival (&#9670;), the waiting '
