@@ -255,6 +255,21 @@ def test_report_says_where_it_looked_for_the_instance(
     assert out.is_file()
 
 
+def test_report_finds_a_relative_instance_beside_the_json(
+    demo: Instance, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    (tmp_path / "inst").mkdir()
+    shutil.copy(demo_instance_path(), tmp_path / "inst" / "demo.vrp")
+    doc = result_doc(demo, FEASIBLE)
+    doc["source"] = "inst/demo.vrp"
+    (tmp_path / "result.json").write_text(json.dumps(doc))
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    assert main(["report", str(tmp_path / "result.json"), "-o", "r.html"]) == 0
+    assert (elsewhere / "r.html").stat().st_size > 1_000_000
+
+
 def test_report_rejects_an_instance_the_routes_do_not_fit(
     demo: Instance, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -313,6 +328,27 @@ def test_bench_writes_the_html_report_beside_the_csv(tmp_path: Path) -> None:
     csv_path = _bench_csv(tmp_path)
     assert write_bench_html_if_possible(csv_path) == tmp_path / "bench.html"
     assert (tmp_path / "bench.html").stat().st_size > 1_000_000
+
+
+@pytest.mark.slow
+def test_hqts_bench_writes_out_html(tmp_path: Path) -> None:
+    out = tmp_path / "b.csv"
+    argv = [
+        "bench",
+        str(demo_instance_path()),
+        "--solvers",
+        "hqts",
+        "--time-limit",
+        "1",
+        "--seeds",
+        "1",
+        "--out",
+        str(out),
+        "--quiet",
+    ]
+    assert main(argv) == 0
+    html = (tmp_path / "b.html").read_text(encoding="utf-8")
+    assert 'data-instance="demo"' in html  # the bench names an instance by its file stem
 
 
 # ------------------------------------------------------------------- in a browser

@@ -125,7 +125,8 @@ def instance_candidates(doc: dict[str, Any], result_path: Path) -> list[Path]:
     src = Path(source)
     if src.is_absolute():
         return [src]
-    return list(dict.fromkeys([src, result_path.parent / src]))
+    beside = result_path.parent / src
+    return [src] if beside.absolute() == src.absolute() else [src, beside]
 
 
 def load_result_instance(
@@ -165,7 +166,9 @@ def load_result_instance(
         found = [p for p in tried if p.is_file()]
         if not found:
             raise InputError(
-                f"instance file not found: looked for {tried[0]}; give it with --instance",
+                "instance file not found: looked for "
+                + " and ".join(str(p) for p in tried)
+                + "; give it with --instance",
                 result_path,
             )
         path = found[0]
