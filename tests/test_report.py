@@ -253,6 +253,10 @@ def test_report_says_where_it_looked_for_the_instance(
     assert str(missing) in err
     assert main(["report", str(res), "-o", str(out), "--instance", str(demo_instance_path())]) == 0
     assert out.is_file()
+    doc["instance"] = "R101"  # a result of another instance with as many customers
+    res.write_text(json.dumps(doc))
+    assert main(["report", str(res), "-o", str(out), "--instance", str(demo_instance_path())]) == 0
+    assert "(the result names R101)" in out.read_text(encoding="utf-8")
 
 
 def test_report_finds_a_relative_instance_beside_the_json(

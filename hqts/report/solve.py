@@ -393,9 +393,15 @@ def facts(doc: Mapping[str, Any], instance: Instance, check: CheckReport) -> lis
         dist_text += f' <span class="bad">(the result says {claimed:g})</span>'
     sampler, fallback = _sampler_text(doc)
     stats = doc.get("stats") or {}
+    claimed_name = doc.get("instance")
+    named = (
+        f' <span class="bad">(the result names {esc(claimed_name)})</span>'
+        if isinstance(claimed_name, str) and claimed_name != instance.name
+        else ""
+    )
     limit = doc.get("time_limit_s")
     return [
-        ("instance", f"{esc(instance.name)} {_source_html(doc.get('source'))}"),
+        ("instance", f"{esc(instance.name)} {_source_html(doc.get('source'))}{named}"),
         ("distance", dist_text),
         ("verdict", verdict),
         ("best known", "none known" if bks is None else f"{float(bks):g}"),
