@@ -387,7 +387,7 @@ def facts(doc: Mapping[str, Any], instance: Instance, check: CheckReport) -> lis
         if check.feasible
         else f'<span class="bad">INFEASIBLE ({len(check.violations)} violations)</span>'
     )
-    dist_text = f"{distance:g}"
+    dist_text = str(distance)
     claimed = doc.get("distance")
     if isinstance(claimed, (int, float)) and abs(float(claimed) - check.distance) > 1e-3:
         dist_text += f' <span class="bad">(the result says {claimed:g})</span>'
