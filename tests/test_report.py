@@ -166,6 +166,22 @@ def test_solve_report_marks_routes_stops_and_the_late_one(demo: Instance, tmp_pa
     assert "INFEASIBLE" in html and "customer 25 starts service" in html
 
 
+def test_solve_report_marks_an_overloaded_route(demo: Instance, tmp_path: Path) -> None:
+    from hqts.report import write_solve_html
+
+    merged = [FEASIBLE[2] + FEASIBLE[3], *FEASIBLE[:2], FEASIBLE[4]]  # load 51 + 149 = 200
+    heavy = [FEASIBLE[0] + FEASIBLE[2], FEASIBLE[1], FEASIBLE[3], FEASIBLE[4]]  # 196 + 51
+    for routes, overloaded in ((merged, False), (heavy, True)):
+        html = write_solve_html(tmp_path / "r.html", result_doc(demo, routes), demo).read_text()
+        found = tags(html)
+        first = next(a for t, a in found if t == "tr" and a.get("data-route") == "1")
+        assert ("late" in classes(first)) == (
+            overloaded or bool(route_schedule(demo, routes[0]).late_stops)
+        )
+        assert ("exceeds capacity" in html) == overloaded
+        assert ('<td class="late" data-sort="247.0">247 / 200</td>' in html) == overloaded
+
+
 def test_solve_report_without_coordinates_lists_the_routes(demo: Instance, tmp_path: Path) -> None:
     from hqts.report import write_solve_html
 
