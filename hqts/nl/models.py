@@ -1,0 +1,344 @@
+"""Nonlinear (NL) models of the routing phase for D-Wave's hybrid NL solver.
+
+The paper states each route as a CQM over binaries ``x_ij`` and ``z_ij`` (§III-A, eqs. 1–6),
+which needs assignment constraints (eqs. 2–3), subtour elimination and a linearised time chain
+(eqs. 4–6). A :mod:`dwave.optimization` model instead has a *list* variable: a state is a
+permutation of ``0..n-1``, so every state is a tour and none of eqs. 2–3 nor a subtour
+constraint is needed. What is left are the time windows, written here as a chain of
+expressions over the list.
+
+Two builders:
+
+* :func:`build_tsptw_nl` — **written here**, because the package's generator does not state
+  the project's semantics (see below). One list variable over the route's stops; objective:
+  the route's distance depot → stops → depot (the paper's eq. 1 objective); one constraint
+  per stop, *start of service ≤ due date* (waiting before ``ready`` is allowed), and one for
+  the return to the depot by the depot's due date: the semantics of
+  :func:`hqts.evaluation.evaluate_route`.
+* :func:`build_tsptw_nl_generator` — the package's
+  :func:`dwave.optimization.generators.capacitated_vehicle_routing_with_time_windows` with
+  one vehicle, kept for comparison. Its semantics, read from the installed 0.8 source:
+  service must *end* by the window's close (``start + service <= close``), waiting is
+  allowed, the vehicle must be back by the depot's close, the time starts at 0 (not at the
+  depot's ready time), one matrix serves as both travel time and distance, every customer
+  demand must be positive, and the objective sums ``d[next, previous]`` (the transposed
+  matrix, which only matters for an asymmetric one). With ``shift_due=True`` the close of
+  each stop is sent as ``due + service``, which turns *end ≤ close* into the project's
+  *start ≤ due* up to floating-point rounding of that addition.
+
+Both are checked against the project's checker by setting a state of the list variable and
+reading the objective and each constraint (:meth:`TSPTWNLModel.evaluate`); that needs no
+token. The solve itself runs only in D-Wave's cloud (:mod:`hqts.nl.sampler`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from hqts.errors import InputError
+from hqts.evaluation import TIME_EPS
+from hqts.instance import Instance
+
+#: NL formulations of one route.
+NLFormulation = Literal["tsptw-nl", "tsptw-nl-generator"]
+NL_FORMULATIONS: tuple[NLFormulation, ...] = ("tsptw-nl", "tsptw-nl-generator")
+
+#: Relative tolerance when the model's objective is compared with the checker's distance: both
+#: add the same float64 legs, possibly in another order, so they may differ in the last bits.
+OBJECTIVE_RTOL = 1e-9
+
+
+@dataclass(frozen=True)
+class NLModelSize:
+    """Size of an NL model, as the hybrid solver's time estimate sees it.
+
+    Attributes
+    ----------
+    decisions
+        Decision symbols (one list variable for a route).
+    constraints
+        Constraint symbols.
+    nodes
+        Nodes of the expression graph (``Model.num_nodes()``).
+    state_size
+        Bytes of one state (``Model.state_size()``).
+    """
+
+    decisions: int
+    constraints: int
+    nodes: int
+    state_size: int
+
+
+@dataclass(frozen=True)
+class NLVerdict:
+    """What the model says of one state of its list variable.
+
+    Attributes
+    ----------
+    route
+        The state decoded into customer numbers.
+    objective
+        The model's objective (the route's distance).
+    feasible
+        Every constraint holds.
+    violated
+        Labels of the constraints that do not hold (``"due 12"``, ``"return"``, ...).
+    """
+
+    route: tuple[int, ...]
+    objective: float
+    feasible: bool
+    violated: tuple[str, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class TSPTWNLModel:
+    """A locked :class:`dwave.optimization.Model` of one route, and how to read it.
+
+    Attributes
+    ----------
+    model
+        The model (locked: states can be set and read, no symbol can be added).
+    route
+        Its list variable: state ``[i0, i1, ...]`` visits ``stops[i0], stops[i1], ...``.
+    stops
+        The customers of the route, in the order their indices refer to.
+    constraints
+        The constraint symbols, in the order of ``labels``.
+    labels
+        One label per constraint.
+    formulation
+        ``"tsptw-nl"`` or ``"tsptw-nl-generator"``.
+    """
+
+    model: Any
+    route: Any
+    stops: tuple[int, ...]
+    constraints: tuple[Any, ...]
+    labels: tuple[str, ...]
+    formulation: NLFormulation
+
+    def size(self) -> NLModelSize:
+        """Number of decisions, constraints and expression-graph nodes."""
+        m = self.model
+        return NLModelSize(
+            int(m.num_decisions()), int(m.num_constraints()), int(m.num_nodes()),
+            int(m.state_size()),
+        )  # fmt: skip
+
+    def num_states(self) -> int:
+        """Number of states the model holds (after a solve: the solver's answers)."""
+        return int(self.model.states.size())
+
+    def decode(self, index: int = 0) -> tuple[int, ...] | None:
+        """The route of state ``index``, or ``None`` when it is not a permutation of the stops."""
+        raw = np.asarray(self.route.state(index), dtype=float)
+        if raw.shape != (len(self.stops),) or not np.all(raw == np.round(raw)):
+            return None
+        idx = raw.astype(int)
+        if sorted(idx.tolist()) != list(range(len(self.stops))):
+            return None
+        return tuple(self.stops[i] for i in idx)
+
+    def verdict(self, index: int = 0) -> NLVerdict:
+        """Objective and constraints of state ``index``.
+
+        Raises
+        ------
+        ValueError
+            When the state does not decode to a permutation of the stops.
+        """
+        route = self.decode(index)
+        if route is None:
+            raise ValueError(f"state {index} is not a permutation of the {len(self.stops)} stops")
+        violated = tuple(
+            lab
+            for lab, c in zip(self.labels, self.constraints, strict=True)
+            if not bool(c.state(index))
+        )
+        objective = float(self.model.objective.state(index))
+        return NLVerdict(route, objective, not violated, violated)
+
+    def set_route(self, order: Sequence[int]) -> None:
+        """Make ``order`` (customer numbers) the model's only state.
+
+        This replaces any state the model held (a solver's answers included).
+        """
+        pos = {c: k for k, c in enumerate(self.stops)}
+        if sorted(int(c) for c in order) != sorted(self.stops):
+            raise ValueError("order is not a permutation of the model's stops")
+        self.model.states.resize(1)
+        self.route.set_state(0, [pos[int(c)] for c in order])
+
+    def evaluate(self, order: Sequence[int]) -> NLVerdict:
+        """Set ``order`` as the only state and read the verdict (see :meth:`set_route`)."""
+        self.set_route(order)
+        return self.verdict(0)
+
+
+def _route_data(instance: Instance, stops: Sequence[int]) -> tuple[list[int], dict[str, Any]]:
+    stops = [int(s) for s in stops]
+    n = instance.num_customers
+    if not stops:
+        raise InputError("an NL route model needs at least one stop")
+    if len(set(stops)) != len(stops) or any(not 1 <= s <= n for s in stops):
+        raise InputError(f"stops must be distinct customers 1..{n}, got {stops}")
+    s = np.asarray(stops)
+    d = np.asarray(instance.distance, dtype=float)
+    data = {
+        "out": d[0, s],
+        "back": d[s, 0],
+        "between": d[np.ix_(s, s)],
+        "ready": np.asarray(instance.ready, dtype=float)[s],
+        "due": np.asarray(instance.due, dtype=float)[s],
+        "service": np.asarray(instance.service, dtype=float)[s],
+    }
+    return stops, data
+
+
+def build_tsptw_nl(
+    instance: Instance, stops: Sequence[int], time_eps: float = TIME_EPS
+) -> TSPTWNLModel:
+    """The TSPTW of one route as an NL model with one list variable (written here).
+
+    Parameters
+    ----------
+    instance
+        The problem; its distance matrix (DIMACS or exact) is both distance and travel time.
+    stops
+        The route's customers (any order; the list variable orders them).
+    time_eps
+        Slack on every due date, the checker's :data:`hqts.evaluation.TIME_EPS`, so that the
+        model and the checker call the same routes late.
+
+    Returns
+    -------
+    TSPTWNLModel
+
+    Notes
+    -----
+    With ``π`` the list variable (a permutation of ``0..n-1``) and ``c_k = stops[π_k]``:
+
+    * objective (eq. 1 of the paper, on the order instead of ``x_ij``):
+      ``d[0, c_0] + Σ_k d[c_{k-1}, c_k] + d[c_{n-1}, 0]``;
+    * the time chain (what eqs. 4–6 linearise): departure from the depot at its ready time
+      ``e_0``; ``a_k = s_{k-1} + σ_{k-1} + d[c_{k-1}, c_k]`` (arrival), ``s_k = max(a_k,
+      e_{c_k})`` (start of service, waiting allowed), with the same float operations in the
+      same order as :func:`hqts.evaluation.evaluate_route`;
+    * constraints: ``s_k <= l_{c_k} + ε`` for every position ``k`` (labelled ``"due pos k"``), and ``s_{n-1} + σ_{c_{n-1}} + d[c_{n-1}, 0] <= l_0 +
+      ε`` (``"return"``).
+
+    No assignment (eqs. 2–3) nor subtour constraint is needed: a list state is a permutation.
+    The graph has ``O(n)`` nodes (a few per position).
+    """
+    from dwave.optimization import Model
+    from dwave.optimization.mathematical import maximum
+
+    stops, data = _route_data(instance, stops)
+    n = len(stops)
+    m = Model()
+    x = m.list(n)
+    out = m.constant(data["out"])
+    back = m.constant(data["back"])
+    ready = m.constant(data["ready"])[x]
+    due = m.constant(data["due"] + time_eps)[x]
+    service = m.constant(data["service"])[x]
+    first = out[x[0]]
+    last = back[x[-1]]
+    legs = m.constant(data["between"])[x[:-1], x[1:]] if n > 1 else None
+
+    constraints: list[Any] = []
+    labels: list[str] = []
+    t = m.constant(float(instance.ready[0]))  # departure from the depot
+    for k in range(n):
+        travel = first if k == 0 else legs[k - 1]  # type: ignore[index]
+        start = maximum(t + travel, ready[k])
+        constraints.append(m.add_constraint(start <= due[k]))
+        labels.append(f"due pos {k}")
+        t = start + service[k]
+    back_at = t + last
+    constraints.append(m.add_constraint(back_at <= float(instance.due[0]) + time_eps))
+    labels.append("return")
+    m.minimize(first + legs.sum() + last if legs is not None else first + last)
+    m.lock()
+    return TSPTWNLModel(m, x, tuple(stops), tuple(constraints), tuple(labels), "tsptw-nl")
+
+
+def build_tsptw_nl_generator(
+    instance: Instance, stops: Sequence[int], shift_due: bool = True
+) -> TSPTWNLModel:
+    """The route through the package's CVRPTW generator with one vehicle (for comparison).
+
+    Parameters
+    ----------
+    instance
+        The problem.
+    stops
+        The route's customers.
+    shift_due
+        Send ``due + service`` as each stop's close, so that the generator's *end of service
+        <= close* becomes the project's *start <= due* (up to the rounding of that sum).
+        ``False`` sends the due dates as they are: the generator's own semantics.
+
+    Returns
+    -------
+    TSPTWNLModel
+
+    Notes
+    -----
+    See the module docstring for the generator's semantics. Demands are sent as 1 (the
+    generator refuses a customer of demand 0, and one vehicle carries the route anyway), the
+    capacity as ``n``. Its constraints are, in order: capacity, stops per route, one time
+    window per position, the return to the depot. The depot's ready time must be 0.
+    """
+    from dwave.optimization.generators import capacitated_vehicle_routing_with_time_windows
+
+    stops, data = _route_data(instance, stops)
+    if float(instance.ready[0]) != 0.0:
+        raise InputError("the generator starts every vehicle at time 0; the depot opens later")
+    n = len(stops)
+    full = np.zeros((n + 1, n + 1))
+    full[0, 1:] = data["out"]
+    full[1:, 0] = data["back"]
+    full[1:, 1:] = data["between"]
+    close = data["due"] + data["service"] if shift_due else data["due"]
+    m = capacitated_vehicle_routing_with_time_windows(
+        demand=np.r_[0.0, np.ones(n)],
+        number_of_vehicles=1,
+        vehicle_capacity=float(n),
+        time_distances=full,
+        time_window_open=np.r_[float(instance.ready[0]), data["ready"]],
+        time_window_close=np.r_[float(instance.due[0]), close],
+        service_time=np.r_[0.0, data["service"]],
+    )
+    routes = next(iter(m.iter_decisions()))
+    x = routes[0]
+    constraints = tuple(m.iter_constraints())
+    labels = ["capacity", "stops per route"]
+    labels += [f"due pos {k}" for k in range(len(constraints) - 3)]
+    labels.append("return")
+    return _GeneratorModel(m, x, tuple(stops), constraints, tuple(labels), "tsptw-nl-generator")
+
+
+@dataclass(frozen=True, eq=False)
+class _GeneratorModel(TSPTWNLModel):
+    """The generator's model: its decision is a disjoint-lists symbol with one list."""
+
+    def set_route(self, order: Sequence[int]) -> None:
+        pos = {c: k for k, c in enumerate(self.stops)}
+        if sorted(int(c) for c in order) != sorted(self.stops):
+            raise ValueError("order is not a permutation of the model's stops")
+        self.model.states.resize(1)
+        lists = next(iter(self.model.iter_decisions()))
+        lists.set_state(0, [[pos[int(c)] for c in order]])
+
+
+def objective_matches(objective: float, distance: float) -> bool:
+    """The model's objective equals the checker's distance within :data:`OBJECTIVE_RTOL`."""
+    return math.isclose(objective, distance, rel_tol=OBJECTIVE_RTOL, abs_tol=1e-9)
