@@ -137,9 +137,9 @@ def test_single_stop_is_trivial(tiny_instance: Instance) -> None:
 
 
 def test_registry_choices() -> None:
-    assert ROUTERS == ("classical", "cqm", "qubo")
+    assert ROUTERS == ("classical", "cqm", "qubo", "nl")
     assert FORMULATIONS == ("tsptw-paper", "tsptw-corrected", "tsptw-arrival")
-    assert set(SAMPLERS) == {"highs", "leap", "anneal", "qpu"}
+    assert set(SAMPLERS) == {"highs", "leap", "anneal", "qpu", "nl"}
 
 
 def test_registry_defaults() -> None:
@@ -164,7 +164,7 @@ def test_registry_defaults() -> None:
         ({"router": "qubo", "formulation": "tsptw-paper"}, "cqm router only"),
         ({"router": "cqm", "formulation": "cvrptw"}, "unknown formulation"),
         ({"router": "cqm", "fallback": "highs"}, "already the sampler"),
-        ({"router": "qubo", "fallback": "highs"}, "cqm router only"),
+        ({"router": "qubo", "fallback": "highs"}, "cqm and nl routers only"),
         ({"router": "cqm", "sampler": "leap", "fallback": "leap"}, "unknown"),
         ({"router": "cqm", "time_limit_s": 0}, "> 0"),
     ],

@@ -101,7 +101,7 @@ def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: i
         return ClassicalRouter()
     from hqts.routing.registry import make_router
 
-    if args.sampler in ("leap", "qpu"):
+    if args.sampler in ("leap", "qpu") or (args.router == "nl" and args.fallback is None):
         # Fail before the search, not at the first routing call minutes later.
         from hqts.cqm.samplers.cloud import require_token
 

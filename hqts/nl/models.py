@@ -231,8 +231,8 @@ def build_tsptw_nl(
       ``e_0``; ``a_k = s_{k-1} + σ_{k-1} + d[c_{k-1}, c_k]`` (arrival), ``s_k = max(a_k,
       e_{c_k})`` (start of service, waiting allowed), with the same float operations in the
       same order as :func:`hqts.evaluation.evaluate_route`;
-    * constraints: ``s_k <= l_{c_k} + ε`` for every position ``k`` (labelled ``"due pos k"``), and ``s_{n-1} + σ_{c_{n-1}} + d[c_{n-1}, 0] <= l_0 +
-      ε`` (``"return"``).
+    * constraints: ``s_k <= l_{c_k} + ε`` for every position ``k`` (labelled ``"due pos
+      k"``), and ``s_{n-1} + σ_{c_{n-1}} + d[c_{n-1}, 0] <= l_0 + ε`` (``"return"``).
 
     No assignment (eqs. 2–3) nor subtour constraint is needed: a list state is a permutation.
     The graph has ``O(n)`` nodes (a few per position).
@@ -255,7 +255,7 @@ def build_tsptw_nl(
 
     constraints: list[Any] = []
     labels: list[str] = []
-    t = m.constant(float(instance.ready[0]))  # departure from the depot
+    t: Any = m.constant(float(instance.ready[0]))  # departure from the depot
     for k in range(n):
         travel = first if k == 0 else legs[k - 1]  # type: ignore[index]
         start = maximum(t + travel, ready[k])
@@ -317,7 +317,7 @@ def build_tsptw_nl_generator(
         time_window_close=np.r_[float(instance.due[0]), close],
         service_time=np.r_[0.0, data["service"]],
     )
-    routes = next(iter(m.iter_decisions()))
+    routes: Any = next(iter(m.iter_decisions()))
     x = routes[0]
     constraints = tuple(m.iter_constraints())
     labels = ["capacity", "stops per route"]

@@ -10,19 +10,22 @@ from hqts.errors import InputError
 from hqts.routing.protocol import Router
 
 #: Router names.
-ROUTERS: tuple[str, ...] = ("classical", "cqm", "qubo")
+ROUTERS: tuple[str, ...] = ("classical", "cqm", "qubo", "nl")
 #: Formulations of the ``cqm`` router (paper §III-A).
 FORMULATIONS: tuple[str, ...] = ("tsptw-paper", "tsptw-corrected", "tsptw-arrival")
 #: Every sampler name; which router takes which is in :data:`ROUTER_SAMPLERS`.
-SAMPLERS: tuple[str, ...] = ("highs", "leap", "anneal", "qpu")
+SAMPLERS: tuple[str, ...] = ("highs", "leap", "anneal", "qpu", "nl")
 #: Samplers accepted per router, the first being the default.
 ROUTER_SAMPLERS: dict[str, tuple[str, ...]] = {
     "classical": (),
     "cqm": ("highs", "leap"),
     "qubo": ("anneal", "qpu"),
+    "nl": ("nl",),
 }
-#: Fallback samplers a ``cqm`` router may use when its sampler cannot be reached.
+#: Fallback samplers a ``cqm`` or ``nl`` router may use when its sampler cannot be reached.
 FALLBACKS: tuple[str, ...] = ("highs",)
+#: Routers that take a fallback sampler.
+FALLBACK_ROUTERS: tuple[str, ...] = ("cqm", "nl")
 
 
 def make_router(
@@ -37,16 +40,19 @@ def make_router(
     Parameters
     ----------
     router
-        ``"classical"`` (exact DP / local search), ``"cqm"`` or ``"qubo"``.
+        ``"classical"`` (exact DP / local search), ``"cqm"``, ``"qubo"`` or ``"nl"`` (the
+        list-variable model of :mod:`hqts.nl` on Leap's hybrid NL solver).
     formulation
         ``cqm`` only: one of :data:`FORMULATIONS`, default ``"tsptw-arrival"``.
     sampler
         ``cqm``: ``"highs"`` (default) or ``"leap"``; ``qubo``: ``"anneal"`` (default) or
-        ``"qpu"``.
+        ``"qpu"``; ``nl``: ``"nl"`` (``LeapHybridNLSampler``, the only one).
     fallback
-        ``cqm`` with ``leap`` only: ``"highs"`` to solve locally when Leap cannot be reached.
+        ``cqm`` with ``leap``, or ``nl``: ``"highs"`` to solve locally when Leap cannot be
+        reached (``nl``: also when no token is set; it then solves the ``tsptw-arrival`` CQM).
     time_limit_s
-        Default time limit per route (``cqm``); must be positive.
+        Default time limit per route (``cqm``; ``nl``: the solver time asked for); must be
+        positive.
 
     Returns
     -------
@@ -76,8 +82,11 @@ def make_router(
             f"(got {formulation!r})"
         )
     if fallback is not None:
-        if router != "cqm":
-            raise InputError(f"a fallback sampler is for the cqm router only (got {fallback!r})")
+        if router not in FALLBACK_ROUTERS:
+            raise InputError(
+                f"a fallback sampler is for the {' and '.join(FALLBACK_ROUTERS)} routers only "
+                f"(got {fallback!r})"
+            )
         if fallback not in FALLBACKS:
             raise InputError(f"fallback {fallback!r} unknown; choose from {', '.join(FALLBACKS)}")
         if (sampler or allowed[0]) == fallback:
@@ -100,6 +109,10 @@ def make_router(
             time_limit_s=time_limit_s,
             fallback=fallback,
         )
+    if router == "nl":
+        from hqts.routing.nl_router import NLRouter
+
+        return NLRouter(time_limit_s=time_limit_s, fallback=fallback)
     from hqts.routing.cqm_router import QUBORouter
 
     return QUBORouter(sampler=sampler or "anneal")

@@ -1,0 +1,224 @@
+"""The ``nl`` router: each route as a list-variable NL model, solved by Leap's hybrid NL solver.
+
+The model is :func:`hqts.nl.models.build_tsptw_nl` (or any builder passed in); the sampler is
+:class:`hqts.nl.sampler.LeapNLSampler` (or any :class:`hqts.nl.sampler.NLSampler`). The answer
+is decoded from the list variable's states (feasible states first, then by objective) and
+re-checked by the project's checker (:func:`hqts.evaluation.evaluate_route`); the caller
+repairs it with Fix-Route (paper Algorithm 1) as for every router.
+
+When the cloud cannot be used (no token, or unreachable after the retries) and a fallback
+sampler is set, the route is solved as the CQM ``fallback_formulation`` (default
+``tsptw-arrival``) by that sampler, and the result says so: ``sampler`` is the fallback's
+name, ``info["fallback_used"]`` is true, ``info["fallback_reason"]`` says why. A rejected
+token is not a reason to fall back: it raises. A call that cannot end before the deadline is
+not made (:class:`hqts.nl.sampler.NLDeadlineError`): the stops come back in the order given,
+with ``sampler=None`` (nothing ran) and ``info["status"] == "not-sent"``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hqts.cqm.models import Formulation
+from hqts.cqm.samplers import CQMSampler, SolverConnectionError, make_sampler
+from hqts.evaluation import evaluate_route
+from hqts.instance import Instance
+from hqts.nl.models import TSPTWNLModel, build_tsptw_nl, objective_matches
+from hqts.nl.sampler import LeapNLSampler, MissingTokenError, NLDeadlineError, NLSampler
+from hqts.routing.protocol import RouteResult
+
+log = logging.getLogger(__name__)
+
+ModelBuilder = Callable[[Instance, Sequence[int]], TSPTWNLModel]
+
+
+@dataclass(frozen=True)
+class Pick:
+    """The state chosen among a solve's answers.
+
+    Attributes
+    ----------
+    route
+        Its route, or ``None`` when no state decodes to a permutation of the stops.
+    index
+        Its state index (-1 when none).
+    feasible
+        The model calls it feasible.
+    objective
+        The model's objective for it.
+    """
+
+    route: tuple[int, ...] | None
+    index: int
+    feasible: bool
+    objective: float | None
+
+
+def pick_state(nl: TSPTWNLModel) -> Pick:
+    """The best state of ``nl``: feasible ones first, then the lowest objective."""
+    best: Pick = Pick(None, -1, False, None)
+    best_key: tuple[bool, float] | None = None
+    for i in range(nl.num_states()):
+        try:
+            v = nl.verdict(i)
+        except ValueError:  # not a permutation of the stops
+            continue
+        key = (not v.feasible, v.objective)
+        if best_key is None or key < best_key:
+            best, best_key = Pick(v.route, i, v.feasible, v.objective), key
+    return best
+
+
+@dataclass
+class NLRouter:
+    """Order a route with Leap's hybrid NL solver on a list-variable model.
+
+    Parameters
+    ----------
+    sampler
+        The NL sampler (default :class:`hqts.nl.sampler.LeapNLSampler`).
+    time_limit_s
+        Solver time asked for per route; ``None``: the solver's estimated minimum. The call's
+        own ``time_limit_s`` is the deadline: the time the whole call may take.
+    fallback
+        A CQM sampler (or its name, e.g. ``"highs"``) for when the cloud cannot be used.
+    fallback_formulation
+        The CQM solved by the fallback (:func:`hqts.cqm.models.build_tsptw_cqm`).
+    build
+        The NL model builder (default :func:`hqts.nl.models.build_tsptw_nl`).
+
+    Notes
+    -----
+    ``info``: ``feasible_sample`` (the model's verdict on the returned route),
+    ``checked_feasible`` and ``checked_distance`` (the checker's), ``nl_objective``,
+    ``checker_agrees`` (same verdict, and objective = distance within
+    :data:`hqts.nl.models.OBJECTIVE_RTOL`), ``num_states``, ``decoded`` (``"state"`` or
+    ``"input-order"``), ``fallback_used``, and the sampler's fields.
+    """
+
+    sampler: NLSampler = field(default_factory=LeapNLSampler)
+    time_limit_s: float | None = None
+    fallback: str | CQMSampler | None = None
+    fallback_formulation: Formulation = "tsptw-arrival"
+    build: ModelBuilder = build_tsptw_nl
+    name: str = "nl"
+    formulation: str = "tsptw-nl"
+    _fallback: CQMSampler | None = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        fb = self.fallback
+        self._fallback = make_sampler(fb) if isinstance(fb, str) else fb
+
+    def route(
+        self,
+        instance: Instance,
+        stops: Sequence[int],
+        rng: np.random.Generator,
+        time_limit_s: float | None = None,
+    ) -> RouteResult:
+        start = time.perf_counter()
+        stops = [int(s) for s in stops]
+        if len(stops) <= 1:
+            info: dict[str, object] = {
+                "feasible_sample": True, "fallback_used": False, "status": "trivial"
+            }  # fmt: skip
+            return RouteResult(tuple(stops), self.name, 0.0, self.formulation, None, info)
+        nl = self.build(instance, stops)
+        try:
+            res = self.sampler.sample(nl, time_limit_s=self.time_limit_s, budget_s=time_limit_s)
+        except (MissingTokenError, SolverConnectionError) as exc:
+            if self._fallback is None:
+                raise
+            why = "no D-Wave Leap API token" if isinstance(exc, MissingTokenError) else str(exc)
+            return self._fall_back(instance, stops, rng, time_limit_s, start, why)
+        except NLDeadlineError as exc:
+            log.info("nl: %s", exc)
+            info = {
+                "status": "not-sent",
+                "reason": str(exc),
+                "feasible_sample": False,
+                "fallback_used": False,
+                "decoded": "input-order",
+                "min_time_limit_s": exc.minimum_s,
+            }
+            elapsed = time.perf_counter() - start
+            return RouteResult(tuple(stops), self.name, elapsed, self.formulation, None, info)
+
+        pick = pick_state(nl)
+        route = pick.route if pick.route is not None else tuple(stops)
+        report = evaluate_route(instance, route)
+        info = dict(res.info)
+        info.pop("sampler", None)
+        agrees = None
+        if pick.objective is not None:
+            agrees = pick.feasible == report.time_feasible and objective_matches(
+                pick.objective, report.distance
+            )
+            if not agrees:
+                log.warning(
+                    "nl: the model (feasible %s, %.6f) and the checker (feasible %s, %.6f) "
+                    "disagree on %s", pick.feasible, pick.objective, report.time_feasible,
+                    report.distance, route,
+                )  # fmt: skip
+        info.update(
+            feasible_sample=pick.feasible,
+            nl_objective=pick.objective,
+            checked_feasible=report.time_feasible,
+            checked_distance=report.distance,
+            checker_agrees=agrees,
+            num_states=res.num_states,
+            decoded="state" if pick.route is not None else "input-order",
+            fallback_used=False,
+        )
+        return RouteResult(
+            route,
+            self.name,
+            time.perf_counter() - start,
+            nl.formulation,
+            str(res.info.get("sampler", self.sampler.name)),
+            info,
+        )
+
+    def _fall_back(
+        self,
+        instance: Instance,
+        stops: list[int],
+        rng: np.random.Generator,
+        time_limit_s: float | None,
+        start: float,
+        reason: str,
+    ) -> RouteResult:
+        from hqts.routing.cqm_router import CQMRouter
+
+        assert self._fallback is not None
+        log.warning(
+            "%s unavailable (%s); solving %s with %s instead",
+            self.sampler.name, reason, self.fallback_formulation, self._fallback.name,
+        )  # fmt: skip
+        limits = [t for t in (self.time_limit_s, time_limit_s) if t is not None]
+        local = CQMRouter(
+            formulation=self.fallback_formulation,
+            sampler=self._fallback,
+            time_limit_s=min(limits) if limits else None,
+        )
+        res = local.route(instance, stops, rng, min(limits) if limits else None)
+        info = dict(res.info)
+        info.update(
+            fallback_used=True,
+            fallback_reason=reason,
+            requested_sampler=self.sampler.name,
+            requested_formulation=self.formulation,
+        )
+        return RouteResult(
+            res.route,
+            self.name,
+            time.perf_counter() - start,
+            res.formulation,
+            res.sampler,
+            info,
+        )
