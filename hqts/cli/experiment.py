@@ -79,7 +79,9 @@ def register(subparsers: Any) -> None:
         "(default: every one of hqts.routing.registry that runs locally)",
     )
     t.add_argument(
-        "--cloud", action="store_true", help="with the default routers: add Leap and the QPU"
+        "--cloud",
+        action="store_true",
+        help="with the default routers: add Leap (CQM and NL) and the QPU",
     )
     t.add_argument("--seed", type=int, default=0, help="seed of the shuffles and samplers")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -172,6 +174,8 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
     print(f"wrote {outputs.results_csv}")
     print(f"wrote {outputs.tables_md}, {outputs.tables_csv}, {outputs.determinism_csv}")
     print(f"wrote {outputs.figure}, {outputs.violations_csv}, {outputs.routes_csv}")
+    if outputs.nl_csv is not None:
+        print(f"wrote {outputs.nl_csv} (NL model, local validation)")
     return 0
 
 

@@ -38,6 +38,7 @@ import numpy as np
 from hqts.errors import HQTSError, SolverUnavailableError
 from hqts.evaluation import evaluate_route, round_cost
 from hqts.experiments.bench import append_record, markdown_table, read_records, write_csv
+from hqts.experiments.tsptw_nl import validation_rows as nl_validation_rows
 from hqts.instance import Instance
 
 logger = logging.getLogger(__name__)
@@ -175,7 +176,11 @@ class TSPTWConfig:
     configs
         Router configurations; ``None``: every one available here.
     cloud
-        With ``configs=None``: also the cloud samplers (Leap, QPU), which need an account.
+        With ``configs=None``: also the cloud samplers (Leap CQM, Leap NL, QPU), which need an
+        account.
+    nl_validation
+        Check the NL model (:mod:`hqts.nl.models`) locally on every starting order
+        (``nl_model.csv`` and a section of the tables); needs no token.
     """
 
     instance_dir: Path
@@ -188,6 +193,7 @@ class TSPTWConfig:
     seed: int = 0
     configs: tuple[RouterConfig, ...] | None = None
     cloud: bool = False
+    nl_validation: bool = True
 
     def __post_init__(self) -> None:
         if self.max_stops < 1:
@@ -204,7 +210,7 @@ class TSPTWConfig:
 
 
 #: Samplers that need a cloud account; used only when asked for (``cloud=True``).
-CLOUD_SAMPLERS = ("leap", "qpu")
+CLOUD_SAMPLERS = ("leap", "qpu", "nl")
 
 
 def registry_configs(cloud: bool = False) -> list[RouterConfig] | None:
@@ -421,6 +427,7 @@ class TSPTWOutputs:
     determinism_csv: Path
     violations_csv: Path
     figure: Path
+    nl_csv: Path | None = None
     unavailable: list[tuple[str, str]] = field(default_factory=list)
 
 
@@ -479,8 +486,12 @@ def run_tsptw(
     # Every task and its random stream are drawn up front in a fixed order, so that a rerun
     # (resume) gives each task the very same inputs whatever was done before.
     tasks: list[tuple[dict[str, Any], tuple[int, ...], Any, np.random.Generator]] = []
+    nl_rows: list[dict[str, object]] = []
     for t in tests:
-        for k, order in enumerate(starting_orders(t.route, config.orders, rng)):
+        orders = starting_orders(t.route, config.orders, rng)
+        if config.nl_validation:
+            nl_rows += nl_validation_rows(instances[t.instance], t.stops, t.source, orders)
+        for k, order in enumerate(orders):
             for cfg, router in usable:
                 base = _base(t, "orders", k, 0, cfg)
                 tasks.append((base, order, router, rng.spawn(1)[0]))
@@ -505,7 +516,9 @@ def run_tsptw(
             progress(n, total, f"{base['instance']} {base['stops']} stops {base['model']}")
 
     rows = [r for r in read_records(results) if r.get("model")]
-    outputs = write_tsptw_report(rows, out)
+    nl_csv = write_csv(out / "nl_model.csv", nl_rows) if nl_rows else None
+    outputs = write_tsptw_report(rows, out, nl_rows)
+    outputs.nl_csv = nl_csv
     outputs.unavailable = [(c.label, why) for c, why in missing]
     return outputs
 
@@ -647,8 +660,16 @@ def determinism_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, object]]
     return out
 
 
-def write_tsptw_report(rows: Sequence[dict[str, Any]], out_dir: str | Path) -> TSPTWOutputs:
-    """Write the TSPTW tables (CSV + Markdown) and Fig. 3 from the result rows."""
+def write_tsptw_report(
+    rows: Sequence[dict[str, Any]],
+    out_dir: str | Path,
+    nl_rows: Sequence[dict[str, Any]] = (),
+) -> TSPTWOutputs:
+    """Write the TSPTW tables (CSV + Markdown) and Fig. 3 from the result rows.
+
+    ``nl_rows`` (:func:`hqts.experiments.tsptw_nl.validation_rows`) add the NL model's
+    section: its local validation, and its solves when the ``nl`` router ran.
+    """
     out = Path(out_dir)
     main = [r for r in rows if r.get("kind") == "orders"]
     shaped = paper_shaped(main)
@@ -681,6 +702,10 @@ def write_tsptw_report(rows: Sequence[dict[str, Any]], out_dir: str | Path) -> T
     lines += ["## Fig. 3 data: proportion of routes with a time violation\n"]
     lines += [markdown_table(props, 2)]
     lines += ["## Table VI: the same input solved repeatedly\n", markdown_table(det, 1)]
+    if nl_rows:
+        from hqts.experiments.tsptw_nl import markdown_lines, solve_summary
+
+        lines += markdown_lines(nl_rows, solve_summary(rows))
     tables_md = out / "tsptw_tables.md"
     tables_md.write_text("\n".join(lines), encoding="utf-8")
     return TSPTWOutputs(
