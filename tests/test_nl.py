@@ -1,0 +1,528 @@
+"""The NL (list-variable) model of a route, the ``nl`` sampler and router (issue #16).
+
+The model is checked locally, with no token: a state of its list variable is set, and its
+objective and constraints are read and compared with the project's checker
+(:mod:`hqts.evaluation`). Objectives are compared with a relative tolerance of 1e-9
+(:data:`hqts.nl.models.OBJECTIVE_RTOL`): the model and the checker add the same float64 legs,
+but not necessarily in the same order.
+
+The cloud is mocked in ONE place only, as in ``tests/test_cqm_samplers.py``: the outermost
+client class, ``dwave.system.LeapHybridNLSampler``, is replaced by :class:`FakeNL`. The fake
+serialises the model (as the upload would), searches the states of the model's own list
+variable exhaustively (so the answers are real states of the real model), and returns them
+the way the real sampler does (a future holding ``(model, info)``). Everything else runs for
+real: model, decoding, checker, Fix-Route, CLI.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import logging
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+import pytest
+import requests
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hqts.cli import main
+from hqts.errors import SolverUnavailableError
+from hqts.evaluation import evaluate_route
+from hqts.generator import demo_instance_path, generate_instance
+from hqts.instance import Instance
+from hqts.instance_io import read_instance
+from hqts.nl.models import (
+    build_tsptw_nl,
+    build_tsptw_nl_generator,
+    objective_matches,
+)
+from hqts.nl.sampler import (
+    LeapNLSampler,
+    MissingTokenError,
+    NLDeadlineError,
+    default_min_time_limit,
+)
+from hqts.routing.nl_router import NLRouter, pick_state
+from hqts.routing.registry import make_router
+from hqts.solution import read_solution
+from tests._paths import solomon
+
+SECRET = "DEV-fedcba9876543210-not-a-real-token"
+
+
+def agree(instance: Instance, order: Sequence[int]) -> None:
+    """The model and the checker say the same of ``order``."""
+    nl = build_tsptw_nl(instance, order)
+    v = nl.evaluate(order)
+    rep = evaluate_route(instance, order)
+    assert v.route == tuple(order)
+    assert objective_matches(v.objective, rep.distance), (v.objective, rep.distance)
+    assert v.feasible == rep.time_feasible, (order, v.violated, rep.lateness)
+    assert bool(nl.model.feasible(0)) == rep.time_feasible
+
+
+# --- the model against the checker --------------------------------------------------------------
+
+
+@pytest.mark.solomon
+@pytest.mark.parametrize("name", ["C101", "C102", "C207", "R101", "RC101"])
+def test_bks_routes_objective_and_constraints(name: str) -> None:
+    inst = read_instance(solomon(f"{name}.vrp"))
+    sol = read_solution(solomon(f"{name}.sol"), inst)
+    rng = np.random.default_rng(0)
+    late_orders = 0
+    for route in sol.routes:
+        nl = build_tsptw_nl(inst, route)
+        v = nl.evaluate(route)
+        rep = evaluate_route(inst, route)
+        assert rep.time_feasible
+        assert v.feasible and v.violated == ()
+        assert objective_matches(v.objective, rep.distance)
+        size = nl.size()
+        assert (size.decisions, size.constraints) == (1, len(route) + 1)
+        # Reversed and shuffled orders that the checker calls late break a constraint.
+        others = [tuple(reversed(route))] + [tuple(rng.permutation(route)) for _ in range(5)]
+        for order in others:
+            v = nl.evaluate(order)
+            rep = evaluate_route(inst, order)
+            assert objective_matches(v.objective, rep.distance)
+            assert v.feasible == rep.time_feasible
+            if not rep.time_feasible:
+                late_orders += 1
+                assert v.violated, order
+    assert late_orders > 0  # the test saw late orders
+
+
+@pytest.mark.solomon
+def test_bks_sizes_span_1_to_35() -> None:
+    lengths = set()
+    for name in ["C101", "C102", "C207", "R101", "RC101"]:
+        inst = read_instance(solomon(f"{name}.vrp"))
+        lengths |= {len(r) for r in read_solution(solomon(f"{name}.sol"), inst).routes}
+    assert {2, 35} <= lengths and max(lengths) == 35  # (RC101 also has a 1-stop route)
+
+
+def test_demo_routes_and_a_late_order_names_its_constraint() -> None:
+    gen = generate_instance(12, "mixed", "tight", rng=np.random.default_rng(5))
+    inst = gen.instance
+    route = max(gen.plan, key=len)
+    assert len(route) >= 3
+    agree(inst, route)
+    late = tuple(reversed(route))
+    rep = evaluate_route(inst, late)
+    assert not rep.time_feasible
+    v = build_tsptw_nl(inst, route).evaluate(late)
+    assert not v.feasible and all(lab.startswith(("due pos", "return")) for lab in v.violated)
+
+
+def test_demo_instance_any_route(tmp_path: Path) -> None:
+    inst = read_instance(demo_instance_path())
+    rng = np.random.default_rng(1)
+    for _ in range(10):
+        stops = rng.choice(np.arange(1, inst.num_customers + 1), size=6, replace=False)
+        agree(inst, [int(s) for s in stops])
+
+
+def test_the_return_to_the_depot_is_a_constraint(tiny_instance: Instance) -> None:
+    inst = tiny_instance
+    # Same windows, but the depot closes at 30: [1] is back at 0+10+5+10 = 25, [2] at 34.1.
+    tight = Instance(
+        name="tight-depot", coords=inst.coords, demand=inst.demand,
+        ready=[0, 0, 0, 20, 0, 30], due=[30, 50, 60, 80, 40, 90],
+        service=inst.service, capacity=inst.capacity, num_vehicles=inst.num_vehicles,
+    )  # fmt: skip
+    assert build_tsptw_nl(tight, [1]).evaluate([1]).feasible
+    v = build_tsptw_nl(tight, [2]).evaluate([2])
+    assert v.violated == ("return",)
+    assert not evaluate_route(tight, [2]).time_feasible
+
+
+def test_waiting_is_allowed_and_the_due_bounds_the_start(tiny_instance: Instance) -> None:
+    # [4, 5]: customer 5 is reached at 5 + 10 + 10... and waits until its ready time 30.
+    for order in ([1, 2, 3], [4, 5], [5, 4], [3, 2, 1]):
+        agree(tiny_instance, order)
+    # A stop whose service starts exactly at its due date keeps its window.
+    inst = Instance(
+        name="edge", coords=[(0, 0), (0, 10)], demand=[0, 1], ready=[0, 0], due=[100, 10],
+        service=[0, 50], capacity=10, num_vehicles=1,
+    )  # fmt: skip
+    assert evaluate_route(inst, [1]).time_feasible
+    assert build_tsptw_nl(inst, [1]).evaluate([1]).feasible
+
+
+def _asymmetric() -> Instance:
+    d = np.array([[0, 5, 8, 6], [7, 0, 3, 9], [7, 3, 0, 2], [6, 9, 12, 0]], dtype=float)
+    return Instance(
+        name="asym", coords=np.zeros((4, 2)), demand=[0, 1, 1, 1], ready=[0, 0, 10, 5],
+        due=[200, 40, 60, 90], service=[0, 0, 0, 0], capacity=10, num_vehicles=1,
+        rounding="exact", distance=d,
+    )  # fmt: skip
+
+
+def test_asymmetric_distances_follow_the_route() -> None:
+    inst = _asymmetric()
+    for order in itertools.permutations([1, 2, 3]):
+        agree(inst, order)
+
+
+# --- the package's generator: what it states ----------------------------------------------------
+
+
+def test_generator_bounds_the_end_of_service_not_its_start() -> None:
+    # Service starts at 10 = due (feasible for the project), ends at 60 > due.
+    inst = Instance(
+        name="edge", coords=[(0, 0), (0, 10)], demand=[0, 1], ready=[0, 0], due=[100, 10],
+        service=[0, 50], capacity=10, num_vehicles=1,
+    )  # fmt: skip
+    raw = build_tsptw_nl_generator(inst, [1], shift_due=False).evaluate([1])
+    assert not raw.feasible and raw.violated == ("due pos 0",)
+    shifted = build_tsptw_nl_generator(inst, [1], shift_due=True).evaluate([1])
+    assert shifted.feasible
+
+
+@pytest.mark.solomon
+def test_generator_calls_bks_routes_late_unless_shifted() -> None:
+    inst = read_instance(solomon("C101.vrp"))
+    route = read_solution(solomon("C101.sol"), inst).routes[0]
+    assert not build_tsptw_nl_generator(inst, route, shift_due=False).evaluate(route).feasible
+    v = build_tsptw_nl_generator(inst, route).evaluate(route)
+    assert v.feasible and objective_matches(v.objective, evaluate_route(inst, route).distance)
+
+
+def test_generator_objective_is_transposed_on_asymmetric_distances() -> None:
+    inst = _asymmetric()
+    order = (1, 2, 3)
+    gen = build_tsptw_nl_generator(inst, order).evaluate(order)
+    own = build_tsptw_nl(inst, order).evaluate(order)
+    d = inst.distance
+    assert own.objective == pytest.approx(evaluate_route(inst, order).distance)
+    assert gen.objective == pytest.approx(d[0, 1] + d[2, 1] + d[3, 2] + d[3, 0])
+    assert gen.objective != pytest.approx(own.objective)
+
+
+# --- property test: random routes of random instances -------------------------------------------
+
+
+@st.composite
+def instances_and_orders(draw: st.DrawFn) -> tuple[Instance, list[int]]:
+    n = draw(st.integers(1, 9))
+    coords = draw(
+        st.lists(st.tuples(st.integers(0, 50), st.integers(0, 50)), min_size=n + 1, max_size=n + 1)
+    )
+    ready = [0] + draw(st.lists(st.integers(0, 120), min_size=n, max_size=n))
+    width = draw(st.lists(st.integers(0, 60), min_size=n, max_size=n))
+    service = [0] + draw(st.lists(st.integers(0, 15), min_size=n, max_size=n))
+    depot_due = draw(st.integers(150, 400))
+    rounding = draw(st.sampled_from(["dimacs", "exact"]))
+    inst = Instance(
+        name="prop", coords=coords, demand=[0] + [1] * n, ready=ready,
+        due=[depot_due] + [r + w for r, w in zip(ready[1:], width, strict=True)],
+        service=service, capacity=n, num_vehicles=1, rounding=rounding,
+    )  # fmt: skip
+    order = draw(st.permutations(list(range(1, n + 1))))
+    return inst, order
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(instances_and_orders())
+def test_property_model_agrees_with_checker(case: tuple[Instance, list[int]]) -> None:
+    inst, order = case
+    agree(inst, order)
+
+
+_GEN = [generate_instance(15, "mixed", "tight", rng=np.random.default_rng(s)) for s in (1, 2)]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(_GEN), st.data())
+def test_property_generated_routes_permuted(gen: Any, data: st.DataObject) -> None:
+    route = data.draw(st.sampled_from([r for r in gen.plan if len(r) >= 2]))
+    order = data.draw(st.permutations(list(route)))
+    agree(gen.instance, order)
+
+
+# --- the cloud, mocked at the outermost client class only ---------------------------------------
+
+
+class _Result(NamedTuple):
+    model: Any
+    info: dict[str, Any]
+
+
+class _Future:
+    def __init__(self, value: _Result) -> None:
+        self.value = value
+
+    def result(self) -> _Result:
+        return self.value
+
+
+class FakeNL:
+    """Stands in for ``dwave.system.LeapHybridNLSampler``; records what it was asked."""
+
+    calls: list[dict[str, Any]] = []
+    failures: list[BaseException] = []
+    min_limit = 5.0
+
+    def __init__(self, **config: object) -> None:
+        FakeNL.calls.append({"config": dict(config)})
+        if FakeNL.failures:
+            raise FakeNL.failures.pop(0)
+
+    def estimated_min_time_limit(self, model: Any) -> float:
+        return self.min_limit
+
+    def close(self) -> None:
+        FakeNL.calls[-1]["closed"] = True
+
+    def sample(self, model: Any, time_limit: float | None = None, **kw: Any) -> _Future:
+        FakeNL.calls[-1].update(time_limit=time_limit, sampled=True, **kw)
+        model.to_file().close()  # the upload serialises the model
+        x = next(iter(model.iter_decisions()))
+        n = int(x.shape()[0])
+        perms = list(itertools.permutations(range(n)))
+        model.states.resize(len(perms))
+        for i, p in enumerate(perms):
+            x.set_state(i, list(p))
+        keep = sorted(
+            range(len(perms)),
+            key=lambda i: (not model.feasible(i), float(model.objective.state(i))),
+        )
+        # Answer with the best state, a late one, and the worst, in a scrambled order.
+        chosen = [perms[i] for i in (keep[-1], keep[0], keep[len(keep) // 2])]
+        model.states.resize(len(chosen))
+        for i, p in enumerate(chosen):
+            x.set_state(i, list(p))
+        info = {
+            "problem_id": "fake-nl-1",
+            "problem_label": f"label with {SECRET}",
+            "problem_data_id": "data-1",
+            "timing": {"qpu_access_time": 0, "charge_time": 5_000_000, "run_time": 5_000_000},
+            "warnings": [],
+        }
+        return _Future(_Result(model, info))
+
+
+@pytest.fixture
+def no_dwave_config(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.delenv("DWAVE_API_TOKEN", raising=False)
+    conf = tmp_path / "dwave.conf"
+    conf.write_text("")
+    monkeypatch.setenv("DWAVE_CONFIG_FILE", str(conf))
+    monkeypatch.setenv("HOME", str(tmp_path))
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path))
+    return conf
+
+
+@pytest.fixture
+def fake_nl(monkeypatch: pytest.MonkeyPatch, no_dwave_config: Path) -> type[FakeNL]:
+    import dwave.system
+
+    FakeNL.calls = []
+    FakeNL.failures = []
+    FakeNL.min_limit = 5.0
+    monkeypatch.setattr(dwave.system, "LeapHybridNLSampler", FakeNL)
+    monkeypatch.setenv("DWAVE_API_TOKEN", SECRET)
+    return FakeNL
+
+
+def _best_distance(inst: Instance, stops: Sequence[int]) -> float:
+    """Shortest time-feasible order, by enumeration."""
+    reports = [evaluate_route(inst, p) for p in itertools.permutations(stops)]
+    return min(r.distance for r in reports if r.time_feasible)
+
+
+def test_router_full_path(
+    fake_nl: type[FakeNL], tiny_instance: Instance, caplog: pytest.LogCaptureFixture
+) -> None:
+    caplog.set_level(logging.DEBUG)
+    stops = [3, 1, 2, 5]
+    router = NLRouter(sampler=LeapNLSampler(backoff_s=0))
+    res = router.route(tiny_instance, stops, np.random.default_rng(0), time_limit_s=60)
+    call = fake_nl.calls[-1]
+    assert call["config"] == {"token": SECRET} and call["closed"] and call["label"] == "hqts"
+    assert call["time_limit"] == 5.0  # the minimum: no per-route limit asked for
+    best_distance = _best_distance(tiny_instance, stops)
+    assert res.router == "nl" and res.sampler == "nl" and res.formulation == "tsptw-nl"
+    rep = evaluate_route(tiny_instance, res.route)
+    assert rep.time_feasible and rep.distance == pytest.approx(best_distance)
+    assert res.info["checked_distance"] == pytest.approx(best_distance)
+    assert res.info["checked_feasible"] is True and res.info["feasible_sample"] is True
+    assert res.info["checker_agrees"] is True and res.info["num_states"] == 3
+    assert res.info["fallback_used"] is False and res.info["problem_id"] == "fake-nl-1"
+    assert res.info["timing_charge_time"] == 5_000_000
+    dumped = json.dumps(res.info, default=str)
+    assert SECRET not in dumped and SECRET not in caplog.text
+
+
+def test_pick_state_prefers_feasible_then_shorter(
+    fake_nl: type[FakeNL], tiny_instance: Instance
+) -> None:
+    nl = build_tsptw_nl(tiny_instance, [1, 2, 3, 4])
+    nl.model.states.resize(3)
+    # Three states in no particular order; the late ones must lose to any feasible one.
+    orders = [(4, 3, 2, 1), (1, 2, 3, 4), (4, 1, 2, 3)]
+    for i, o in enumerate(orders):
+        nl.route.set_state(i, [nl.stops.index(c) for c in o])
+    verdicts = [nl.verdict(i) for i in range(3)]
+    pick = pick_state(nl)
+    feasible = [v for v in verdicts if v.feasible]
+    assert feasible and len(feasible) < 3  # both kinds are present
+    expected = min(feasible, key=lambda v: v.objective)
+    assert pick.route == expected.route and pick.feasible is True
+
+
+def test_cli_tsptw_nl_with_mocked_cloud(
+    fake_nl: type[FakeNL], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "route.json"
+    gen = generate_instance(6, "mixed", "tight", rng=np.random.default_rng(3))
+    from hqts.instance_io import write_instance
+
+    path = tmp_path / "g6.vrp"
+    write_instance(path, gen.instance)
+    stops = max(gen.plan, key=len)
+    code = main(
+        ["tsptw", str(path), "--customers", ",".join(map(str, reversed(stops))), "--router",
+         "nl", "--time-limit", "30", "--json", str(out)]
+    )  # fmt: skip
+    data = json.loads(out.read_text())
+    assert code == 0 and data["feasible"] is True
+    assert data["router"] == "nl" and data["sampler"] == "nl"
+    assert data["info"]["fallback_used"] is False
+    assert data["feasible_before_repair"] is True and data["repair_step"] == "feasible"
+    assert fake_nl.calls[-1]["time_limit"] == pytest.approx(28.0, abs=0.5)  # 30 s - overhead
+    assert SECRET not in out.read_text() and SECRET not in capsys.readouterr().out
+
+
+def test_deadline_too_short_no_call_is_made(fake_nl: type[FakeNL], tiny_instance: Instance) -> None:
+    nl = build_tsptw_nl(tiny_instance, [1, 2, 3])
+    with pytest.raises(NLDeadlineError, match="not sent"):
+        LeapNLSampler().sample(nl, budget_s=6.0)  # 5 s minimum + 2 s overhead > 6 s
+    assert fake_nl.calls == []  # not even a connection
+    # The solver's own estimate (20 s) is above what is left: connected, but nothing sent.
+    fake_nl.min_limit = 20.0
+    with pytest.raises(NLDeadlineError):
+        LeapNLSampler().sample(nl, budget_s=15.0)
+    assert len(fake_nl.calls) == 1 and "sampled" not in fake_nl.calls[0]
+    # The router returns the input order and says that nothing ran.
+    res = NLRouter(fallback="highs").route(
+        tiny_instance, [3, 2, 1], np.random.default_rng(0), time_limit_s=1.0
+    )
+    assert res.route == (3, 2, 1) and res.sampler is None
+    assert res.info["status"] == "not-sent" and res.info["fallback_used"] is False
+    assert len(fake_nl.calls) == 1
+
+
+def test_time_limit_is_capped_by_the_deadline(
+    fake_nl: type[FakeNL], tiny_instance: Instance
+) -> None:
+    nl = build_tsptw_nl(tiny_instance, [1, 2])
+    res = LeapNLSampler(overhead_s=1.0).sample(nl, time_limit_s=100.0, budget_s=12.0)
+    assert 10.0 <= float(res.info["time_limit_s"]) <= 11.0  # type: ignore[arg-type]
+    assert res.info["min_time_limit_s"] == 5.0 and res.num_states == 3
+
+
+def test_solve_with_a_short_run_sends_nothing(fake_nl: type[FakeNL], tmp_path: Path) -> None:
+    out = tmp_path / "out.json"
+    code = main(
+        ["solve", str(demo_instance_path()), "--router", "nl", "--time-limit", "3", "--quiet",
+         "--json", str(out)]
+    )  # fmt: skip
+    assert code == 0
+    stats = json.loads(out.read_text())["stats"]
+    assert stats["calls"]  # the routing phase ran
+    assert fake_nl.calls == []  # 3 s < 5 s minimum + overhead: nothing was sent
+    assert all(c["sampler"] is None for c in stats["calls"])
+
+
+def test_retries_then_succeeds_and_redacts(
+    fake_nl: type[FakeNL], tiny_instance: Instance, caplog: pytest.LogCaptureFixture
+) -> None:
+    fake_nl.failures = [requests.exceptions.ConnectionError(f"refused, token={SECRET}")]
+    res = LeapNLSampler(backoff_s=0).sample(build_tsptw_nl(tiny_instance, [1, 2, 3]))
+    assert res.info["attempts"] == 2
+    assert "attempt 1/3 failed" in caplog.text and SECRET not in caplog.text
+    assert res.info["problem_label"] == "label with ***"
+
+
+def test_unreachable_falls_back_to_highs_and_says_so(
+    fake_nl: type[FakeNL], tiny_instance: Instance
+) -> None:
+    fake_nl.failures = [requests.exceptions.ConnectionError("down")] * 3
+    router = NLRouter(sampler=LeapNLSampler(retries=3, backoff_s=0), fallback="highs")
+    res = router.route(tiny_instance, [3, 1, 2], np.random.default_rng(0))
+    assert res.sampler == "highs" and res.formulation == "tsptw-arrival"
+    assert res.info["fallback_used"] is True and "after 3 attempts" in str(
+        res.info["fallback_reason"]
+    )
+    assert res.info["requested_sampler"] == "nl"
+    assert sorted(res.route) == [1, 2, 3] and len(fake_nl.calls) == 3
+
+
+def test_rejected_token_is_not_retried_nor_hidden(
+    fake_nl: type[FakeNL], tiny_instance: Instance
+) -> None:
+    from dwave.cloud.exceptions import SolverAuthenticationError
+
+    fake_nl.failures = [SolverAuthenticationError("invalid token")] * 3
+    router = NLRouter(sampler=LeapNLSampler(backoff_s=0), fallback="highs")
+    with pytest.raises(SolverUnavailableError, match="rejected"):
+        router.route(tiny_instance, [1, 2], np.random.default_rng(0))
+    assert len(fake_nl.calls) == 1
+
+
+# --- no token -----------------------------------------------------------------------------------
+
+
+def test_no_token_raises_with_how_to_set_one(
+    no_dwave_config: Path, tiny_instance: Instance
+) -> None:
+    with pytest.raises(MissingTokenError, match="DWAVE_API_TOKEN") as err:
+        NLRouter().route(tiny_instance, [1, 2], np.random.default_rng(0))
+    assert "dwave config create" in str(err.value) and "--fallback highs" in str(err.value)
+
+
+@pytest.mark.solomon
+def test_cli_r101_route_3_without_token(
+    no_dwave_config: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    vrp, sol = str(solomon("R101.vrp")), str(solomon("R101.sol"))
+    base = ["tsptw", vrp, "--from-sol", sol, "--route", "3", "--router", "nl"]
+    assert main(base) == 2
+    assert "DWAVE_API_TOKEN" in capsys.readouterr().err
+    out = tmp_path / "r.json"
+    assert main([*base, "--fallback", "highs", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["router"] == "nl" and data["sampler"] == "highs"
+    assert data["formulation"] == "tsptw-arrival" and data["feasible"] is True
+    assert data["info"]["fallback_used"] is True
+    assert data["info"]["fallback_reason"] == "no D-Wave Leap API token"
+
+
+def test_cli_solve_nl_without_token_exits_2_before_the_search(
+    no_dwave_config: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["solve", str(demo_instance_path()), "--router", "nl", "--quiet"]) == 2
+    assert "DWAVE_API_TOKEN" in capsys.readouterr().err
+
+
+def test_registry_nl() -> None:
+    r = make_router("nl", fallback="highs", time_limit_s=7)
+    assert isinstance(r, NLRouter) and r.time_limit_s == 7 and r.fallback == "highs"
+    assert isinstance(make_router("nl", sampler="nl"), NLRouter)
+    from hqts.errors import InputError
+
+    with pytest.raises(InputError, match="does not go with"):
+        make_router("nl", sampler="highs")
+
+
+def test_default_min_time_limit_is_the_floor_for_small_models(tiny_instance: Instance) -> None:
+    nl = build_tsptw_nl(tiny_instance, [1, 2, 3, 4, 5])
+    assert default_min_time_limit(nl.model) == 5.0
+    size = nl.size()
+    assert size.decisions == 1 and size.constraints == 6 and size.nodes > 6
