@@ -526,3 +526,109 @@ def test_default_min_time_limit_is_the_floor_for_small_models(tiny_instance: Ins
     assert default_min_time_limit(nl.model) == 5.0
     size = nl.size()
     assert size.decisions == 1 and size.constraints == 6 and size.nodes > 6
+
+
+# --- the experiment's NL row --------------------------------------------------------------------
+
+
+def _instance_dir(tmp_path: Path) -> tuple[Path, str]:
+    """A generated instance and its plan as NAME.vrp / NAME.sol (what the experiment reads)."""
+    from hqts.evaluation import check_solution
+    from hqts.instance_io import write_instance
+    from hqts.solution import write_solution
+
+    gen = generate_instance(10, "mixed", "tight", rng=np.random.default_rng(11), name="G10")
+    folder = tmp_path / "inst"
+    folder.mkdir()
+    write_instance(folder / "G10.vrp", gen.instance)
+    cost = check_solution(gen.instance, gen.plan).distance
+    write_solution(folder / "G10.sol", gen.plan, round(cost, 1))
+    return folder, "G10"
+
+
+def test_experiment_without_a_solve_shows_the_local_validation(tmp_path: Path) -> None:
+    from hqts.experiments.tsptw import RouterConfig, TSPTWConfig, run_tsptw
+
+    folder, name = _instance_dir(tmp_path)
+    cfg = TSPTWConfig(
+        folder, instances=(name,), sizes=(2, 4), max_stops=4, orders=3, repeats=0,
+        configs=(RouterConfig("classical"),),
+    )  # fmt: skip
+    out = run_tsptw(cfg, tmp_path / "out")
+    assert out.nl_csv is not None
+    rows = _csv(out.nl_csv)
+    assert rows and all(r["verdict_agrees"] == "True" for r in rows)
+    assert all(r["objective_match"] == "True" for r in rows)
+    assert {r["order"] for r in rows} == {"0", "1", "2", "reversed"}
+    assert all(int(r["constraints"]) == int(r["stops"]) + 1 for r in rows)
+    md = out.tables_md.read_text()
+    assert "## NL model" in md and "No NL solve in these results" in md
+
+
+def test_experiment_with_mocked_cloud_shows_the_solve(
+    fake_nl: type[FakeNL], tmp_path: Path
+) -> None:
+    from hqts.experiments.tsptw import RouterConfig, TSPTWConfig, run_tsptw
+
+    folder, name = _instance_dir(tmp_path)
+    exact = RouterConfig("cqm", "tsptw-arrival", "highs")
+    cfg = TSPTWConfig(
+        folder, instances=(name,), sizes=(2, 4), max_stops=4, orders=2, repeats=0,
+        time_limit_s=30.0, configs=(exact, RouterConfig("nl", None, "nl")),
+    )  # fmt: skip
+    out = run_tsptw(cfg, tmp_path / "out")
+    rows = _csv(out.results_csv)
+    nl_rows = [r for r in rows if r["router"] == "nl"]
+    assert nl_rows and not any(r["error"] for r in nl_rows)
+    assert all(r["sampler"] == "nl" for r in nl_rows)
+    # The fake answers with the best state, so the NL route equals the exact optimum.
+    by_key = {(r["stops"], r["order"]): r for r in rows if r["model"] == exact.label}
+    for r in nl_rows:
+        assert float(r["opt_cost"]) == pytest.approx(
+            float(by_key[(r["stops"], r["order"])]["opt_cost"])
+        )
+    md = out.tables_md.read_text()
+    assert "NL solves (Leap hybrid NL solver)" in md and "Mean gap to exact" in md
+    assert SECRET not in out.results_csv.read_text()
+
+
+def test_solve_summary_gap_and_feasibility() -> None:
+    from hqts.experiments.tsptw_nl import solve_summary
+
+    base = {"kind": "orders", "instance": "X", "stops": "4", "repeat": "0"}
+    rows = [
+        {**base, "order": "0", "model": "cqm/tsptw-arrival/highs", "router": "cqm",
+         "opt_cost": "100.0", "error": ""},
+        {**base, "order": "1", "model": "cqm/tsptw-arrival/highs", "router": "cqm",
+         "opt_cost": "100.0", "error": ""},
+        {**base, "order": "0", "model": "nl/nl", "router": "nl", "opt_cost": "110.0",
+         "time_violated": "False", "solve_time_s": "5.0", "error": ""},
+        {**base, "order": "1", "model": "nl/nl", "router": "nl", "opt_cost": "",
+         "solve_time_s": "0.1", "error": "MissingTokenError: no token"},
+    ]  # fmt: skip
+    (row,) = solve_summary(rows)
+    assert row["Solves"] == 2 and row["Errors"] == 1
+    assert row["Feasible before Fix-Route"] == 1
+    assert row["Mean gap to exact (%)"] == pytest.approx(10.0)
+    assert row["Mean time (s)"] == pytest.approx(5.0)
+
+
+def test_cli_bench_and_experiment_nl_without_token_exit_2(
+    no_dwave_config: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder, name = _instance_dir(tmp_path)
+    argv = ["bench", str(folder / f"{name}.vrp"), "--solvers", "hqts", "--router", "nl"]
+    assert main([*argv, "--out", str(tmp_path / "b.csv"), "--quiet"]) == 2
+    assert "DWAVE_API_TOKEN" in capsys.readouterr().err
+    assert not (tmp_path / "b.csv").exists()
+    argv = ["experiment", "tsptw", "--out", str(tmp_path / "e"), "--instance-dir", str(folder)]
+    argv += ["--instances", name, "--routers", "nl", "--quiet"]
+    assert main(argv) == 2
+    assert "DWAVE_API_TOKEN" in capsys.readouterr().err
+
+
+def _csv(path: Path) -> list[dict[str, str]]:
+    import csv
+
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))

@@ -234,6 +234,10 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
     routers = parse_list(args.router, "--router")
     for r in routers:
         parse_router(r)
+    if "hqts" in solvers and any(parse_router(r)[0] == "nl" for r in routers):
+        from hqts.cqm.samplers.cloud import require_token
+
+        require_token()  # the nl router needs Leap: fail before the sweep, not in every row
     seeds = parse_seeds(args.seeds)
     check_solvers(solvers)
     instances = expand_instances(args.instances)

@@ -128,6 +128,10 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
             configs = tuple(RouterConfig.parse(r) for r in parse_list(args.routers, "--routers"))
         except ValueError as exc:
             raise InputError(str(exc), field="--routers") from None
+        if any(c.router == "nl" for c in configs):
+            from hqts.cqm.samplers.cloud import require_token
+
+            require_token()  # the nl router needs Leap: fail now, not in every row
     if args.repeats < 0:
         raise InputError("must be >= 0", field="--repeats")
     config = TSPTWConfig(
