@@ -30,6 +30,8 @@ PACKAGES = (
     "pyvrp",
     "numpy",
     "dwave-samplers",
+    "dwave-optimization",
+    "dwave-system",
     "highspy",
     "distributed",
 )
