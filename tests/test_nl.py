@@ -632,3 +632,80 @@ def _csv(path: Path) -> list[dict[str, str]]:
 
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
+
+
+# --- the whole CVRPTW of a small instance (disjoint lists) --------------------------------------
+
+
+@pytest.mark.solomon
+@pytest.mark.parametrize("name, max_stops", [("C101", None), ("R101", 20)])
+def test_cvrptw_bks_solution(name: str, max_stops: int | None) -> None:
+    from hqts.evaluation import check_solution
+    from hqts.nl.cvrptw import build_cvrptw_nl
+
+    inst = read_instance(solomon(f"{name}.vrp"))
+    routes = read_solution(solomon(f"{name}.sol"), inst).routes
+    nl = build_cvrptw_nl(inst, max_stops=max_stops)
+    v = nl.evaluate(routes)
+    rep = check_solution(inst, routes)
+    assert rep.feasible and v.feasible
+    assert objective_matches(v.objective, rep.distance)
+    # Swap the first customers of two routes: the checker calls it late, so does the model.
+    bad = [list(r) for r in routes]
+    bad[0][0], bad[1][0] = bad[1][0], bad[0][0]
+    v, rep = nl.evaluate(bad), check_solution(inst, bad)
+    assert not rep.feasible and not v.feasible and v.violated
+    assert objective_matches(v.objective, rep.distance)
+
+
+_CV = generate_instance(9, "mixed", "tight", capacity=40, rng=np.random.default_rng(4))
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.data())
+def test_property_cvrptw_model_agrees_with_checker(data: st.DataObject) -> None:
+    from hqts.evaluation import check_solution
+
+    inst = _CV.instance
+    n, k = inst.num_customers, 3
+    owner = data.draw(st.lists(st.integers(0, k - 1), min_size=n, max_size=n))
+    order = data.draw(st.permutations(list(range(1, n + 1))))
+    routes = [[c for c in order if owner[c - 1] == v] for v in range(k)]
+    nl = _cvrptw_model(k)
+    v = nl.evaluate(routes)
+    rep = check_solution(inst, routes)
+    assert v.feasible == rep.feasible, (routes, v.violated, rep.violations)
+    assert objective_matches(v.objective, rep.distance)
+
+
+def test_cvrptw_generated_plan_is_feasible() -> None:
+    from hqts.evaluation import check_solution
+    from hqts.nl.cvrptw import build_cvrptw_nl
+
+    nl = build_cvrptw_nl(_CV.instance, num_vehicles=len(_CV.plan))
+    v = nl.evaluate(_CV.plan)
+    assert v.feasible and check_solution(_CV.instance, _CV.plan).feasible
+    assert v.routes == tuple(tuple(r) for r in _CV.plan)
+
+
+_CV_MODELS: dict[int, Any] = {}
+
+
+def _cvrptw_model(k: int) -> Any:
+    from hqts.nl.cvrptw import build_cvrptw_nl
+
+    if k not in _CV_MODELS:
+        _CV_MODELS[k] = build_cvrptw_nl(_CV.instance, num_vehicles=k)
+    return _CV_MODELS[k]
+
+
+def test_cvrptw_capacity_and_length_constraints(tiny_instance: Instance) -> None:
+    from hqts.nl.cvrptw import build_cvrptw_nl
+
+    nl = build_cvrptw_nl(tiny_instance, num_vehicles=3)
+    assert nl.evaluate([[1, 2, 3], [4, 5]]).feasible  # the fixture's feasible plan
+    v = nl.evaluate([[1, 2, 3, 4], [5]])  # carries 15 > 10
+    assert "capacity v0" in v.violated
+    short = build_cvrptw_nl(tiny_instance, num_vehicles=3, max_stops=2)
+    assert "stops v0" in short.evaluate([[1, 2, 3], [4, 5]]).violated
+    assert short.evaluate([[1, 2], [3], [4, 5]]).violated == ()
