@@ -51,6 +51,9 @@ from hqts.routing.registry import make_router
 from hqts.solution import read_solution
 from tests._paths import solomon
 
+pytest.importorskip("dwave.optimization")
+pytest.importorskip("dwave.system")
+
 SECRET = "DEV-fedcba9876543210-not-a-real-token"
 
 

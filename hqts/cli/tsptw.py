@@ -44,16 +44,22 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="which route of --from-sol (1-based, default 1)",
     )
     p.add_argument(
-        "--router", choices=ROUTERS, default="classical", help="classical (default), cqm or qubo"
+        "--router",
+        choices=ROUTERS,
+        default="classical",
+        help="classical (default), cqm, qubo or nl (Leap hybrid NL solver, needs a token)",
     )
     p.add_argument("--formulation", choices=FORMULATIONS, help="cqm model (default tsptw-arrival)")
     p.add_argument(
         "--sampler",
         choices=SAMPLERS,
-        help="cqm: highs (default) or leap; qubo: anneal (default) or qpu",
+        help="cqm: highs (default) or leap; qubo: anneal (default) or qpu; nl: nl",
     )
     p.add_argument(
-        "--fallback", choices=FALLBACKS, help="cqm/leap: solve locally if Leap is unreachable"
+        "--fallback",
+        choices=FALLBACKS,
+        help="cqm/leap, nl: solve locally (nl: the tsptw-arrival CQM) if Leap is unreachable "
+        "(nl: or no token is set); the result says so",
     )
     p.add_argument("--time-limit", type=positive_float, metavar="S", help="router time limit (s)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")

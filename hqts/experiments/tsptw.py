@@ -180,7 +180,8 @@ class TSPTWConfig:
         account.
     nl_validation
         Check the NL model (:mod:`hqts.nl.models`) locally on every starting order
-        (``nl_model.csv`` and a section of the tables); needs no token.
+        (``nl_model.csv`` and a section of the tables); needs no token, but needs
+        dwave-optimization (the ``leap`` extra), and is left out without it.
     """
 
     instance_dir: Path
@@ -461,6 +462,7 @@ def run_tsptw(
     if not usable:
         raise SolverUnavailableError("no router can run here")
 
+    nl_validation = config.nl_validation and _has_dwave_optimization()
     rng = np.random.default_rng(config.seed)
     tests: list[TestRoute] = []
     instances: dict[str, Instance] = {}
@@ -489,7 +491,7 @@ def run_tsptw(
     nl_rows: list[dict[str, object]] = []
     for t in tests:
         orders = starting_orders(t.route, config.orders, rng)
-        if config.nl_validation:
+        if nl_validation:
             nl_rows += nl_validation_rows(instances[t.instance], t.stops, t.source, orders)
         for k, order in enumerate(orders):
             for cfg, router in usable:
@@ -521,6 +523,15 @@ def run_tsptw(
     outputs.nl_csv = nl_csv
     outputs.unavailable = [(c.label, why) for c, why in missing]
     return outputs
+
+
+def _has_dwave_optimization() -> bool:
+    try:
+        import dwave.optimization  # noqa: F401
+    except ImportError:
+        logger.warning("dwave-optimization is not installed: no NL model validation")
+        return False
+    return True
 
 
 def _base(t: TestRoute, kind: str, order: int, repeat: int, cfg: RouterConfig) -> dict[str, Any]:

@@ -20,7 +20,7 @@ import numpy as np
 from hqts.errors import InputError
 from hqts.evaluation import TIME_EPS
 from hqts.instance import Instance
-from hqts.nl.models import NLModelSize
+from hqts.nl.models import NLModelSize, require_dwave_optimization
 
 #: Due date of the padding node that unused positions of a list point to.
 _OPEN = 1e12
@@ -161,6 +161,7 @@ def build_cvrptw_nl(
     distance, no service and no due date, so that its time is the previous one; and the
     return ``s_last + σ_last + d[r_{m-1}, 0] <= l_0 + ε``. The depot is left at its ready time.
     """
+    require_dwave_optimization()
     from dwave.optimization import Model
     from dwave.optimization.mathematical import maximum, where
 

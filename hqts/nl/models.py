@@ -40,7 +40,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from hqts.errors import InputError
+from hqts.errors import InputError, SolverUnavailableError
 from hqts.evaluation import TIME_EPS
 from hqts.instance import Instance
 
@@ -182,6 +182,23 @@ class TSPTWNLModel:
         return self.verdict(0)
 
 
+def require_dwave_optimization() -> Any:
+    """The :mod:`dwave.optimization` package, or a clear error when it is not installed.
+
+    Raises
+    ------
+    SolverUnavailableError
+        Without the package (it comes with the ``leap`` extra).
+    """
+    try:
+        import dwave.optimization
+    except ImportError:
+        raise SolverUnavailableError(
+            "the NL models need dwave-optimization: pip install 'hqts[leap]'"
+        ) from None
+    return dwave.optimization
+
+
 def _route_data(instance: Instance, stops: Sequence[int]) -> tuple[list[int], dict[str, Any]]:
     stops = [int(s) for s in stops]
     n = instance.num_customers
@@ -237,6 +254,7 @@ def build_tsptw_nl(
     No assignment (eqs. 2–3) nor subtour constraint is needed: a list state is a permutation.
     The graph has ``O(n)`` nodes (a few per position).
     """
+    require_dwave_optimization()
     from dwave.optimization import Model
     from dwave.optimization.mathematical import maximum
 
@@ -297,6 +315,7 @@ def build_tsptw_nl_generator(
     capacity as ``n``. Its constraints are, in order: capacity, stops per route, one time
     window per position, the return to the depot. The depot's ready time must be 0.
     """
+    require_dwave_optimization()
     from dwave.optimization.generators import capacitated_vehicle_routing_with_time_windows
 
     stops, data = _route_data(instance, stops)

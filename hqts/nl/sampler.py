@@ -13,7 +13,8 @@ less than its estimated minimum (5 s by default). A call that cannot end before 
 is therefore not made: before connecting (with the solver's default estimate), and again
 before each attempt (with the solver's own estimate), the sampler checks that the minimum time
 limit plus ``overhead_s`` (upload, queue, download) fits in the time left, and raises
-:class:`NLDeadlineError` otherwise, without sending anything.
+:class:`NLDeadlineError` otherwise, without sending anything. The retries obey the same
+rule: an attempt that no longer fits is not made (the error is then the deadline's).
 """
 
 from __future__ import annotations

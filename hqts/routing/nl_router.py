@@ -129,8 +129,10 @@ class NLRouter:
             }  # fmt: skip
             return RouteResult(tuple(stops), self.name, 0.0, self.formulation, None, info)
         nl = self.build(instance, stops)
+        # The deadline counts from the call: what building the model took is spent.
+        budget = None if time_limit_s is None else time_limit_s - (time.perf_counter() - start)
         try:
-            res = self.sampler.sample(nl, time_limit_s=self.time_limit_s, budget_s=time_limit_s)
+            res = self.sampler.sample(nl, time_limit_s=self.time_limit_s, budget_s=budget)
         except (MissingTokenError, SolverConnectionError) as exc:
             if self._fallback is None:
                 raise
