@@ -286,6 +286,9 @@ class FakeNL:
         FakeNL.calls[-1].update(time_limit=time_limit, sampled=True, **kw)
         model.to_file().close()  # the upload serialises the model
         x = next(iter(model.iter_decisions()))
+        FakeNL.calls[-1]["initial"] = [
+            x.state(i).astype(int).tolist() for i in range(model.states.size())
+        ]
         n = int(x.shape()[0])
         perms = list(itertools.permutations(range(n)))
         model.states.resize(len(perms))
@@ -305,7 +308,7 @@ class FakeNL:
             "problem_label": f"label with {SECRET}",
             "problem_data_id": "data-1",
             "timing": {"qpu_access_time": 0, "charge_time": 5_000_000, "run_time": 5_000_000},
-            "warnings": [],
+            "warnings": [f"a warning naming {SECRET}"],
         }
         return _Future(_Result(model, info))
 
@@ -349,6 +352,7 @@ def test_router_full_path(
     call = fake_nl.calls[-1]
     assert call["config"] == {"token": SECRET} and call["closed"] and call["label"] == "hqts"
     assert call["time_limit"] == 5.0  # the minimum: no per-route limit asked for
+    assert call["initial"] == [[0, 1, 2, 3]]  # the order given went up as the initial state
     best_distance = _best_distance(tiny_instance, stops)
     assert res.router == "nl" and res.sampler == "nl" and res.formulation == "tsptw-nl"
     rep = evaluate_route(tiny_instance, res.route)
@@ -358,6 +362,7 @@ def test_router_full_path(
     assert res.info["checker_agrees"] is True and res.info["num_states"] == 3
     assert res.info["fallback_used"] is False and res.info["problem_id"] == "fake-nl-1"
     assert res.info["timing_charge_time"] == 5_000_000
+    assert res.info["warnings"] == "a warning naming ***"
     dumped = json.dumps(res.info, default=str)
     assert SECRET not in dumped and SECRET not in caplog.text
 

@@ -189,8 +189,11 @@ class LeapNLSampler:
                         raise NLDeadlineError(minimum, room)
                     limit = max(minimum, min(limit, room))
                 sent.update(time_limit_s=limit, min_time_limit_s=minimum)
-                # .result() blocks here, so that network errors surface inside the retries.
-                return sampler.sample(nl.model, time_limit=limit, label=self.label).result()
+                # Block here (the result, then the states' download), so that network errors
+                # surface inside the retries.
+                result = sampler.sample(nl.model, time_limit=limit, label=self.label).result()
+                nl.model.states.resolve()
+                return result
             finally:
                 close = getattr(sampler, "close", None)
                 if close is not None:
@@ -208,6 +211,9 @@ class LeapNLSampler:
         timing = raw.get("timing")
         if isinstance(timing, dict):
             info.update({f"timing_{k}": v for k, v in timing.items() if isinstance(v, int | float)})
+        warnings = raw.get("warnings")
+        if warnings:
+            info["warnings"] = redact("; ".join(map(str, warnings)), token)
         info.update(
             sampler=self.name,
             status="sampled",

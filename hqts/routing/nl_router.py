@@ -94,6 +94,9 @@ class NLRouter:
 
     Notes
     -----
+    The stops' order as given is set as the model's one state before the solve, so that it
+    goes to the solver as an initial state (a warm start, as the ``Router`` protocol offers).
+
     ``info``: ``feasible_sample`` (the model's verdict on the returned route),
     ``checked_feasible`` and ``checked_distance`` (the checker's), ``nl_objective``,
     ``checker_agrees`` (same verdict, and objective = distance within
@@ -129,6 +132,7 @@ class NLRouter:
             }  # fmt: skip
             return RouteResult(tuple(stops), self.name, 0.0, self.formulation, None, info)
         nl = self.build(instance, stops)
+        nl.set_route(stops)  # the order given, sent as the solver's initial state
         # The deadline counts from the call: what building the model took is spent.
         budget = None if time_limit_s is None else time_limit_s - (time.perf_counter() - start)
         try:
