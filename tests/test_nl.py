@@ -610,15 +610,25 @@ def test_solve_summary_gap_and_feasibility() -> None:
         {**base, "order": "1", "model": "cqm/tsptw-arrival/highs", "router": "cqm",
          "opt_cost": "100.0", "error": ""},
         {**base, "order": "0", "model": "nl/nl", "router": "nl", "opt_cost": "110.0",
-         "time_violated": "False", "solve_time_s": "5.0", "error": ""},
+         "sampler": "nl", "time_violated": "False", "solve_time_s": "5.0", "error": ""},
+        {**base, "order": "0", "model": "nl/nl", "router": "nl", "opt_cost": "100.0",
+         "sampler": "highs", "time_violated": "False", "solve_time_s": "0.1", "error": ""},
         {**base, "order": "1", "model": "nl/nl", "router": "nl", "opt_cost": "",
-         "solve_time_s": "0.1", "error": "MissingTokenError: no token"},
+         "sampler": "nl", "solve_time_s": "0.1", "error": "MissingTokenError: no token"},
     ]  # fmt: skip
     (row,) = solve_summary(rows)
-    assert row["Solves"] == 2 and row["Errors"] == 1
+    assert row["Calls"] == 3 and row["Answered by NL"] == 1
     assert row["Feasible before Fix-Route"] == 1
     assert row["Mean gap to exact (%)"] == pytest.approx(10.0)
     assert row["Mean time (s)"] == pytest.approx(5.0)
+
+
+def test_experiment_row_of_a_call_not_sent(fake_nl: type[FakeNL], tiny_instance: Instance) -> None:
+    from hqts.experiments.tsptw import solve_one
+
+    rec = solve_one(tiny_instance, (3, 2, 1), NLRouter(), np.random.default_rng(0), 3.0)
+    assert rec["error"].startswith("not sent") and rec["sampler"] == ""
+    assert "opt_cost" not in rec and fake_nl.calls == []
 
 
 def test_cli_bench_and_experiment_nl_without_token_exit_2(

@@ -388,6 +388,10 @@ def solve_one(
         return rec
     routed = tuple(int(c) for c in res.route)
     rec["solve_time_s"] = float(getattr(res, "solve_time_s", time.perf_counter() - t0))
+    if res.info.get("status") == "not-sent":  # a cloud call the deadline left no room for
+        rec["sampler"] = ""
+        rec["error"] = f"not sent: {res.info.get('reason', '')}"[:300]
+        return rec
     if sorted(routed) != sorted(int(c) for c in order):
         rec["error"] = "router returned a route that is not a permutation of the stops"
         rec["route"] = " ".join(map(str, routed))

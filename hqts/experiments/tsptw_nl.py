@@ -115,8 +115,10 @@ def _true(value: object) -> bool:
 def solve_summary(rows: Sequence[dict[str, Any]]) -> list[dict[str, object]]:
     """Per route size, the NL solver's results (rows of router ``nl`` without an error).
 
-    Feasible before Fix-Route counts routes with no time violation; the gap is
-    ``100 (nl - exact) / exact`` over the inputs where the exact model's row has no error.
+    A solve is a row that the NL solver answered (sampler ``nl``); the others (an error, a
+    call not sent for lack of time, a fallback) are counted apart. Feasible before Fix-Route
+    counts solves with no time violation; the gap is ``100 (nl - exact) / exact`` over the
+    inputs where the exact model's row has no error.
     """
     exact = {
         (r["kind"], r["instance"], str(r["stops"]), str(r["order"]), str(r["repeat"])): r
@@ -133,7 +135,7 @@ def solve_summary(rows: Sequence[dict[str, Any]]) -> list[dict[str, object]]:
         by.setdefault(int(str(r["stops"])), []).append((r, exact.get(key)))
     out: list[dict[str, object]] = []
     for stops, grp in sorted(by.items()):
-        ok = [(r, e) for r, e in grp if not r.get("error")]
+        ok = [(r, e) for r, e in grp if not r.get("error") and r.get("sampler") == "nl"]
         gaps = [
             100.0 * (float(r["opt_cost"]) - float(e["opt_cost"])) / float(e["opt_cost"])
             for r, e in ok
@@ -144,8 +146,8 @@ def solve_summary(rows: Sequence[dict[str, Any]]) -> list[dict[str, object]]:
             {
                 "Model": str(grp[0][0]["model"]),
                 "Stops": stops,
-                "Solves": len(grp),
-                "Errors": len(grp) - len(ok),
+                "Calls": len(grp),
+                "Answered by NL": len(ok),
                 "Feasible before Fix-Route": sum(not _true(r.get("time_violated")) for r, _ in ok),
                 "Mean gap to exact (%)": sum(gaps) / len(gaps) if gaps else None,
                 "Mean time (s)": sum(times) / len(times) if times else None,

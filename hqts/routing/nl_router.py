@@ -153,7 +153,7 @@ class NLRouter:
                 "min_time_limit_s": exc.minimum_s,
             }
             elapsed = time.perf_counter() - start
-            return RouteResult(tuple(stops), self.name, elapsed, self.formulation, None, info)
+            return RouteResult(tuple(stops), self.name, elapsed, nl.formulation, None, info)
 
         pick = pick_state(nl)
         route = pick.route if pick.route is not None else tuple(stops)
