@@ -79,7 +79,9 @@ def register(subparsers: Any) -> None:
         "(default: every one of hqts.routing.registry that runs locally)",
     )
     t.add_argument(
-        "--cloud", action="store_true", help="with the default routers: add Leap and the QPU"
+        "--cloud",
+        action="store_true",
+        help="with the default routers: add Leap (CQM and NL) and the QPU",
     )
     t.add_argument("--seed", type=int, default=0, help="seed of the shuffles and samplers")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -126,6 +128,10 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
             configs = tuple(RouterConfig.parse(r) for r in parse_list(args.routers, "--routers"))
         except ValueError as exc:
             raise InputError(str(exc), field="--routers") from None
+        if any(c.router == "nl" for c in configs):
+            from hqts.cqm.samplers.cloud import require_token
+
+            require_token()  # the nl router needs Leap: fail now, not in every row
     if args.repeats < 0:
         raise InputError("must be >= 0", field="--repeats")
     config = TSPTWConfig(
@@ -172,6 +178,8 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
     print(f"wrote {outputs.results_csv}")
     print(f"wrote {outputs.tables_md}, {outputs.tables_csv}, {outputs.determinism_csv}")
     print(f"wrote {outputs.figure}, {outputs.violations_csv}, {outputs.routes_csv}")
+    if outputs.nl_csv is not None:
+        print(f"wrote {outputs.nl_csv} (NL model, local validation)")
     return 0
 
 

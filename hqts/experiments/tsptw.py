@@ -38,6 +38,7 @@ import numpy as np
 from hqts.errors import HQTSError, SolverUnavailableError
 from hqts.evaluation import evaluate_route, round_cost
 from hqts.experiments.bench import append_record, markdown_table, read_records, write_csv
+from hqts.experiments.tsptw_nl import validation_rows as nl_validation_rows
 from hqts.instance import Instance
 
 logger = logging.getLogger(__name__)
@@ -175,7 +176,12 @@ class TSPTWConfig:
     configs
         Router configurations; ``None``: every one available here.
     cloud
-        With ``configs=None``: also the cloud samplers (Leap, QPU), which need an account.
+        With ``configs=None``: also the cloud samplers (Leap CQM, Leap NL, QPU), which need an
+        account.
+    nl_validation
+        Check the NL model (:mod:`hqts.nl.models`) locally on every starting order
+        (``nl_model.csv`` and a section of the tables); needs no token, but needs
+        dwave-optimization (the ``leap`` extra), and is left out without it.
     """
 
     instance_dir: Path
@@ -188,6 +194,7 @@ class TSPTWConfig:
     seed: int = 0
     configs: tuple[RouterConfig, ...] | None = None
     cloud: bool = False
+    nl_validation: bool = True
 
     def __post_init__(self) -> None:
         if self.max_stops < 1:
@@ -204,7 +211,7 @@ class TSPTWConfig:
 
 
 #: Samplers that need a cloud account; used only when asked for (``cloud=True``).
-CLOUD_SAMPLERS = ("leap", "qpu")
+CLOUD_SAMPLERS = ("leap", "qpu", "nl")
 
 
 def registry_configs(cloud: bool = False) -> list[RouterConfig] | None:
@@ -381,6 +388,10 @@ def solve_one(
         return rec
     routed = tuple(int(c) for c in res.route)
     rec["solve_time_s"] = float(getattr(res, "solve_time_s", time.perf_counter() - t0))
+    if res.info.get("status") == "not-sent":  # a cloud call the deadline left no room for
+        rec["sampler"] = ""
+        rec["error"] = f"not sent: {res.info.get('reason', '')}"[:300]
+        return rec
     if sorted(routed) != sorted(int(c) for c in order):
         rec["error"] = "router returned a route that is not a permutation of the stops"
         rec["route"] = " ".join(map(str, routed))
@@ -421,6 +432,7 @@ class TSPTWOutputs:
     determinism_csv: Path
     violations_csv: Path
     figure: Path
+    nl_csv: Path | None = None
     unavailable: list[tuple[str, str]] = field(default_factory=list)
 
 
@@ -454,6 +466,7 @@ def run_tsptw(
     if not usable:
         raise SolverUnavailableError("no router can run here")
 
+    nl_validation = config.nl_validation and _has_dwave_optimization()
     rng = np.random.default_rng(config.seed)
     tests: list[TestRoute] = []
     instances: dict[str, Instance] = {}
@@ -479,8 +492,12 @@ def run_tsptw(
     # Every task and its random stream are drawn up front in a fixed order, so that a rerun
     # (resume) gives each task the very same inputs whatever was done before.
     tasks: list[tuple[dict[str, Any], tuple[int, ...], Any, np.random.Generator]] = []
+    nl_rows: list[dict[str, object]] = []
     for t in tests:
-        for k, order in enumerate(starting_orders(t.route, config.orders, rng)):
+        orders = starting_orders(t.route, config.orders, rng)
+        if nl_validation:
+            nl_rows += nl_validation_rows(instances[t.instance], t.stops, t.source, orders)
+        for k, order in enumerate(orders):
             for cfg, router in usable:
                 base = _base(t, "orders", k, 0, cfg)
                 tasks.append((base, order, router, rng.spawn(1)[0]))
@@ -505,9 +522,20 @@ def run_tsptw(
             progress(n, total, f"{base['instance']} {base['stops']} stops {base['model']}")
 
     rows = [r for r in read_records(results) if r.get("model")]
-    outputs = write_tsptw_report(rows, out)
+    nl_csv = write_csv(out / "nl_model.csv", nl_rows) if nl_rows else None
+    outputs = write_tsptw_report(rows, out, nl_rows)
+    outputs.nl_csv = nl_csv
     outputs.unavailable = [(c.label, why) for c, why in missing]
     return outputs
+
+
+def _has_dwave_optimization() -> bool:
+    try:
+        import dwave.optimization  # noqa: F401
+    except ImportError:
+        logger.warning("dwave-optimization is not installed: no NL model validation")
+        return False
+    return True
 
 
 def _base(t: TestRoute, kind: str, order: int, repeat: int, cfg: RouterConfig) -> dict[str, Any]:
@@ -647,8 +675,16 @@ def determinism_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, object]]
     return out
 
 
-def write_tsptw_report(rows: Sequence[dict[str, Any]], out_dir: str | Path) -> TSPTWOutputs:
-    """Write the TSPTW tables (CSV + Markdown) and Fig. 3 from the result rows."""
+def write_tsptw_report(
+    rows: Sequence[dict[str, Any]],
+    out_dir: str | Path,
+    nl_rows: Sequence[dict[str, Any]] = (),
+) -> TSPTWOutputs:
+    """Write the TSPTW tables (CSV + Markdown) and Fig. 3 from the result rows.
+
+    ``nl_rows`` (:func:`hqts.experiments.tsptw_nl.validation_rows`) add the NL model's
+    section: its local validation, and its solves when the ``nl`` router ran.
+    """
     out = Path(out_dir)
     main = [r for r in rows if r.get("kind") == "orders"]
     shaped = paper_shaped(main)
@@ -681,6 +717,10 @@ def write_tsptw_report(rows: Sequence[dict[str, Any]], out_dir: str | Path) -> T
     lines += ["## Fig. 3 data: proportion of routes with a time violation\n"]
     lines += [markdown_table(props, 2)]
     lines += ["## Table VI: the same input solved repeatedly\n", markdown_table(det, 1)]
+    if nl_rows:
+        from hqts.experiments.tsptw_nl import markdown_lines, solve_summary
+
+        lines += markdown_lines(nl_rows, solve_summary(rows))
     tables_md = out / "tsptw_tables.md"
     tables_md.write_text("\n".join(lines), encoding="utf-8")
     return TSPTWOutputs(
