@@ -1,4 +1,10 @@
-"""Shared fixtures: a tiny hand-made instance and two real Solomon instances with their .sol."""
+"""Shared fixtures: a tiny hand-made instance, the project's own generated instances, and
+real Solomon instances with their .sol.
+
+The pipeline tests take ``small`` (40 customers) and ``hundred`` (100 customers), each
+parametrized over an instance made by the project's generator, which every checkout has,
+and a Solomon one, which is skipped where ``../shared`` is absent.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +14,13 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
+from hqts.generator import demo_instance_path
 from hqts.instance import Instance
 from hqts.instance_io import read_instance
 from hqts.solution import SolutionFile, read_solution
 from tests._paths import SOLOMON as SOLOMON_DIR
+
+DATA = Path(__file__).parent / "data"
 
 
 @pytest.fixture(scope="session")
@@ -71,6 +80,44 @@ def r101_solution(solomon_dir: Path, r101: Instance) -> SolutionFile:
 def r101_small(r101: Instance) -> Instance:
     """The depot and the first 40 customers of R101."""
     return r101.subset(list(range(1, 41)), name="R101-40")
+
+
+@pytest.fixture(scope="session")
+def demo() -> Instance:
+    """The bundled demo instance (40 customers, made by ``hqts generate``)."""
+    return read_instance(demo_instance_path())
+
+
+@pytest.fixture(scope="session")
+def gen100() -> Instance:
+    """``tests/data/gen100.vrp``: ``hqts generate --customers 100 --kind random --windows tight
+    --seed 100``. Its Clarke-Wright start has more routes (16) than vehicles (14)."""
+    return read_instance(DATA / "gen100.vrp")
+
+
+@pytest.fixture(scope="session")
+def gen100_plan(gen100: Instance) -> SolutionFile:
+    """The feasible plan the generator built gen100's windows around."""
+    return read_solution(DATA / "gen100.sol", gen100)
+
+
+@pytest.fixture(scope="session", params=["demo", "r101_small"])
+def small(request: pytest.FixtureRequest) -> Instance:
+    """A 40-customer instance: the demo, then R101's first 40 customers."""
+    return request.getfixturevalue(request.param)
+
+
+@pytest.fixture(scope="session", params=["gen100", "r101"])
+def hundred(request: pytest.FixtureRequest) -> Instance:
+    """A 100-customer instance: gen100, then R101."""
+    return request.getfixturevalue(request.param)
+
+
+@pytest.fixture(scope="session")
+def hundred_plan(hundred: Instance, request: pytest.FixtureRequest) -> SolutionFile:
+    """A feasible solution of ``hundred``: gen100's plan or R101's best-known solution."""
+    name = "gen100_plan" if hundred.name.startswith("HQTS") else "r101_solution"
+    return request.getfixturevalue(name)
 
 
 # CI runs the property-based tests on a fixed sequence of examples, so that a red build

@@ -23,10 +23,10 @@ def _assert_incumbent_holds_the_best(ms: MultiStart) -> None:
     assert ms.best_distance == min(costs)
 
 
-def test_one_trajectory_is_the_single_tabu_search(r101_small: Instance) -> None:
+def test_one_trajectory_is_the_single_tabu_search(small: Instance) -> None:
     params = TabuParams(restart_after=120, trajectories=1)
-    ms = _multistart(r101_small, params, 4)
-    eng = TabuEngine(r101_small, list(clarke_wright(r101_small)), params,
+    ms = _multistart(small, params, 4)
+    eng = TabuEngine(small, list(clarke_wright(small)), params,
                      np.random.default_rng(4), 25)  # fmt: skip
     ms.run(900)
     eng.run(900)
@@ -35,9 +35,9 @@ def test_one_trajectory_is_the_single_tabu_search(r101_small: Instance) -> None:
     assert ms.best_distance == eng.best_distance
 
 
-def test_a_challenger_starts_only_after_the_stall(r101_small: Instance) -> None:
+def test_a_challenger_starts_only_after_the_stall(small: Instance) -> None:
     # stall = 3 * 60 = 180 iterations without a new best overall.
-    ms = _multistart(r101_small, TabuParams(restart_after=60, stall_restarts=3), 2)
+    ms = _multistart(small, TabuParams(restart_after=60, stall_restarts=3), 2)
     last_best = 0
     while len(ms.engines) == 1:
         assert ms.iteration < 20_000, "the search never stalled"
@@ -76,11 +76,11 @@ def test_stalled_challengers_are_replaced_and_the_incumbent_holds_the_best(
     assert len(incumbents) >= 2
 
 
-def test_a_multistart_run_does_not_depend_on_how_it_is_chunked(r101_small: Instance) -> None:
+def test_a_multistart_run_does_not_depend_on_how_it_is_chunked(small: Instance) -> None:
     params = TabuParams(restart_after=50, stall_restarts=2)
-    whole = _multistart(r101_small, params, 5)
+    whole = _multistart(small, params, 5)
     whole.run(2500)
-    parts = _multistart(r101_small, params, 5)
+    parts = _multistart(small, params, 5)
     for n in (1, 99, 250, 7, 1143, 1000):
         parts.run(n)
     assert whole.started >= 3
@@ -92,8 +92,8 @@ def test_a_multistart_run_does_not_depend_on_how_it_is_chunked(r101_small: Insta
         assert a.iteration == b.iteration
 
 
-def test_the_routing_phase_writes_into_the_incumbent(r101_small: Instance) -> None:
-    ms = _multistart(r101_small, TabuParams(restart_after=50, stall_restarts=1), 3)
+def test_the_routing_phase_writes_into_the_incumbent(small: Instance) -> None:
+    ms = _multistart(small, TabuParams(restart_after=50, stall_restarts=1), 3)
     ms.run(1500)
     slot = next(s for s in range(25) if ms.best.rlen[s] >= 3)
     route = tuple(int(c) for c in ms.best.routes[slot, 1 : ms.best.rlen[slot] + 1])
@@ -101,5 +101,5 @@ def test_the_routing_phase_writes_into_the_incumbent(r101_small: Instance) -> No
     ms.replace_best_route(slot, reordered)
     inc = ms.engines[ms.incumbent]
     assert tuple(int(c) for c in inc.best.routes[slot, 1 : inc.best.rlen[slot] + 1]) == reordered
-    dist = check_solution(r101_small, [r for r in inc.best.route_list() if r]).distance
+    dist = check_solution(small, [r for r in inc.best.route_list() if r]).distance
     assert abs(ms.best_distance - dist) < 1e-6

@@ -29,13 +29,13 @@ def _consistent(state: SearchState) -> None:
 
 @pytest.mark.parametrize("seed", range(5))
 def test_string_removal_takes_consecutive_customers_near_one_seed(
-    r101: Instance, r101_solution: SolutionFile, seed: int
+    hundred: Instance, hundred_plan: SolutionFile, seed: int
 ) -> None:
-    state = SearchState.from_routes(r101, r101_solution.routes, r101.num_vehicles)
+    state = SearchState.from_routes(hundred, hundred_plan.routes, hundred.num_vehicles)
     before = state.route_list()
-    removed = string_removal(state, r101, np.random.default_rng(seed), closest_customers(r101), 10)
+    removed = string_removal(state, hundred, np.random.default_rng(seed), closest_customers(hundred), 10)
     assert removed and len(set(removed)) == len(removed)
-    assert sorted(removed + _customers(state)) == list(range(1, r101.num_nodes))
+    assert sorted(removed + _customers(state)) == list(range(1, hundred.num_nodes))
     _consistent(state)
     # Every route lost at most one string: what it lost is a contiguous piece of it.
     for old, new in zip(before, state.route_list(), strict=True):
@@ -46,26 +46,26 @@ def test_string_removal_takes_consecutive_customers_near_one_seed(
             assert list(new) == list(old[:k]) + list(old[k + len(lost) :])
 
 
-def test_recreate_puts_every_customer_back_and_keeps_segments_exact(r101: Instance) -> None:
-    routes = list(clarke_wright(r101))
-    state = SearchState.from_routes(r101, routes, len(routes) + 2)
+def test_recreate_puts_every_customer_back_and_keeps_segments_exact(hundred: Instance) -> None:
+    routes = list(clarke_wright(hundred))
+    state = SearchState.from_routes(hundred, routes, len(routes) + 2)
     rng = np.random.default_rng(3)
-    close = closest_customers(r101)
+    close = closest_customers(hundred)
     for _ in range(10):
-        removed = string_removal(state, r101, rng, close, 20)
-        recreate(state, r101, rng, removed)
-        assert _customers(state) == list(range(1, r101.num_nodes))
+        removed = string_removal(state, hundred, rng, close, 20)
+        recreate(state, hundred, rng, removed)
+        assert _customers(state) == list(range(1, hundred.num_nodes))
         _consistent(state)
         live = [r for r in state.route_list() if r]
-        dist, _, _ = state.totals(r101.capacity)
-        assert math.isclose(dist, check_solution(r101, live).distance, abs_tol=1e-6)
+        dist, _, _ = state.totals(hundred.capacity)
+        assert math.isclose(dist, check_solution(hundred, live).distance, abs_tol=1e-6)
 
 
 def test_reinsertion_goes_to_the_cheapest_feasible_position(
-    r101: Instance, r101_solution: SolutionFile
+    hundred: Instance, hundred_plan: SolutionFile
 ) -> None:
     """Brute force: every customer of the BKS, taken out and put back without blinks."""
-    base = [list(r) for r in r101_solution.routes]
+    base = [list(r) for r in hundred_plan.routes]
     for c in (1, 12, 27, 50, 63, 99):
         rest = [[x for x in r if x != c] for r in base]
         rest = [r for r in rest if r]
@@ -75,37 +75,37 @@ def test_reinsertion_goes_to_the_cheapest_feasible_position(
         ):
             cand = [list(r) for r in rest]
             cand[k].insert(p, c)
-            rep = check_solution(r101, cand)
+            rep = check_solution(hundred, cand)
             if rep.feasible:
                 best = min(best, rep.distance)
-        state = SearchState.from_routes(r101, rest, r101.num_vehicles)
-        recreate(state, r101, np.random.default_rng(0), [c], blink=0.0)
-        rep = check_solution(r101, [r for r in state.route_list() if r])
+        state = SearchState.from_routes(hundred, rest, hundred.num_vehicles)
+        recreate(state, hundred, np.random.default_rng(0), [c], blink=0.0)
+        rep = check_solution(hundred, [r for r in state.route_list() if r])
         assert rep.feasible
         # An empty route slot is also allowed; it can only be the answer if it is cheaper.
-        alone = check_solution(r101, [*rest, [c]]).distance
+        alone = check_solution(hundred, [*rest, [c]]).distance
         assert math.isclose(rep.distance, min(best, alone), abs_tol=1e-6)
 
 
-def test_restart_perturbs_the_best_and_ruin_zero_does_not(r101_small: Instance) -> None:
-    routes = list(clarke_wright(r101_small))
+def test_restart_perturbs_the_best_and_ruin_zero_does_not(small: Instance) -> None:
+    routes = list(clarke_wright(small))
     for ruin, changed in ((0.0, False), (15.0, True)):
         eng = TabuEngine(
-            r101_small, routes, TabuParams(ruin=ruin, eliminate_routes=False),
+            small, routes, TabuParams(ruin=ruin, eliminate_routes=False),
             np.random.default_rng(5), 25,
         )  # fmt: skip
         eng.run(200)
         eng.restart()
-        assert _customers(eng.state) == list(range(1, r101_small.num_nodes))
+        assert _customers(eng.state) == list(range(1, small.num_nodes))
         assert (eng.state.route_list() != eng.best.route_list()) is changed
 
 
 def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
-    r101_small: Instance,
+    small: Instance,
 ) -> None:
-    routes = list(clarke_wright(r101_small))
+    routes = list(clarke_wright(small))
     params = TabuParams(ruin=0.0, eliminate_routes=False, accept=0.05)
-    eng = TabuEngine(r101_small, routes, params, np.random.default_rng(2), 25)
+    eng = TabuEngine(small, routes, params, np.random.default_rng(2), 25)
     eng.run(300)
     continued = 0
     for _ in range(8):
@@ -117,7 +117,7 @@ def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
         if math.isfinite(walk):
             # The walk is the best feasible solution since the restart, never better
             # than the best one.
-            rep = check_solution(r101_small, walk_routes)
+            rep = check_solution(small, walk_routes)
             assert rep.feasible and math.isclose(rep.distance, walk, abs_tol=1e-6)
             assert walk >= best - 1e-9
         eng.restart()
@@ -125,8 +125,9 @@ def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
         if math.isfinite(walk) and best < walk <= best * 1.05:
             assert live == walk_routes
             continued += 1
-        else:
+        elif math.isfinite(best):
             assert live == [r for r in eng.best.route_list() if r]
+        # With no feasible best yet, a restart stays where the search is.
         eng.run(60)
     assert continued > 0
 

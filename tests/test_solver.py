@@ -10,86 +10,86 @@ from hqts.evaluation import check_solution
 from hqts.instance import Instance
 from hqts.routing.protocol import RouteResult
 from hqts.search.tabu import TabuParams
-from hqts.solution import read_solution
+from hqts.solution import SolutionFile
 from hqts.solver import Progress, fit_to_fleet, solve
 from hqts.stop import MaxIterations, MaxRuntime, NoImprovement
-from tests._paths import solomon
 
 
-def test_result_is_checked_and_complete(r101_small: Instance) -> None:
-    res = solve(r101_small, MaxIterations(300), seed=1)
-    rep = check_solution(r101_small, res.routes)
+def test_result_is_checked_and_complete(small: Instance) -> None:
+    res = solve(small, MaxIterations(300), seed=1)
+    rep = check_solution(small, res.routes)
     assert res.feasible and rep.feasible
     assert abs(res.distance - rep.distance) < 1e-9
     assert sorted(c for r in res.routes for c in r) == list(range(1, 41))
     assert res.iterations == 300
 
 
-def test_same_seed_same_routes(r101_small: Instance) -> None:
-    a = solve(r101_small, MaxIterations(400), seed=7)
-    b = solve(r101_small, MaxIterations(400), seed=7)
+def test_same_seed_same_routes(small: Instance) -> None:
+    a = solve(small, MaxIterations(400), seed=7)
+    b = solve(small, MaxIterations(400), seed=7)
     assert a.routes == b.routes and a.distance == b.distance
 
 
-def test_an_iteration_limited_run_is_reproducible_through_restarts(r101: Instance) -> None:
+def test_an_iteration_limited_run_is_reproducible_through_restarts(hundred: Instance) -> None:
     # 3000 iterations of the 100 customers cross several restarts (every 500 iterations
     # without a new best) and routing phases; the trajectory, not only the end, repeats.
-    runs = [solve(r101, MaxIterations(3000), seed=3) for _ in range(2)]
+    runs = [solve(hundred, MaxIterations(3000), seed=3) for _ in range(2)]
     assert runs[0].routes == runs[1].routes
     assert [h[1:] for h in runs[0].history] == [h[1:] for h in runs[1].history]
     assert runs[0].stats.router_calls == runs[1].stats.router_calls > 0
 
 
-def test_an_iteration_limited_run_is_reproducible_with_challengers(r101: Instance) -> None:
-    # A stall of one restart interval starts and replaces challenger trajectories often.
-    params = TabuParams(stall_restarts=1)
-    runs = [solve(r101, MaxIterations(4000), seed=2, params=params) for _ in range(2)]
+def test_an_iteration_limited_run_is_reproducible_with_challengers(hundred: Instance) -> None:
+    # A stall of one short restart interval starts and replaces challengers often.
+    params = TabuParams(stall_restarts=1, restart_after=150)
+    runs = [solve(hundred, MaxIterations(4000), seed=2, params=params) for _ in range(2)]
     assert runs[0].routes == runs[1].routes
     assert [h[1:] for h in runs[0].history] == [h[1:] for h in runs[1].history]
     assert runs[0].feasible and runs[0].iterations == 4000
     assert runs[0].stats.trajectories == runs[1].stats.trajectories >= 3
 
 
-def test_tabu_improves_on_construction(r101_small: Instance) -> None:
+def test_tabu_improves_on_construction(small: Instance) -> None:
     from hqts.construction import clarke_wright
 
-    start = check_solution(r101_small, clarke_wright(r101_small))
-    res = solve(r101_small, MaxIterations(500), seed=0)
+    start = check_solution(small, clarke_wright(small))
+    res = solve(small, MaxIterations(500), seed=0)
     assert res.distance < start.distance
 
 
-def test_feasible_warm_start_is_never_made_worse(r101: Instance) -> None:
-    bks = read_solution(solomon("R101.sol"))
-    res = solve(r101, MaxIterations(200), seed=3, initial=bks.routes)
+def test_feasible_warm_start_is_never_made_worse(
+    hundred: Instance, hundred_plan: SolutionFile
+) -> None:
+    res = solve(hundred, MaxIterations(200), seed=3, initial=hundred_plan.routes)
     assert res.feasible
-    assert res.distance <= check_solution(r101, bks.routes).distance + 1e-9
+    assert res.distance <= check_solution(hundred, hundred_plan.routes).distance + 1e-9
 
 
-def test_infeasible_warm_start_is_repaired(r101: Instance) -> None:
-    bks = read_solution(solomon("R101.sol")).routes
+def test_infeasible_warm_start_is_repaired(hundred: Instance, hundred_plan: SolutionFile) -> None:
+    bks = hundred_plan.routes
     # Drop customers, merge two routes into a late one, and exceed the fleet.
     broken = [list(bks[0]) + list(bks[1]), *[[c] for c in bks[2]], *map(list, bks[3:])]
     broken[-1] = broken[-1][1:]
-    assert not check_solution(r101, broken).feasible
-    res = solve(r101, MaxIterations(3000), seed=0, initial=broken)
-    assert res.feasible, check_solution(r101, res.routes).violations
+    assert not check_solution(hundred, broken).feasible
+    res = solve(hundred, MaxIterations(3000), seed=0, initial=broken)
+    assert res.feasible, check_solution(hundred, res.routes).violations
 
 
-def test_fit_to_fleet_respects_vehicle_limit(r101: Instance) -> None:
+def test_fit_to_fleet_respects_vehicle_limit(hundred: Instance) -> None:
     singles = [[c] for c in range(1, 101)]
-    fitted = fit_to_fleet(r101, singles)
-    assert len(fitted) <= r101.num_vehicles
+    fitted = fit_to_fleet(hundred, singles)
+    assert len(fitted) <= hundred.num_vehicles
     assert sorted(c for r in fitted for c in r) == list(range(1, 101))
 
 
-def test_time_limit_is_held(r101: Instance) -> None:
-    solve(r101, MaxIterations(5), seed=0)  # compile outside the timed run
-    res = solve(r101, MaxRuntime(1.0), seed=0)
+def test_time_limit_is_held(hundred: Instance) -> None:
+    solve(hundred, MaxIterations(5), seed=0)  # compile outside the timed run
+    res = solve(hundred, MaxRuntime(1.0), seed=0)
     assert res.runtime_s < 1.5
     assert res.feasible
 
 
-def test_interrupt_returns_best_so_far(r101_small: Instance) -> None:
+def test_interrupt_returns_best_so_far(small: Instance) -> None:
     calls = {"n": 0}
 
     def progress(p: Progress) -> None:
@@ -97,7 +97,7 @@ def test_interrupt_returns_best_so_far(r101_small: Instance) -> None:
         if calls["n"] == 3:
             raise KeyboardInterrupt
 
-    res = solve(r101_small, NoImprovement(10**9), seed=0, progress=progress)
+    res = solve(small, NoImprovement(10**9), seed=0, progress=progress)
     assert res.interrupted
     assert res.feasible and len(res.routes) > 0
 
@@ -117,8 +117,8 @@ class ReversingRouter:
         return RouteResult(tuple(reversed(stops)), self.name, 0.0, None, "reverse")
 
 
-def test_router_is_a_strategy_and_repairs_are_counted(r101_small: Instance) -> None:
-    res = solve(r101_small, MaxIterations(300), seed=0, router=ReversingRouter())
+def test_router_is_a_strategy_and_repairs_are_counted(small: Instance) -> None:
+    res = solve(small, MaxIterations(300), seed=0, router=ReversingRouter())
     st = res.stats
     assert res.router == "reverse"
     assert st.router_calls == len(st.calls) > 0

@@ -34,31 +34,31 @@ def test_iterations_keep_every_customer_once_and_state_consistent(tiny_instance:
     assert check_solution(tiny_instance, eng.best_routes).feasible
 
 
-def test_dissolving_a_route_removes_it_and_keeps_customers(r101_small: Instance) -> None:
-    routes = list(clarke_wright(r101_small))
-    eng = TabuEngine(r101_small, routes, TabuParams(), np.random.default_rng(1), 25)
+def test_dissolving_a_route_removes_it_and_keeps_customers(small: Instance) -> None:
+    routes = list(clarke_wright(small))
+    eng = TabuEngine(small, routes, TabuParams(), np.random.default_rng(1), 25)
     before = int((eng.state.rlen > 0).sum())
     eng._dissolve_route()
     after = [r for r in eng.state.route_list() if r]
     assert len(after) == before - 1
-    assert _all_once(r101_small, after)
+    assert _all_once(small, after)
 
 
-def test_granular_neighbours_are_customers_and_never_self(r101_small: Instance) -> None:
-    nb = granular_neighbours(r101_small, 10)
-    assert nb.shape == (r101_small.num_nodes, 10)
-    for u in range(1, r101_small.num_nodes):
+def test_granular_neighbours_are_customers_and_never_self(small: Instance) -> None:
+    nb = granular_neighbours(small, 10)
+    assert nb.shape == (small.num_nodes, 10)
+    for u in range(1, small.num_nodes):
         assert u not in nb[u] and 0 not in nb[u]
 
 
-def test_a_run_does_not_depend_on_how_it_is_chunked(r101_small: Instance) -> None:
+def test_a_run_does_not_depend_on_how_it_is_chunked(small: Instance) -> None:
     # Restarts every 120 iterations without a new best, so that the 900 iterations cross
     # several of them; before, restarts and tenure draws moved with the chunk boundaries.
     params = TabuParams(restart_after=120)
-    routes = list(clarke_wright(r101_small))
-    whole = TabuEngine(r101_small, routes, params, np.random.default_rng(4), 25)
+    routes = list(clarke_wright(small))
+    whole = TabuEngine(small, routes, params, np.random.default_rng(4), 25)
     whole.run(900)
-    parts = TabuEngine(r101_small, routes, params, np.random.default_rng(4), 25)
+    parts = TabuEngine(small, routes, params, np.random.default_rng(4), 25)
     for n in (1, 7, 100, 333, 13, 446):
         parts.run(n)
         # A restart is never left pending at the end of a chunk.
@@ -72,7 +72,8 @@ def test_a_run_does_not_depend_on_how_it_is_chunked(r101_small: Instance) -> Non
     assert np.array_equal(parts.penalties.weights, whole.penalties.weights)
 
 
-def test_inter_route_moves_are_evaluated_exactly(r101: Instance) -> None:
+def test_inter_route_moves_are_evaluated_exactly(hundred: Instance) -> None:
+    r101 = hundred
     # One iteration from the savings start evaluates every move. The cached deltas of the
     # inter-route moves (relocate after/before, swap, 2-opt*, or-opt) must match the new
     # routes computed from scratch; only the two routes the move changed are left out.
