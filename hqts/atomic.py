@@ -34,7 +34,12 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         A fresh, empty file in the same folder, with the same suffix as ``path`` (some
         writers choose the format from it).
     """
-    target = Path(path)
+    target = _resolve(path)
+    if target.exists() and not target.is_file():
+        # A device or a pipe (``--json /dev/stdout``, ``/dev/null``): renaming onto it would
+        # replace the device node itself, so write through it; atomicity means nothing there.
+        yield target
+        return
     fd, tmp_name = tempfile.mkstemp(
         prefix=f".{target.name}.", suffix=f".tmp{target.suffix}", dir=target.parent or "."
     )
@@ -70,10 +75,14 @@ def check_writable(path: str | Path) -> str | None:
     Checks what a later atomic write needs: an existing folder in which a file can be
     created, and a target that is not a folder. Nothing is left behind.
     """
-    target = Path(path)
+    target = _resolve(path)
     folder = target.parent if str(target.parent) else Path(".")
     if target.is_dir():
         return "is a folder"
+    if target.exists() and not target.is_file():
+        return None if os.access(target, os.W_OK) else "cannot be written"
+    if folder.exists() and not folder.is_dir():
+        return f"{folder} is not a folder"
     if not folder.is_dir():
         return f"folder {folder} does not exist"
     try:
@@ -86,6 +95,12 @@ def check_writable(path: str | Path) -> str | None:
     if target.exists() and not os.access(target, os.W_OK):
         return "file is read-only"
     return None
+
+
+def _resolve(path: str | Path) -> Path:
+    # Write through a symbolic link rather than replace the link with a file.
+    target = Path(path)
+    return Path(os.path.realpath(target)) if target.is_symlink() else target
 
 
 def _keep_mode(target: Path, tmp: Path) -> None:

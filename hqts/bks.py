@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from hqts.errors import InputError
@@ -25,14 +26,22 @@ def find_bks(instance_path: str | Path | None, bks: str | float | None = None) -
     """
     if bks is not None:
         try:
-            return float(bks)
+            value = float(bks)
         except (TypeError, ValueError):
             sol = read_solution(str(bks))
             if sol.cost is None:
                 raise InputError(
                     "has no 'Cost' line to use as best-known value", str(bks)
                 ) from None
+            if not sol.cost > 0:
+                raise InputError(
+                    f"Cost {sol.cost:g} cannot be a best-known distance (must be > 0)", str(bks)
+                ) from None
             return sol.cost
+        # A gap to NaN, infinity, zero or a negative "distance" means nothing.
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(f"{bks!r} must be a finite number > 0", None, None, "--bks")
+        return value
     if instance_path is None:
         return None
     sibling = Path(instance_path).with_suffix(".sol")
@@ -46,6 +55,6 @@ def find_bks(instance_path: str | Path | None, bks: str | float | None = None) -
 
 def gap_pct(distance: float, bks: float | None) -> float | None:
     """``100 (distance - BKS) / BKS``, or ``None`` when the BKS is unknown."""
-    if bks is None or bks <= 0:
+    if bks is None or not (math.isfinite(bks) and bks > 0):
         return None
     return 100.0 * (distance - bks) / bks

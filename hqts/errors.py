@@ -62,3 +62,11 @@ class SolutionFileError(InputError):
 
 class SolverUnavailableError(HQTSError):
     """A requested solver or sampler cannot run here (missing package, token or network)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Ctrl-C would raise KeyboardInterrupt (see ``hqts solve``).
+
+    A subclass of :class:`KeyboardInterrupt`, so that everything that ends a run cleanly on
+    Ctrl-C (the solver returns its best solution) does the same on SIGTERM.
+    """

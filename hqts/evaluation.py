@@ -8,6 +8,7 @@ by the depot's due date.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -137,13 +138,13 @@ def evaluate_route(instance: Instance, customers: Sequence[int]) -> RouteReport:
     time = float(instance.ready[0])
     prev = 0
     load = 0.0
-    total = 0.0
+    legs: list[float] = []
     lateness = 0.0
     stops: list[StopReport] = []
     for c in (*customers, 0):
         c = int(c)
         travel = float(dist[prev, c])
-        total += travel
+        legs.append(travel)
         arrival = time + travel
         start = max(arrival, float(instance.ready[c])) if c != 0 else arrival
         wait = start - arrival
@@ -156,18 +157,41 @@ def evaluate_route(instance: Instance, customers: Sequence[int]) -> RouteReport:
         prev = c
     overload = max(0.0, load - instance.capacity)
     return RouteReport(
-        tuple(int(c) for c in customers), total, load, overload, tuple(stops), lateness
+        tuple(int(c) for c in customers),
+        exact_sum(instance, legs),
+        load,
+        overload,
+        tuple(stops),
+        lateness,
     )
+
+
+def exact_sum(instance: Instance, values: Sequence[float]) -> float:
+    """Sum distances without float drift: ``math.fsum``, snapped to tenths under DIMACS.
+
+    DIMACS distances are whole tenths, so their exact total is a whole number of tenths; a
+    running ``+=`` of their binary approximations ends a few ulps off it (1637.6999999998
+    instead of 1637.7), which a gap to the best-known value then shows as ``-0.00 %``. The
+    correctly rounded ``fsum`` is snapped to the nearest tenth when it lies within ``1e-6``
+    of one (explicit matrices that are not tenths are left alone).
+    """
+    total = math.fsum(values)
+    if instance.rounding == "dimacs":
+        tenth = round(total, 1)
+        if abs(total - tenth) <= 1e-6:
+            return tenth
+    return total
 
 
 def route_distance(instance: Instance, customers: Sequence[int]) -> float:
     """Travel distance of depot → ``customers`` → depot."""
     dist = instance.distance
-    prev, total = 0, 0.0
+    prev = 0
+    legs: list[float] = []
     for c in (*customers, 0):
-        total += float(dist[prev, c])
+        legs.append(float(dist[prev, c]))
         prev = int(c)
-    return total
+    return exact_sum(instance, legs)
 
 
 def check_solution(instance: Instance, routes: Sequence[Sequence[int]]) -> CheckReport:
@@ -225,7 +249,7 @@ def check_solution(instance: Instance, routes: Sequence[Sequence[int]]) -> Check
         violations.append(
             f"{len(reports)} routes, but the instance allows at most {instance.num_vehicles}"
         )
-    total = sum(r.distance for r in reports)
+    total = exact_sum(instance, [r.distance for r in reports])
     return CheckReport(
         routes=tuple(reports),
         distance=total,

@@ -26,9 +26,11 @@ Two layouts are read, recognised by their content (never by the file extension):
   ``CUST NO. XCOORD. YCOORD. DEMAND READY TIME DUE DATE SERVICE TIME``; customer 0 is the
   depot. CRLF line ends, trailing blanks and blank lines are accepted.
 
-The depot always becomes node 0 of the :class:`~hqts.instance.Instance`; the customers keep
-the order in which the file lists them, so that they match the numbering of the VRPLIB
-``.sol`` files.
+The depot always becomes node 0 of the :class:`~hqts.instance.Instance` and the customers
+follow **by increasing node id, whatever the order of the rows**, which is the numbering of
+the VRPLIB ``.sol`` files: with the depot as VRPLIB node 1, customer ``c`` is node ``c + 1``;
+in Solomon's layout customer ``c`` is ``CUST NO. c``. The ids must be exactly ``1..DIMENSION``
+(VRPLIB) or ``0..n`` (Solomon); a duplicate, a gap or an id out of range is an error.
 
 The :mod:`vrplib` package is used for writing only: it does not report line numbers, so the
 reader is a small line-aware parser of its own. Every problem ends in
@@ -367,8 +369,9 @@ def _parse_vrplib(lines: list[_Line], path: Path) -> _Parsed:
     if not 1 <= depot <= dim:
         raise InstanceError(f"depot {depot} is outside 1..{dim}", path, depot_line, "DEPOT_SECTION")
 
-    coord_rows = sections["NODE_COORD_SECTION"]
-    order = [depot] + [r.node for r in coord_rows if r.node != depot]
+    # Customers by node id, not by row: customer k of a .sol is the k-th id after the
+    # depot. The checks above make the ids of every section exactly 1..dim.
+    order = [depot] + [node for node in range(1, dim + 1) if node != depot]
     by_id = {s: {r.node: r for r in sections[s]} for s in data_sections}
 
     def column(s: str, k: int) -> list[float]:
@@ -529,7 +532,8 @@ def _parse_solomon(lines: list[_Line], path: Path) -> _Parsed:
             table.number,
             _SOLOMON_COLUMNS[0],
         )
-    ordered = [r for r in rows if r[0] == 0] + [r for r in rows if r[0] != 0]
+    # By customer number, not by row: the numbers are exactly 0..n (checked above).
+    ordered = sorted(rows, key=lambda r: r[0])
     row_lines: list[int | None] = [r[2] for r in ordered]
     return _Parsed(
         name=name,
@@ -676,7 +680,7 @@ def read_instance(path: str | Path, rounding: Rounding = "dimacs") -> Instance:
     Returns
     -------
     Instance
-        The depot is node 0, the customers follow in file order.
+        The depot is node 0, the customers follow by increasing node id (not row order).
 
     Raises
     ------

@@ -1,11 +1,41 @@
-"""Route plots (matplotlib, no display needed)."""
+"""Route plots (matplotlib, no display needed).
+
+A plot file is written through :func:`hqts.atomic.atomic_path`: an existing file is kept or
+replaced whole, never left truncated.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
 
+from hqts.atomic import atomic_path
+from hqts.errors import InputError
 from hqts.instance import Instance
+
+
+def plot_format(path: str | Path) -> str:
+    """The image format matplotlib will write for ``path`` (from its suffix; none: PNG).
+
+    Raises
+    ------
+    InputError
+        When matplotlib cannot write that format, so that a run can refuse it up front.
+    """
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if not suffix:
+        return "png"
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if suffix not in formats:
+        raise InputError(
+            f"cannot write a {suffix!r} image; use one of {', '.join(sorted(formats))}",
+            path,
+            None,
+            "--plot",
+        )
+    return suffix
 
 
 def plot_routes(
@@ -40,7 +70,12 @@ def plot_routes(
         ax.set_title(title, fontsize=10)  # type: ignore[attr-defined]
     if fig is not None:
         fig.tight_layout()
-        if path is not None:
-            fig.savefig(path)
-        plt.close(fig)
+        try:
+            if path is not None:
+                fmt = plot_format(path)
+                # The temporary name ends in .tmp.<suffix>: name the format explicitly.
+                with atomic_path(path) as tmp:
+                    fig.savefig(tmp, format=fmt)
+        finally:
+            plt.close(fig)
     return ax

@@ -6,22 +6,30 @@ Layout::
     Route #2: 13 17 18
     Cost 827.3
 
-Customers are numbered ``1..n``; the depot (0) is not written.
+Customers are numbered ``1..n`` by node id (the depot, VRPLIB node 1, is not written;
+customer ``c`` is node ``c + 1``). A UTF-8 byte-order mark and CRLF line ends are accepted.
+Routes are written through :func:`hqts.atomic.atomic_path`, so an existing file is either
+kept or replaced whole.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import vrplib
 
+from hqts.atomic import atomic_path
 from hqts.errors import SolutionFileError
 from hqts.instance import Instance
 
 Routes = tuple[tuple[int, ...], ...]
+
+# "Route #3", "Route 3", "route#3": the number a route line is labelled with.
+_LABEL_RE = re.compile(r"route\s*#?\s*(\d+)\s*\Z", re.IGNORECASE)
 
 
 @dataclass(frozen=True)
@@ -36,11 +44,25 @@ class SolutionFile:
         The value of the ``Cost`` line, or ``None`` when there is none.
     path
         Where it was read from.
+    labels
+        The number of each route's ``Route #k`` label (``None`` when unlabelled), in file
+        order; empty when the object was not read from a file.
+    lines
+        The 1-based line of each route, in file order (empty when not read from a file).
     """
 
     routes: Routes
     cost: float | None
     path: Path | None = None
+    labels: tuple[int | None, ...] = ()
+    lines: tuple[int, ...] = ()
+
+    def route_labelled(self, k: int) -> tuple[int, ...] | None:
+        """The route labelled ``Route #k``, or ``None`` when no route has that label."""
+        for label, route in zip(self.labels, self.routes, strict=True):
+            if label == k:
+                return route
+        return None
 
 
 def read_solution(path: str | Path, instance: Instance | None = None) -> SolutionFile:
@@ -64,12 +86,18 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
     if p.is_dir():
         raise SolutionFileError("is a directory, not a solution file", p)
     try:
-        text = p.read_text(encoding="utf-8", errors="strict")
+        # utf-8-sig: an editor's byte-order mark must not hide the first "Route" line.
+        text = p.read_bytes().decode("utf-8-sig", errors="strict")
     except UnicodeDecodeError as exc:
         raise SolutionFileError(f"not a text file ({exc.reason})", p) from None
+    except OSError as exc:
+        raise SolutionFileError(f"cannot be read ({exc.strerror or exc})", p) from None
     routes: list[tuple[int, ...]] = []
+    labels: list[int | None] = []
+    route_lines: list[int] = []
     cost: float | None = None
-    for lineno, raw in enumerate(text.splitlines(), start=1):
+    # Split on "\n" only, so that line numbers agree with the user's editor.
+    for lineno, raw in enumerate(text.split("\n"), start=1):
         line = raw.strip()
         if not line:
             continue
@@ -77,7 +105,9 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
         if low.startswith("route"):
             if ":" not in line:
                 raise SolutionFileError("expected 'Route #k: c1 c2 ...'", p, lineno, "Route")
-            body = line.split(":", 1)[1].split()
+            head, rest = line.split(":", 1)
+            label = _route_label(head, p, lineno, labels, route_lines)
+            body = rest.split()
             stops: list[int] = []
             for tok in body:
                 try:
@@ -92,6 +122,8 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
                     )
                 stops.append(c)
             routes.append(tuple(stops))
+            labels.append(label)
+            route_lines.append(lineno)
         elif low.startswith("cost"):
             parts = line.replace(":", " ").split()
             if len(parts) < 2:
@@ -109,15 +141,41 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
             continue
     if not routes:
         raise SolutionFileError("no 'Route #k:' lines", p)
-    return SolutionFile(tuple(routes), cost, p)
+    return SolutionFile(tuple(routes), cost, p, tuple(labels), tuple(route_lines))
+
+
+def _route_label(
+    head: str, path: Path, line: int, labels: list[int | None], lines: list[int]
+) -> int | None:
+    """The ``k`` of a ``Route #k`` head; a label used twice makes the file ambiguous."""
+    m = _LABEL_RE.match(head.strip())
+    if m is None:
+        return None
+    label = int(m.group(1))
+    if label in labels:
+        first = lines[labels.index(label)]
+        raise SolutionFileError(
+            f"Route #{label} appears twice (first on line {first})", path, line, "Route"
+        )
+    return label
 
 
 def write_solution(
     path: str | Path, routes: Sequence[Sequence[int]], cost: float, **extra: object
 ) -> None:
-    """Write routes as a VRPLIB ``.sol`` file (empty routes are left out)."""
+    """Write routes as a VRPLIB ``.sol`` file (empty routes are left out).
+
+    The file is written to a temporary file beside ``path`` and moved onto it, so that a
+    failed write (a full disk) leaves any previous file as it was.
+
+    Raises
+    ------
+    OSError
+        When the file cannot be written.
+    """
     data: dict[str, object] = {"Cost": cost, **extra}
-    vrplib.write_solution(str(path), [list(map(int, r)) for r in routes if len(r)], data)
+    with atomic_path(path) as tmp:
+        vrplib.write_solution(str(tmp), [list(map(int, r)) for r in routes if len(r)], data)
 
 
 def normalize_routes(routes: Sequence[Sequence[int]]) -> Routes:

@@ -13,7 +13,7 @@ import sys
 import time
 from collections.abc import Sequence
 
-from hqts.errors import HQTSError
+from hqts.errors import HQTSError, Terminated
 
 #: Modules under ``hqts.cli`` that provide sub-commands, in help order.
 COMMANDS = ("solve", "check", "generate", "tsptw", "cqm", "bench", "experiment")
@@ -62,6 +62,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except HQTSError as exc:
         print(f"hqts: {exc}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("hqts: terminated", file=sys.stderr)
+        return 143  # 128 + SIGTERM, as a shell reports it
     except KeyboardInterrupt:
         print("hqts: interrupted", file=sys.stderr)
         return 130

@@ -30,7 +30,9 @@ def run(args: argparse.Namespace) -> int:
 
     out = Console(highlight=False)
     instance = read_instance(args.instance, rounding=args.rounding)
-    sol = read_solution(args.solution)
+    # With the instance, a number that is no customer (999, 0, -3) is a malformed file:
+    # exit 2 naming the line, as --initial does, rather than a verdict on the other routes.
+    sol = read_solution(args.solution, instance)
     report = check_solution(instance, sol.routes)
     cap = instance.capacity
     for k, rep in enumerate(report.routes, start=1):

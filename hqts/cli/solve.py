@@ -4,15 +4,21 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 from hqts.bks import find_bks, gap_pct
 from hqts.cli.common import (
     add_rounding,
+    bks_value,
     demo_path,
+    format_gap,
     nonneg_int,
+    plan_outputs,
     positive_float,
-    writable,
+    seed_value,
+    terminate_as_interrupt,
     write_json,
+    write_outputs,
 )
 from hqts.evaluation import check_solution, round_cost
 from hqts.result import result_to_dict
@@ -47,9 +53,19 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="N",
         help="stop after N iterations without a better solution",
     )
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--seed",
+        type=seed_value,
+        default=0,
+        help="random seed, an integer >= 0 (default 0); a negative seed is refused (exit 2)",
+    )
     p.add_argument("--initial", metavar="FILE.sol", help="warm start from this solution")
-    p.add_argument("--bks", metavar="VALUE|FILE.sol", help="best-known distance for the gap")
+    p.add_argument(
+        "--bks",
+        type=bks_value,
+        metavar="VALUE|FILE.sol",
+        help="best-known distance for the gap: a finite number > 0, or a .sol with a Cost line",
+    )
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
     p.add_argument("--sol", metavar="FILE", help="write the best solution as a VRPLIB .sol")
     p.add_argument("--plot", metavar="FILE.png", help="write a PNG of the routes")
@@ -124,6 +140,12 @@ def router_sampler(router: object) -> str | None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``hqts solve``: SIGTERM (a batch scheduler, ``timeout``) ends the search as Ctrl-C does."""
+    with terminate_as_interrupt():
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     started = getattr(args, "started_at", None) or time.perf_counter()
     from rich.console import Console
 
@@ -133,9 +155,13 @@ def run(args: argparse.Namespace) -> int:
     console = Console(stderr=True)
     out = Console()
     path = args.instance or str(demo_path())
-    for target in (args.json, args.sol, args.plot):
-        if target:
-            writable(target)
+    # Every output is checked before the run, so that a long solve is never lost to a
+    # typo in a path (or to two options naming the same file).
+    outputs = plan_outputs([("--json", args.json), ("--sol", args.sol), ("--plot", args.plot)])
+    if "--plot" in outputs:
+        from hqts.plot import plot_format
+
+        plot_format(outputs["--plot"])
     from hqts.search.warmup import warmup
 
     compile_s = warmup()
@@ -177,9 +203,10 @@ def run(args: argparse.Namespace) -> int:
         live.start()
 
         def callback(p: Progress) -> None:
-            best = f"{p.best_distance:.1f}" if p.feasible else "none feasible yet"
-            gap = gap_pct(p.best_distance, bks) if p.feasible else None
-            gtxt = f"  gap {gap:.2f}%" if gap is not None else ""
+            shown = round_cost(instance, p.best_distance) if p.feasible else None
+            best = f"{shown}" if shown is not None else "none feasible yet"
+            gap = gap_pct(shown, bks) if shown is not None else None
+            gtxt = f"  gap {format_gap(gap)}%" if gap is not None else ""
             live.update(
                 Text(
                     f"iter {p.iteration:>8}  {p.elapsed_s:6.1f}s  best {best}{gtxt}"
@@ -195,43 +222,43 @@ def run(args: argparse.Namespace) -> int:
         if live is not None:
             live.stop()
 
-    gap = gap_pct(result.distance, bks) if result.feasible else None
-    if args.sol:
-        write_solution(args.sol, result.routes, round_cost(instance, result.distance))
-    if args.json:
-        write_json(
-            args.json,
-            result_to_dict(
-                result,
-                bks,
-                gap,
-                {
-                    "rounding": instance.rounding,
-                    "source": str(path),
-                    "time_limit_s": args.time_limit,
-                    "formulation": getattr(router, "formulation", None),
-                    "sampler": router_sampler(router),
-                },
-            ),
-        )
-    if args.plot:
-        from hqts.plot import plot_routes
-
-        title = f"{instance.name}: distance {round_cost(instance, result.distance)}"
-        title += f", {result.num_routes} routes"
-        if gap is not None:
-            title += f", gap {gap:.2f}% to BKS {bks:g}"
-        if not result.feasible:
-            title += " (INFEASIBLE)"
-        plot_routes(instance, result.routes, args.plot, title)
-
+    distance = round_cost(instance, result.distance)
+    gap = gap_pct(distance, bks) if result.feasible else None
+    # The summary comes first: whatever happens to the files, the user sees the result.
     status = "feasible" if result.feasible else "INFEASIBLE"
-    gtxt = f"  gap {gap:.2f}% (BKS {bks:g})" if gap is not None else ""
+    gtxt = f"  gap {format_gap(gap)}% (BKS {bks:g})" if gap is not None and bks else ""
     note = "  (interrupted)" if result.interrupted else ""
     out.print(
-        f"{instance.name}: distance {round_cost(instance, result.distance)}  "
+        f"{instance.name}: distance {distance}  "
         f"routes {result.num_routes}  {status}{gtxt}  "
         f"{result.runtime_s:.1f}s  {result.iterations} iterations  router {result.router}{note}",
         highlight=False,
     )
+
+    def write_sol(target: Path) -> None:
+        write_solution(target, result.routes, distance)
+
+    def write_doc(target: Path) -> None:
+        extra: dict[str, object] = {
+            "rounding": instance.rounding,
+            "source": str(path),
+            "time_limit_s": args.time_limit,
+            "formulation": getattr(router, "formulation", None),
+            "sampler": router_sampler(router),
+        }
+        write_json(target, result_to_dict(result, bks, gap, extra))
+
+    def write_plot(target: Path) -> None:
+        from hqts.plot import plot_routes
+
+        title = f"{instance.name}: distance {distance}, {result.num_routes} routes"
+        if gap is not None and bks:
+            title += f", gap {format_gap(gap)}% to BKS {bks:g}"
+        if not result.feasible:
+            title += " (INFEASIBLE)"
+        plot_routes(instance, result.routes, target, title)
+
+    writers = {"--sol": write_sol, "--json": write_doc, "--plot": write_plot}
+    if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
+        return 2
     return 0 if result.feasible else 1
