@@ -50,6 +50,7 @@ from typing import Literal
 import numpy as np
 import vrplib
 
+from hqts.atomic import atomic_path
 from hqts.errors import InstanceError
 from hqts.evaluation import TIME_EPS
 from hqts.instance import ROUNDINGS, Instance, Rounding
@@ -755,7 +756,12 @@ def write_instance(path: str | Path, instance: Instance) -> None:
     Parameters
     ----------
     path
-        Where to write (overwritten).
+        Where to write (replaced whole, atomically).
+
+    Raises
+    ------
+    OSError
+        When the file cannot be written; a previous file is then left as it was.
     instance
         The instance; node 0 is written as node 1, the depot.
     """
@@ -780,4 +786,6 @@ def write_instance(path: str | Path, instance: Instance) -> None:
     if not uniform:
         data["SERVICE_TIME_SECTION"] = [_plain(s) for s in instance.service]
     data["DEPOT_SECTION"] = [1, -1]
-    vrplib.write_instance(str(path), data)  # type: ignore[arg-type]
+    # Through a temporary file beside ``path``: a failed write keeps the previous file.
+    with atomic_path(path) as tmp:
+        vrplib.write_instance(str(tmp), data)  # type: ignore[arg-type]

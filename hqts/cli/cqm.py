@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from hqts.atomic import atomic_path
 from hqts.cli.common import add_rounding, writable
 from hqts.errors import InputError
 
@@ -52,7 +53,7 @@ def run_export(args: argparse.Namespace) -> int:
     from hqts.instance_io import read_instance
     from hqts.tsptw_io import looks_like_tsptw, read_tsptw
 
-    out = writable(args.output)
+    out = writable(args.output, "--output")
     tsptw = looks_like_tsptw(args.instance)
     instance = read_tsptw(args.instance) if tsptw else read_instance(args.instance, args.rounding)
     n = instance.num_customers
@@ -78,10 +79,11 @@ def run_export(args: argparse.Namespace) -> int:
     else:
         cqm = build_tsptw_cqm(instance, stops, args.formulation)
     try:
-        with out.open("w", encoding="utf-8") as fh:
+        # Atomically: a failed write (a full disk) keeps the previous file whole.
+        with atomic_path(out) as tmp, tmp.open("w", encoding="utf-8") as fh:
             dimod.lp.dump(cqm, fh)
     except OSError as exc:
-        raise InputError(f"cannot write: {exc.strerror}", out) from None
+        raise InputError(f"cannot write ({exc.strerror or exc})", out, None, "--output") from None
     print(
         f"wrote {out}: {args.formulation}, {len(stops)} customers, "
         f"{len(cqm.variables)} variables, {len(cqm.constraints)} constraints"

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import argparse
 import logging
+from pathlib import Path
 
 import numpy as np
 
-from hqts.errors import InputError
+from hqts.cli.common import plan_outputs, seed_value, write_outputs
 from hqts.evaluation import check_solution, round_cost
 from hqts.generator import KINDS, WINDOWS, generate_instance
 from hqts.instance import ROUNDINGS
@@ -53,7 +54,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--kind", choices=KINDS, default="mixed", help="customer layout (mixed)")
     p.add_argument("--windows", choices=WINDOWS, default="tight", help="window width (tight)")
     p.add_argument("--capacity", type=_positive_float, default=200.0, help="vehicle capacity")
-    p.add_argument("--seed", type=int, default=0, help="random seed (0)")
+    p.add_argument(
+        "--seed",
+        type=seed_value,
+        default=0,
+        help="random seed, an integer >= 0 (default 0); a negative seed is refused (exit 2)",
+    )
     p.add_argument("--name", default=None, help="instance NAME (default HQTS-<K><N>-s<seed>)")
     p.add_argument(
         "--rounding", choices=ROUNDINGS, default="dimacs", help="distances for the plan's Cost"
@@ -65,6 +71,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def run(args: argparse.Namespace) -> int:
     """Generate, write, and report; returns the exit code."""
+    # Both files are checked before either is written: a bad --plan path must not leave
+    # an instance without its plan.
+    outputs = plan_outputs([("--output", args.output), ("--plan", args.plan)])
     letter = {"random": "R", "clustered": "C", "mixed": "M"}[args.kind]
     name = args.name or f"HQTS-{letter}{args.customers}-s{args.seed}"
     generated = generate_instance(
@@ -76,14 +85,15 @@ def run(args: argparse.Namespace) -> int:
         name=name,
         rounding=args.rounding,
     )
-    try:
-        write_instance(args.output, generated.instance)
-        logger.info("wrote %s", args.output)
-        if args.plan:
-            report = check_solution(generated.instance, generated.plan)
-            cost = round_cost(generated.instance, report.distance)
-            write_solution(args.plan, generated.plan, cost)
-            logger.info("wrote %s (%d routes, cost %g)", args.plan, len(generated.plan), cost)
-    except OSError as exc:
-        raise InputError(f"cannot write ({exc.strerror or exc})", exc.filename) from None
+
+    def write_plan(target: Path) -> None:
+        report = check_solution(generated.instance, generated.plan)
+        cost = round_cost(generated.instance, report.distance)
+        write_solution(target, generated.plan, cost)
+        logger.info("wrote %s (%d routes, cost %g)", target, len(generated.plan), cost)
+
+    writers = {"--output": lambda target: write_instance(target, generated.instance),
+               "--plan": write_plan}  # fmt: skip
+    if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
+        return 2
     return 0

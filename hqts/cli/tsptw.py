@@ -10,13 +10,22 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 
-from hqts.cli.common import add_rounding, positive_float, writable, write_json
+from hqts.cli.common import (
+    add_rounding,
+    plan_outputs,
+    positive_float,
+    seed_value,
+    write_json,
+    write_outputs,
+)
 from hqts.errors import InputError
 from hqts.instance import Instance
 from hqts.routing.registry import FALLBACKS, FORMULATIONS, ROUTERS, SAMPLERS
+from hqts.solution import SolutionFile
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -41,7 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         type=int,
         default=1,
         metavar="K",
-        help="which route of --from-sol (1-based, default 1)",
+        help="which route of --from-sol: the one labelled 'Route #K' (default 1)",
     )
     p.add_argument(
         "--router", choices=ROUTERS, default="classical", help="classical (default), cqm or qubo"
@@ -56,7 +65,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "--fallback", choices=FALLBACKS, help="cqm/leap: solve locally if Leap is unreachable"
     )
     p.add_argument("--time-limit", type=positive_float, metavar="S", help="router time limit (s)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--seed",
+        type=seed_value,
+        default=0,
+        help="random seed, an integer >= 0 (default 0); a negative seed is refused (exit 2)",
+    )
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
     add_rounding(p)
     p.set_defaults(func=run)
@@ -81,11 +95,7 @@ def _load(args: argparse.Namespace) -> tuple[Instance, list[int]]:
             ) from None
     elif args.from_sol:
         sol = read_solution(args.from_sol, instance)
-        if not 1 <= args.route <= len(sol.routes):
-            raise InputError(
-                f"--route {args.route}: the file has routes 1..{len(sol.routes)}", args.from_sol
-            )
-        stops = list(sol.routes[args.route - 1])
+        stops = list(_route_of(sol, args.route))
     elif tsptw:
         stops = list(range(1, n + 1))
     else:
@@ -102,6 +112,21 @@ def _load(args: argparse.Namespace) -> tuple[Instance, list[int]]:
     return instance, stops
 
 
+def _route_of(sol: SolutionFile, k: int) -> tuple[int, ...]:
+    """The route labelled ``Route #k``; a file without labels counts its route lines."""
+    route = sol.route_labelled(k)
+    if route is not None:
+        return route
+    labels = sorted(x for x in sol.labels if x is not None)
+    if labels:
+        shown = ", ".join(map(str, labels[:10])) + (", ..." if len(labels) > 10 else "")
+        raise InputError(f"--route {k}: no 'Route #{k}' line; the file has Route #{shown}",
+                         sol.path)  # fmt: skip
+    if not 1 <= k <= len(sol.routes):
+        raise InputError(f"--route {k}: the file has routes 1..{len(sol.routes)}", sol.path)
+    return sol.routes[k - 1]
+
+
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
@@ -110,8 +135,7 @@ def run(args: argparse.Namespace) -> int:
     from hqts.repair import fix_route
     from hqts.routing.registry import make_router
 
-    if args.json:
-        writable(args.json)
+    outputs = plan_outputs([("--json", args.json)])
     instance, stops = _load(args)
     router = make_router(
         args.router, args.formulation, args.sampler, args.fallback, args.time_limit
@@ -148,9 +172,10 @@ def run(args: argparse.Namespace) -> int:
     feasible = report.time_feasible
     out.print(f"route {' '.join(map(str, outcome.route))}")
     out.print(f"distance {cost}  feasible {'yes' if feasible else 'NO'}  time {runtime:.3f}s")
-    if args.json:
+
+    def write_doc(target: Path) -> None:
         write_json(
-            args.json,
+            target,
             {
                 "instance": instance.name,
                 "stops": stops,
@@ -169,6 +194,9 @@ def run(args: argparse.Namespace) -> int:
                 "seed": args.seed,
             },
         )
+
+    if not write_outputs([(opt, p, write_doc) for opt, p in outputs.items()]):
+        return 2
     return 0 if feasible else 1
 
 

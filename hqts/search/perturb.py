@@ -129,8 +129,10 @@ def string_removal(
         if len(ruined) >= n_strings:
             break
         c = int(c)
+        if c == 0:  # the depot: closest_customers pads short lists with it
+            continue
         r = int(state.route_of[c])
-        if r in ruined or c == 0:
+        if r < 0 or r in ruined or state.rlen[r] == 0:
             continue
         length = int(state.rlen[r])
         size = int(rng.uniform(1.0, min(length, ls_max) + 1.0))

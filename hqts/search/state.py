@@ -31,9 +31,11 @@ def granular_neighbours(instance: Instance, k: int) -> NDArray[np.int64]:
     rel = np.minimum(cost_uv, cost_uv.T)
     rel[:, 0] = np.inf
     np.fill_diagonal(rel, np.inf)
-    k = max(1, min(k, n1 - 2))
+    # A lone customer has no neighbour: an empty list, never the depot (node 0), which the
+    # kernels would take for a customer in route route_of[0] == -1.
+    k = max(0, min(k, n1 - 2))
     out = np.zeros((n1, k), dtype=np.int64)
-    if n1 > 2:
+    if k > 0:
         out[1:] = np.argsort(rel[1:], axis=1, kind="stable")[:, :k]
     return out
 
