@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from hqts.errors import InstanceError
 from hqts.instance import Instance
 from hqts.instance_io import detect_format, find_problem, read_instance, write_instance
+from tests._layouts import Plain, solomon_text, vrplib_text
 from tests._paths import SOLOMON as SOLOMON_DIR
 
 BAD_DIR = Path(__file__).resolve().parent / "data" / "bad"
@@ -489,3 +490,60 @@ def test_mutated_files_raise_only_instance_error(
     # Whatever was accepted must be a sound instance.
     assert find_problem(inst) is None
     assert inst.num_customers >= 1
+
+
+# --------------------------------------------------------------------------- node ids
+
+_SHUFFLE_PLAIN = Plain(
+    name="SHUF",
+    xy=[(0, 0), (0, 10), (10, 10), (10, 0), (-10, 0), (-10, -10)],
+    demand=[0, 3, 4, 3, 5, 2],
+    ready=[0, 0, 10, 20, 0, 30],
+    due=[100, 50, 60, 80, 40, 90],
+    service=[0, 5, 5, 5, 5, 5],
+    capacity=10,
+    vehicles=3,
+)
+
+
+def test_vrplib_rows_in_any_order_are_numbered_by_node_id(tmp_path: Path) -> None:
+    """Customer c is VRPLIB node c + 1, whatever row (and section order) it is written on."""
+    orders = [[3, 0, 5, 1, 4, 2], [5, 4, 3, 2, 1, 0], [1, 0, 2, 5, 3, 4], [2, 3, 4, 5, 0, 1]]
+    shuffled, plain = tmp_path / "shuf.vrp", tmp_path / "plain.vrp"
+    shuffled.write_text(vrplib_text(_SHUFFLE_PLAIN, orders))
+    plain.write_text(vrplib_text(_SHUFFLE_PLAIN))
+    inst = read_instance(shuffled)
+    assert_same_data(inst, read_instance(plain))
+    np.testing.assert_array_equal(inst.coords, _SHUFFLE_PLAIN.xy)
+    np.testing.assert_array_equal(inst.demand, _SHUFFLE_PLAIN.demand)
+
+
+def test_solomon_rows_in_any_order_are_numbered_by_customer_number(tmp_path: Path) -> None:
+    shuffled, plain = tmp_path / "shuf.txt", tmp_path / "plain.txt"
+    shuffled.write_text(solomon_text(_SHUFFLE_PLAIN, [4, 2, 0, 5, 1, 3]))
+    plain.write_text(solomon_text(_SHUFFLE_PLAIN))
+    inst = read_instance(shuffled)
+    assert_same_data(inst, read_instance(plain))
+    np.testing.assert_array_equal(inst.ready, _SHUFFLE_PLAIN.ready)
+    np.testing.assert_array_equal(inst.due, _SHUFFLE_PLAIN.due)
+
+
+def test_write_instance_that_fails_midway_keeps_the_previous_file(
+    tmp_path: Path, tiny_instance: Instance, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A full disk is simulated by a writer that writes a fragment, then raises ENOSPC."""
+    import errno
+
+    path = tmp_path / "g.vrp"
+    write_instance(path, tiny_instance)
+    before = path.read_bytes()
+
+    def full_disk(name: str, data: object, *args: object, **kwargs: object) -> None:
+        Path(name).write_text("NAME : tr")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(vrplib, "write_instance", full_disk)
+    with pytest.raises(OSError, match="No space"):
+        write_instance(path, tiny_instance)
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["g.vrp"]

@@ -114,3 +114,51 @@ def test_round_trip_c101(tmp_path: Path, c101: Instance, c101_solution: Solution
 
 def test_normalize_routes() -> None:
     assert normalize_routes([[1, 2], [], (3,)]) == ((1, 2), (3,))
+
+
+def test_byte_order_mark_does_not_hide_the_first_route(
+    tmp_path: Path, tiny_instance: Instance
+) -> None:
+    path = tmp_path / "bom.sol"
+    path.write_bytes("\ufeffRoute #1: 1 2 3\r\nRoute #2: 4 5\r\nCost 74.1\r\n".encode())
+    sol = read_solution(path, tiny_instance)
+    assert sol.routes == ((1, 2, 3), (4, 5)) and sol.cost == 74.1
+    assert sol.labels == (1, 2) and sol.lines == (1, 2)
+
+
+def test_route_labels_are_kept_in_file_order(tmp_path: Path) -> None:
+    sol = read_solution(write(tmp_path, "Route #3: 5\nRoute #1: 1 2\nroute 2: 3 4\n"))
+    assert sol.labels == (3, 1, 2)
+    assert sol.route_labelled(1) == (1, 2) and sol.route_labelled(3) == (5,)
+    assert sol.route_labelled(4) is None
+
+
+def test_a_label_used_twice_is_an_error_naming_both_lines(tmp_path: Path) -> None:
+    path = write(tmp_path, "Route #1: 1 2\n\nRoute #1: 3\n")
+    with pytest.raises(SolutionFileError) as info:
+        read_solution(path)
+    assert (info.value.line, info.value.field) == (3, "Route")
+    assert "Route #1 appears twice (first on line 1)" in info.value.message
+
+
+def test_write_that_fails_midway_keeps_the_previous_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A full disk is simulated by a writer that writes a fragment, then raises ENOSPC."""
+    import errno
+
+    import vrplib
+
+    path = tmp_path / "best.sol"
+    write_solution(path, [[1, 2], [3]], 50.0)
+    before = path.read_bytes()
+
+    def full_disk(name: str, routes: object, data: object) -> None:
+        Path(name).write_text("Route #1: 1")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(vrplib, "write_solution", full_disk)
+    with pytest.raises(OSError, match="No space"):
+        write_solution(path, [[3, 2, 1]], 60.0)
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["best.sol"]
