@@ -137,3 +137,218 @@ def test_cqm_router_runs_in_the_pipeline_and_is_labelled(tmp_path: Path) -> None
     calls = doc["stats"]["calls"]
     assert calls and all(c["sampler"] == "highs" for c in calls)
     assert doc["stats"]["router_calls"] == len(calls)
+
+
+# --------------------------------------------------------------------------- outputs
+
+
+def _no_nan(text: str) -> object:
+    """Parse JSON strictly: NaN and Infinity are not JSON."""
+
+    def reject(name: str) -> object:
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    return json.loads(text, parse_constant=reject)
+
+
+def test_existing_outputs_are_replaced_whole(tmp_path: Path) -> None:
+    sol, js = tmp_path / "o.sol", tmp_path / "o.json"
+    sol.write_text("Route #1: " + " ".join(map(str, range(1, 41))) + "\n" * 5000)
+    js.write_text("x" * 100_000)
+    assert (
+        main(["solve", "--iterations", "50", "--quiet", "--sol", str(sol), "--json", str(js)]) == 0
+    )
+    doc = _no_nan(js.read_text())
+    assert read_solution(sol).routes == tuple(tuple(r) for r in doc["routes"])  # type: ignore[index]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o.json", "o.sol"]  # no temporaries
+
+
+def test_unwritable_output_is_refused_before_solving(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The --sol folder is a regular file: no one, not even root, can create a file in it."""
+    not_a_folder = tmp_path / "file"
+    not_a_folder.write_text("")
+    js = tmp_path / "o.json"
+    started = time.perf_counter()
+    rc = main(["solve", "--time-limit", "30", "--quiet", "--json", str(js),
+               "--sol", str(not_a_folder / "o.sol")])  # fmt: skip
+    assert rc == 2 and time.perf_counter() - started < 10  # refused, not solved for 30 s
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "o.sol" in err[0] and "--sol" in err[0] and "not a folder" in err[0]
+    assert not js.exists()
+
+
+def test_same_file_for_two_outputs_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    same = tmp_path / "x"
+    assert main(["solve", "--iterations", "10", "--quiet", "--sol", str(same),
+                 "--json", str(tmp_path / "." / "x")]) == 2  # fmt: skip
+    assert "name the same file" in capsys.readouterr().err and not same.exists()
+
+
+def test_a_failed_output_does_not_stop_the_others(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Outputs that fail at write time (after the pre-check passed).
+
+    The --sol folder is removed while the search runs (as when a scratch folder is cleaned
+    up or unmounted), and the --plot file system turns read-only: ``os.replace`` onto a
+    ``.png`` raises EROFS. Root cannot write through either.
+    """
+    import errno
+
+    import hqts.solver
+
+    gone = tmp_path / "gone"
+    gone.mkdir()
+    sol, js, png = gone / "o.sol", tmp_path / "o.json", tmp_path / "o.png"
+    png.write_bytes(b"old plot")
+    real_solve, real_replace = hqts.solver.solve, os.replace
+
+    def solve_then_remove_folder(*args: object, **kwargs: object) -> object:
+        result = real_solve(*args, **kwargs)  # type: ignore[arg-type]
+        if gone.exists():  # the first call may be the kernel warm-up
+            gone.rmdir()
+        return result
+
+    def read_only_png(src: object, dst: object) -> None:
+        if str(dst).endswith(".png"):
+            raise OSError(errno.EROFS, "Read-only file system")
+        real_replace(src, dst)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(hqts.solver, "solve", solve_then_remove_folder)
+    monkeypatch.setattr(os, "replace", read_only_png)
+    rc = main(["solve", "--iterations", "50", "--quiet", "--sol", str(sol), "--json", str(js),
+               "--plot", str(png)])  # fmt: skip
+    assert rc == 2
+    captured = capsys.readouterr()
+    assert "distance" in captured.out and "feasible" in captured.out  # the summary line
+    err = captured.err.strip().splitlines()
+    assert len(err) == 2
+    assert "o.sol: --sol: cannot write" in err[0]
+    assert "o.png: --plot: cannot write (Read-only file system)" in err[1]
+    assert _no_nan(js.read_text())["feasible"] is True  # type: ignore[index]
+    assert png.read_bytes() == b"old plot"
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def test_negative_seed_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["solve", "--iterations", "10", "--quiet", "--seed", "-5"])
+    assert info.value.code == 2
+    assert "--seed: '-5' must be >= 0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf", "0", "-3"])
+def test_bks_must_be_finite_and_positive(value: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["solve", "--iterations", "10", "--quiet", "--bks", value])
+    assert info.value.code == 2
+    assert "--bks" in capsys.readouterr().err
+
+
+def test_json_never_holds_nan(tmp_path: Path) -> None:
+    js = tmp_path / "o.json"
+    assert main(["solve", "--iterations", "10", "--quiet", "--bks", "800", "--json", str(js)]) == 0
+    text = js.read_text()
+    assert "NaN" not in text and "Infinity" not in text
+    assert isinstance(_no_nan(text)["gap_pct"], float)  # type: ignore[index]
+
+
+def test_gap_to_an_equal_bks_is_zero_not_negative_zero(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """C104's best-known routes add up to 822.8999999999999 with a running float sum."""
+    js = tmp_path / "c.json"
+    rc = main(["solve", str(solomon("C104.vrp")), "--initial", str(solomon("C104.sol")),
+               "--iterations", "0", "--quiet", "--json", str(js)])  # fmt: skip
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "gap 0.00%" in out and "-0.00" not in out
+    doc = _no_nan(js.read_text())
+    assert doc["distance"] == 822.9 and doc["gap_pct"] == 0.0  # type: ignore[index]
+
+
+def test_format_gap_never_prints_negative_zero() -> None:
+    from hqts.cli.common import format_gap
+
+    assert format_gap(-1.2e-14) == "0.00" and format_gap(-0.004) == "0.00"
+    assert format_gap(-0.006) == "-0.01" and format_gap(1.234) == "1.23"
+
+
+# --------------------------------------------------------------------------- signals
+
+
+def _start(args: list[str]) -> subprocess.Popen[bytes]:
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.Popen([sys.executable, "-m", "hqts", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env=env)  # fmt: skip
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_sigterm_writes_the_best_solution_like_ctrl_c(tmp_path: Path) -> None:
+    sol, js = tmp_path / "t.sol", tmp_path / "t.json"
+    sol.write_text("Route #1: 1\n")
+    proc = _start(["solve", str(solomon("R101.vrp")), "--time-limit", "60", "--quiet",
+                   "--sol", str(sol), "--json", str(js)])  # fmt: skip
+    time.sleep(5.0)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0, err.decode()
+    assert b"(interrupted)" in out
+    doc = _no_nan(js.read_text())
+    assert doc["interrupted"] and doc["feasible"] and doc["runtime_s"] < 30  # type: ignore[index]
+    assert len(read_solution(sol).routes) == doc["num_routes"]  # type: ignore[index]
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_sigterm_before_any_result_leaves_existing_files_alone(tmp_path: Path) -> None:
+    sol, js = tmp_path / "t.sol", tmp_path / "t.json"
+    sol.write_text("Route #1: 1\n")
+    js.write_text("{}\n")
+    proc = _start(["solve", str(solomon("R101.vrp")), "--time-limit", "60", "--quiet",
+                   "--sol", str(sol), "--json", str(js)])  # fmt: skip
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGTERM)
+    proc.communicate(timeout=30)
+    assert proc.returncode in (0, 143, -signal.SIGTERM)
+    if proc.returncode != 0:  # ended before the search: nothing was replaced
+        assert sol.read_text() == "Route #1: 1\n" and js.read_text() == "{}\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.json", "t.sol"]
+
+
+# --------------------------------------------------------------------------- bad .sol files
+
+
+def test_check_and_warm_start_read_a_bks_with_a_byte_order_mark(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bom = tmp_path / "R101.sol"
+    bom.write_bytes(b"\xef\xbb\xbf" + solomon("R101.sol").read_bytes())
+    assert main(["check", str(solomon("R101.vrp")), str(bom), "--summary"]) == 0
+    assert "FEASIBLE" in capsys.readouterr().out
+    js = tmp_path / "w.json"
+    assert main(["solve", str(solomon("R101.vrp")), "--initial", str(bom), "--iterations", "0",
+                 "--quiet", "--json", str(js)]) == 0  # fmt: skip
+    assert "warm start: feasible" in capsys.readouterr().err
+    assert _no_nan(js.read_text())["distance"] == 1637.7  # type: ignore[index]
+
+
+@pytest.mark.parametrize("bad", ["999", "0", "-3"])
+def test_unknown_customer_is_a_malformed_file_for_check_and_initial(
+    tmp_path: Path, bad: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    lines = solomon("R101.sol").read_text().splitlines()
+    lines[1] = lines[1] + " " + bad
+    sol = tmp_path / "bad.sol"
+    sol.write_text("\n".join(lines) + "\n")
+    for cmd in (["check", str(solomon("R101.vrp")), str(sol)],
+                ["solve", str(solomon("R101.vrp")), "--initial", str(sol), "--iterations", "1",
+                 "--quiet"]):  # fmt: skip
+        assert main(cmd) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0] == (
+            f"hqts: {sol}:2: Route: customer {bad} is not in 1..100"
+        )
