@@ -206,3 +206,77 @@ def test_leap_fallback_via_cli_keeps_the_token_out(
     assert "fell back from leap" in printed.out
     for where in (text, printed.out, printed.err, caplog.text):
         assert secret not in where
+
+
+def test_route_k_is_the_route_labelled_k_not_the_kth_line(
+    solomon_dir: Path, tmp_path: Path
+) -> None:
+    lines = (solomon_dir / "C101.sol").read_text().splitlines()
+    routes = [ln for ln in lines if ln.startswith("Route")]
+    shuffled = tmp_path / "shuffled.sol"
+    shuffled.write_text("\n".join(routes[::-1]) + "\n")  # Route #10 first, Route #1 last
+    want = sorted(int(c) for c in routes[2].split(":")[1].split())  # Route #3
+    out = tmp_path / "r.json"
+    assert main(["tsptw", str(solomon_dir / "C101.vrp"), "--from-sol", str(shuffled),
+                 "--route", "3", "--json", str(out)]) == 0  # fmt: skip
+    assert sorted(json.loads(out.read_text())["stops"]) == want
+
+
+def test_route_k_without_such_a_label_exits_2(
+    solomon_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    sol = tmp_path / "two.sol"
+    sol.write_text("Route #4: 1 2\nRoute #7: 3\n")
+    assert main(["tsptw", str(solomon_dir / "C101.vrp"), "--from-sol", str(sol),
+                 "--route", "1"]) == 2  # fmt: skip
+    assert "no 'Route #1' line; the file has Route #4, 7" in capsys.readouterr().err
+
+
+def test_json_has_null_not_infinity(solomon_dir: Path, tmp_path: Path) -> None:
+    """HiGHS proves this route infeasible (exit 1) and reports a dual bound of -inf."""
+    out = tmp_path / "r.json"
+    assert main(["tsptw", str(solomon_dir / "R101.vrp"), "--customers", "5,3,7",
+                 "--router", "cqm", "--json", str(out)]) == 1  # fmt: skip
+    text = out.read_text()
+    assert "Infinity" not in text and "NaN" not in text
+    doc = json.loads(text)
+    assert "dual_bound" in doc["info"] and doc["info"]["dual_bound"] is None
+
+
+def test_tsptw_negative_seed_exits_2(tsptw_file: Path) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["tsptw", str(tsptw_file), "--seed", "-5"])
+    assert info.value.code == 2
+
+
+def test_tsptw_unwritable_json_exits_2_before_routing(
+    tsptw_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The --json folder is a regular file, which root cannot create a file in either."""
+    assert main(["tsptw", str(tsptw_file), "--json", str(tsptw_file / "r.json")]) == 2
+    captured = capsys.readouterr()
+    assert "--json: cannot write" in captured.err and "distance" not in captured.out
+
+
+def test_cqm_export_that_fails_midway_keeps_the_previous_file(
+    solomon_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:  # fmt: skip
+    """A full disk is simulated by an LP writer that writes a fragment, then raises ENOSPC."""
+    import errno
+
+    import dimod
+
+    lp = tmp_path / "model.lp"
+    lp.write_text("old model\n")
+
+    def full_disk(cqm: object, fh: object) -> None:
+        fh.write("Minimize\n obj: ")  # type: ignore[attr-defined]
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(dimod.lp, "dump", full_disk)
+    code = main(["cqm", "export", str(solomon_dir / "C101.vrp"), "--customers", "5,3,7",
+                 "-o", str(lp)])  # fmt: skip
+    assert code == 2 and "No space left on device" in capsys.readouterr().err
+    assert lp.read_text() == "old model\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["model.lp"]
