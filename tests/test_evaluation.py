@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -109,11 +110,37 @@ _PROPERTY_INSTANCE = generate_instance(30, "mixed", "loose", rng=np.random.defau
 def test_route_distance_is_the_sum_of_matrix_entries(route: list[int], exact: bool) -> None:
     inst = _PROPERTY_INSTANCE.with_rounding("exact") if exact else _PROPERTY_INSTANCE
     path = [0, *route, 0]
-    expected = sum(float(inst.distance[a, b]) for a, b in zip(path, path[1:], strict=False))
+    legs = [float(inst.distance[a, b]) for a, b in zip(path, path[1:], strict=False)]
+    # Exactly summed (fsum); DIMACS legs are whole tenths, and so is their total.
+    expected = math.fsum(legs) if exact else round(math.fsum(legs), 1)
     report = evaluate_route(inst, route)
-    assert report.distance == expected
+    assert report.distance == expected == pytest.approx(sum(legs), abs=1e-9)
     assert route_distance(inst, route) == expected
     assert report.load == sum(float(inst.demand[c]) for c in route)
     for s in report.stops[:-1]:
         assert s.start >= s.arrival and s.start >= inst.ready[s.customer]
         assert s.departure == s.start + inst.service[s.customer]
+
+
+@pytest.mark.solomon
+@pytest.mark.parametrize("stem", SOLOMON_NAMES or ["C104"])
+def test_dimacs_totals_are_exact_to_the_decimal(solomon_dir: Path, stem: str) -> None:
+    """Not merely after round_cost: the float itself is the nearest one to the decimal.
+
+    A running float sum gives 822.8999999999999 for C104 and 1637.7000000000003 for R101,
+    which a gap to the best-known value turns into -0.00 %.
+    """
+    inst = read_instance(solomon_dir / f"{stem}.vrp")
+    sol = read_solution(solomon_dir / f"{stem}.sol", inst)
+    report = check_solution(inst, sol.routes)
+    assert report.distance == sol.cost
+    for route, rep in zip(sol.routes, report.routes, strict=True):
+        assert rep.distance == round(rep.distance, 1) == route_distance(inst, route)
+
+
+def test_exact_rounding_totals_are_fsum(tiny_instance: Instance) -> None:
+    inst = tiny_instance.with_rounding("exact")
+    report = check_solution(inst, TINY_ROUTES)
+    legs = [float(inst.distance[a, b]) for r in TINY_ROUTES for a, b in
+            zip((0, *r), (*r, 0), strict=True)]  # fmt: skip
+    assert report.distance == math.fsum(legs)

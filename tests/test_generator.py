@@ -160,3 +160,30 @@ def test_demo_instance_is_bundled_and_reproducible(tmp_path: Path) -> None:
 def test_cli_unwritable_output_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["generate", "--customers", "5", "-o", str(tmp_path / "no" / "x.vrp")]) == 2
     assert "cannot write" in capsys.readouterr().err
+
+
+def test_cli_checks_both_paths_before_writing_either(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "g.vrp"
+    rc = main(["generate", "--customers", "5", "-o", str(out),
+               "--plan", str(tmp_path / "bad" / "g.sol")])  # fmt: skip
+    assert rc == 2 and not out.exists()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--plan" in err[0] and "does not exist" in err[0]
+    assert main(["generate", "--customers", "5", "-o", str(out), "--plan", str(out)]) == 2
+    assert not out.exists()
+
+
+def test_cli_negative_seed_exits_2(tmp_path: Path) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["generate", "--customers", "5", "--seed", "-5", "-o", str(tmp_path / "g.vrp")])
+    assert info.value.code == 2
+
+
+def test_cli_one_customer_instance_solves(tmp_path: Path) -> None:
+    out, plan, sol = tmp_path / "g1.vrp", tmp_path / "g1.sol", tmp_path / "best.sol"
+    assert main(["generate", "--customers", "1", "-o", str(out), "--plan", str(plan)]) == 0
+    assert main(["solve", str(out), "--iterations", "500", "--quiet", "--sol", str(sol)]) == 0
+    assert read_solution(sol).routes == ((1,),)
+    assert main(["check", str(out), str(sol), "--summary"]) == 0

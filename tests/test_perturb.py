@@ -137,3 +137,56 @@ def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
 def test_bad_perturbation_parameters_are_refused(bad: dict[str, float]) -> None:
     with pytest.raises(ValueError):
         TabuParams(**bad)  # type: ignore[arg-type]
+
+
+# --------------------------------------------------------------------------- 1 to 3 customers
+
+_ROUTERS = [
+    ("classical", None, None),
+    ("cqm", "tsptw-paper", "highs"),
+    ("cqm", "tsptw-corrected", "highs"),
+    ("cqm", "tsptw-arrival", "highs"),
+    ("qubo", None, "anneal"),
+]
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+@pytest.mark.parametrize(("router", "formulation", "sampler"), _ROUTERS)
+def test_tiny_instances_solve_with_every_router(
+    n: int, router: str, formulation: str | None, sampler: str | None
+) -> None:
+    """Restarts (ruin and recreate, route dissolving) on 1-3 customers, from a bad start.
+
+    Every customer starts on a route of its own, so the search merges routes and the
+    routing phase calls the router on the merged ones.
+    """
+    from hqts.generator import generate_instance
+    from hqts.routing.registry import make_router
+    from hqts.solver import solve
+    from hqts.stop import MaxIterations
+
+    inst = generate_instance(n, rng=np.random.default_rng(n), windows="loose").instance
+    start = [[c] for c in range(1, n + 1)][: inst.num_vehicles]
+    res = solve(inst, MaxIterations(400), seed=n, router=make_router(router, formulation, sampler),
+                initial=start)  # fmt: skip
+    assert res.iterations == 400 and res.feasible
+    assert sorted(c for r in res.routes for c in r) == list(range(1, n + 1))
+    report = check_solution(inst, res.routes)
+    assert report.feasible and report.distance == res.distance
+    if n >= 2 and res.num_routes < n:  # routes were merged: the router saw them
+        assert res.stats.router_calls + res.stats.cache_hits >= 1
+
+
+def test_a_lone_customer_has_no_neighbours_and_the_state_stays_consistent() -> None:
+    """The depot must not pose as a lone customer's neighbour (route_of[0] is -1)."""
+    from hqts.generator import generate_instance
+    from hqts.search.state import granular_neighbours
+
+    inst = generate_instance(1, rng=np.random.default_rng(0)).instance
+    assert granular_neighbours(inst, 20).shape == (2, 0)
+    engine = TabuEngine(inst, [(1,)], TabuParams(), np.random.default_rng(0), 2)
+    for _ in range(5):
+        engine.run(50)
+        _consistent(engine.state)
+        _consistent(engine.best)
+        assert _customers(engine.state) == [1]
