@@ -26,6 +26,26 @@ class Plain:
     vehicles: int
 
 
+def num(v: float) -> str:
+    """A number as another program would print it, without losing digits."""
+    v = float(v)
+    return str(int(v)) if v.is_integer() else repr(v)
+
+
+def from_arrays(
+    name: str, xy: object, demand: object, ready: object, due: object, service: object,
+    capacity: float, vehicles: int,
+) -> Plain:  # fmt: skip
+    """A :class:`Plain` from array-likes (e.g. the fields of a generated instance)."""
+
+    def floats(a: object) -> list[float]:
+        return [float(v) for v in a]  # type: ignore[attr-defined]
+
+    pairs = [(float(x), float(y)) for x, y in xy]  # type: ignore[attr-defined]
+    return Plain(name, pairs, floats(demand), floats(ready), floats(due), floats(service),
+                 float(capacity), int(vehicles))  # fmt: skip
+
+
 def vrplib_text(p: Plain, order: Sequence[Sequence[int]] | None = None) -> str:
     """VRPLIB CVRPTW text; ``order[s]`` lists the nodes (0-based) of section ``s`` by row.
 
@@ -35,15 +55,15 @@ def vrplib_text(p: Plain, order: Sequence[Sequence[int]] | None = None) -> str:
     rows = [list(o) for o in order] if order is not None else [list(range(n1))] * 4
     out = [
         f"NAME : {p.name}", "TYPE : CVRPTW", f"DIMENSION : {n1}", f"VEHICLES : {p.vehicles}",
-        f"CAPACITY : {p.capacity:g}", "EDGE_WEIGHT_TYPE : EUC_2D", "NODE_COORD_SECTION",
+        f"CAPACITY : {num(p.capacity)}", "EDGE_WEIGHT_TYPE : EUC_2D", "NODE_COORD_SECTION",
     ]  # fmt: skip
-    out += [f"{i + 1} {p.xy[i][0]:g} {p.xy[i][1]:g}" for i in rows[0]]
+    out += [f"{i + 1} {num(p.xy[i][0])} {num(p.xy[i][1])}" for i in rows[0]]
     out.append("DEMAND_SECTION")
-    out += [f"{i + 1} {p.demand[i]:g}" for i in rows[1]]
+    out += [f"{i + 1} {num(p.demand[i])}" for i in rows[1]]
     out.append("TIME_WINDOW_SECTION")
-    out += [f"{i + 1} {p.ready[i]:g} {p.due[i]:g}" for i in rows[2]]
+    out += [f"{i + 1} {num(p.ready[i])} {num(p.due[i])}" for i in rows[2]]
     out.append("SERVICE_TIME_SECTION")
-    out += [f"{i + 1} {p.service[i]:g}" for i in rows[3]]
+    out += [f"{i + 1} {num(p.service[i])}" for i in rows[3]]
     out += ["DEPOT_SECTION", "1", "-1", "EOF", ""]
     return "\n".join(out)
 
@@ -52,13 +72,13 @@ def solomon_text(p: Plain, order: Sequence[int] | None = None) -> str:
     """Solomon ``.txt`` text; ``order`` lists the customer numbers (0 = depot) by row."""
     rows = list(order) if order is not None else list(range(len(p.xy)))
     out = [
-        p.name, "", "VEHICLE", "NUMBER     CAPACITY", f"  {p.vehicles}   {p.capacity:g}", "",
+        p.name, "", "VEHICLE", "NUMBER     CAPACITY", f"  {p.vehicles}   {num(p.capacity)}", "",
         "CUSTOMER",
         "CUST NO.  XCOORD.   YCOORD.    DEMAND   READY TIME  DUE DATE   SERVICE   TIME", "",
     ]  # fmt: skip
     out += [
-        f"{i:5d} {p.xy[i][0]:10g} {p.xy[i][1]:10g} {p.demand[i]:10g} {p.ready[i]:10g} "
-        f"{p.due[i]:10g} {p.service[i]:10g}"
+        f"{i:5d} {num(p.xy[i][0]):>10} {num(p.xy[i][1]):>10} {num(p.demand[i]):>10} "
+        f"{num(p.ready[i]):>10} {num(p.due[i]):>10} {num(p.service[i]):>10}"
         for i in rows
     ]
     return "\n".join(out) + "\n"
