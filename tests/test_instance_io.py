@@ -547,3 +547,57 @@ def test_write_instance_that_fails_midway_keeps_the_previous_file(
         write_instance(path, tiny_instance)
     assert path.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["g.vrp"]
+
+
+@settings(
+    max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    n=st.integers(2, 14),
+    seed=st.integers(0, 10_000),
+    data=st.data(),
+)
+def test_shuffled_rows_change_no_solve_or_check_result(
+    n: int, seed: int, data: st.DataObject, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Rows in any order (VRPLIB sections shuffled one by one, Solomon rows shuffled).
+
+    ``hqts solve`` (fixed seed and iterations) returns the same routes in node ids, and
+    ``hqts check`` the same verdict and distance, as on the file with sorted rows.
+    """
+    import json
+
+    from hqts.cli import main
+    from hqts.generator import generate_instance
+    from tests._layouts import from_arrays, sol_text
+
+    gen = generate_instance(n, rng=np.random.default_rng(seed))
+    i = gen.instance
+    plain = from_arrays("P", i.coords, i.demand, i.ready, i.due, i.service, i.capacity,
+                        i.num_vehicles)  # fmt: skip
+    nodes = list(range(n + 1))
+    orders = [data.draw(st.permutations(nodes)) for _ in range(4)]
+    files = {
+        "sorted.vrp": vrplib_text(plain),
+        "shuffled.vrp": vrplib_text(plain, orders),
+        "shuffled.txt": solomon_text(plain, data.draw(st.permutations(nodes))),
+    }
+    # A solution in node ids: the generator's plan, or everyone on one route (often not).
+    routes = data.draw(st.sampled_from([[list(r) for r in gen.plan], [list(range(1, n + 1))]]))
+    sol = tmp_path / "s.sol"
+    sol.write_bytes(sol_text(routes, list(range(1, len(routes) + 1))))
+    solved, checked = {}, {}
+    for name, text in files.items():
+        path, js = tmp_path / name, tmp_path / f"{name}.json"
+        path.write_text(text)
+        capsys.readouterr()
+        rc = main(["solve", str(path), "--iterations", "60", "--seed", "1", "--quiet",
+                   "--json", str(js)])  # fmt: skip
+        doc = json.loads(js.read_text())
+        solved[name] = (rc, doc["routes"], doc["distance"])
+        capsys.readouterr()
+        rc = main(["check", str(path), str(sol), "--summary"])
+        out = capsys.readouterr().out
+        checked[name] = (rc, [ln for ln in out.splitlines() if ln.startswith("Total")])
+    assert len(set(map(repr, solved.values()))) == 1, solved
+    assert len(set(map(repr, checked.values()))) == 1, checked
