@@ -126,11 +126,12 @@ def result_to_dict(
         "seed": result.seed,
         "router": result.router,
         "bks": bks,
-        "gap_pct": None if gap is None else round(gap, 4),
+        # + 0.0 turns a rounded -0.0 into 0.0: a tie with the BKS is no negative gap.
+        "gap_pct": None if gap is None else round(gap, 4) + 0.0,
         "interrupted": result.interrupted,
         "stats": result.stats.to_dict(),
         "history": [
-            {"elapsed_s": round(t, 4), "iteration": it, "best_distance": d}
+            {"elapsed_s": round(t, 4), "iteration": it, "best_distance": round(d, 6)}
             for t, it, d in result.history
         ],
     }

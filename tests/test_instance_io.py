@@ -569,7 +569,7 @@ def test_shuffled_rows_change_no_solve_or_check_result(
 
     from hqts.cli import main
     from hqts.generator import generate_instance
-    from tests._layouts import from_arrays, sol_text
+    from tests._layouts import from_arrays, simulate, sol_text
 
     gen = generate_instance(n, rng=np.random.default_rng(seed))
     i = gen.instance
@@ -601,3 +601,8 @@ def test_shuffled_rows_change_no_solve_or_check_result(
         checked[name] = (rc, [ln for ln in out.splitlines() if ln.startswith("Total")])
     assert len(set(map(repr, solved.values()))) == 1, solved
     assert len(set(map(repr, checked.values()))) == 1, checked
+    # ... and agree with a plain re-simulation of the plain data.
+    want = simulate(plain, routes)
+    rc, total = checked["shuffled.txt"]
+    assert rc == (0 if want.feasible else 1)
+    assert float(total[0].split()[2]) == want.tenths / 10
