@@ -280,3 +280,17 @@ def test_cqm_export_that_fails_midway_keeps_the_previous_file(
     assert code == 2 and "No space left on device" in capsys.readouterr().err
     assert lp.read_text() == "old model\n"
     assert [p.name for p in tmp_path.iterdir()] == ["model.lp"]
+
+
+def test_route_1_of_a_sol_with_a_byte_order_mark_is_route_1(
+    solomon_dir: Path, tmp_path: Path
+) -> None:
+    text = (solomon_dir / "R101.sol").read_text()
+    bom = tmp_path / "bom.sol"
+    bom.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    first = text.splitlines()[0]
+    assert first.startswith("Route #1:")
+    out = tmp_path / "r.json"
+    main(["tsptw", str(solomon_dir / "R101.vrp"), "--from-sol", str(bom), "--route", "1",
+          "--json", str(out)])  # fmt: skip
+    assert json.loads(out.read_text())["stops"] == [int(c) for c in first.split(":")[1].split()]
