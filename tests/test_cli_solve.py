@@ -352,3 +352,13 @@ def test_unknown_customer_is_a_malformed_file_for_check_and_initial(
         assert len(err) == 1 and err[0] == (
             f"hqts: {sol}:2: Route: customer {bad} is not in 1..100"
         )
+
+
+def test_an_output_onto_the_instance_file_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    inst = tmp_path / "demo.vrp"
+    inst.write_bytes(demo_path().read_bytes())
+    assert main(["solve", str(inst), "--iterations", "10", "--quiet", "--sol", str(inst)]) == 2
+    assert "is an input of this command" in capsys.readouterr().err
+    assert inst.read_bytes() == demo_path().read_bytes()

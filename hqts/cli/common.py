@@ -105,13 +105,17 @@ def writable(path: str | Path, option: str | None = None) -> Path:
     return p
 
 
-def plan_outputs(outputs: Sequence[tuple[str, str | Path | None]]) -> dict[str, Path]:
+def plan_outputs(
+    outputs: Sequence[tuple[str, str | Path | None]], inputs: Sequence[str | Path] = ()
+) -> dict[str, Path]:
     """Check, before any work, every output file a command was asked to write.
 
     Parameters
     ----------
     outputs
         ``(option, path)`` pairs, e.g. ``("--sol", args.sol)``; a ``None`` path is skipped.
+    inputs
+        Files the command reads (the instance): an output must not replace one of them.
 
     Returns
     -------
@@ -126,6 +130,7 @@ def plan_outputs(outputs: Sequence[tuple[str, str | Path | None]]) -> dict[str, 
     """
     planned: dict[str, Path] = {}
     seen: dict[str, str] = {}
+    read = {os.path.realpath(p) for p in inputs}
     for option, path in outputs:
         if path is None or str(path) == "":
             continue
@@ -133,6 +138,9 @@ def plan_outputs(outputs: Sequence[tuple[str, str | Path | None]]) -> dict[str, 
         key = os.path.realpath(p)
         if key in seen:
             raise InputError(f"{seen[key]} and {option} name the same file", p)
+        if key in read:
+            raise InputError("is an input of this command; writing it would destroy it", p,
+                             None, option)  # fmt: skip
         seen[key] = option
         writable(p, option)
         planned[option] = p

@@ -157,7 +157,9 @@ def _run(args: argparse.Namespace) -> int:
     path = args.instance or str(demo_path())
     # Every output is checked before the run, so that a long solve is never lost to a
     # typo in a path (or to two options naming the same file).
-    outputs = plan_outputs([("--json", args.json), ("--sol", args.sol), ("--plot", args.plot)])
+    outputs = plan_outputs(
+        [("--json", args.json), ("--sol", args.sol), ("--plot", args.plot)], inputs=[path]
+    )
     if "--plot" in outputs:
         from hqts.plot import plot_format
 

@@ -135,7 +135,8 @@ def run(args: argparse.Namespace) -> int:
     from hqts.repair import fix_route
     from hqts.routing.registry import make_router
 
-    outputs = plan_outputs([("--json", args.json)])
+    inputs = [args.instance, *([args.from_sol] if args.from_sol else [])]
+    outputs = plan_outputs([("--json", args.json)], inputs=inputs)
     instance, stops = _load(args)
     router = make_router(
         args.router, args.formulation, args.sampler, args.fallback, args.time_limit
