@@ -21,7 +21,10 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on a clean exit, move it onto ``path``.
 
     For writers that want a file name (vrplib, matplotlib's ``savefig``). If the body
-    raises, the temporary file is removed and ``path`` is left as it was.
+    raises, the temporary file is removed and ``path`` is left as it was. A symbolic link
+    is written through (the file it points to is replaced, the link stays); a device or
+    pipe (``/dev/null``, ``/dev/stdout``) is written directly, as renaming onto it would
+    replace the device node.
 
     Parameters
     ----------
@@ -72,8 +75,10 @@ def atomic_write_text(path: str | Path, text: str, encoding: str = "utf-8") -> N
 def check_writable(path: str | Path) -> str | None:
     """Say why ``path`` cannot be written, or return ``None`` when it can.
 
-    Checks what a later atomic write needs: an existing folder in which a file can be
-    created, and a target that is not a folder. Nothing is left behind.
+    Checks what a later atomic write needs: an existing folder (not a regular file) in
+    which a file can be created, and a target that is not a folder. Nothing is left behind.
+    Root passes permission checks, so for root only the folder tests and the probe file
+    (which fails on a read-only file system) can refuse a path.
     """
     target = _resolve(path)
     folder = target.parent if str(target.parent) else Path(".")

@@ -47,3 +47,41 @@ def test_check_writable_names_the_problem(tmp_path: Path) -> None:
     ro.chmod(0o444)
     if os.geteuid() != 0:  # root may write anything
         assert check_writable(ro) == "file is read-only"
+
+
+def test_check_writable_refuses_a_folder_that_is_a_regular_file(tmp_path: Path) -> None:
+    """Root cannot create a file under a regular file either (unlike a chmod 444 folder)."""
+    plain = tmp_path / "plain"
+    plain.write_text("")
+    assert check_writable(plain / "out.sol") == f"{plain} is not a folder"
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="POSIX FIFOs")
+def test_a_pipe_is_written_through_not_replaced(tmp_path: Path) -> None:
+    """A FIFO stands for /dev/null and /dev/stdout: renaming onto one would replace the node.
+
+    (The real /dev/null is not used: a regression would replace it for the whole machine.)
+    """
+    import stat
+    import threading
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()), daemon=True)
+    reader.start()
+    assert check_writable(fifo) is None
+    atomic_write_text(fifo, "through the pipe\n")
+    reader.join(timeout=5)
+    assert got == [b"through the pipe\n"]
+    assert stat.S_ISFIFO(fifo.lstat().st_mode)
+    assert [p.name for p in tmp_path.iterdir()] == ["pipe"]
+
+
+def test_a_symlink_is_written_through(tmp_path: Path) -> None:
+    real, link = tmp_path / "real.sol", tmp_path / "link.sol"
+    real.write_text("old\n")
+    link.symlink_to(real)
+    atomic_write_text(link, "new\n")
+    assert link.is_symlink() and real.read_text() == "new\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.sol", "real.sol"]
