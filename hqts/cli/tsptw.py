@@ -50,7 +50,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         type=int,
         default=1,
         metavar="K",
-        help="which route of --from-sol: the one labelled 'Route #K' (default 1)",
+        help="which route of --from-sol: the one labelled 'Route #K' (in a file without "
+        "labels, the K-th route; default 1)",
     )
     p.add_argument(
         "--router", choices=ROUTERS, default="classical", help="classical (default), cqm or qubo"
