@@ -21,7 +21,10 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on a clean exit, move it onto ``path``.
 
     For writers that want a file name (vrplib, matplotlib's ``savefig``). If the body
-    raises, the temporary file is removed and ``path`` is left as it was.
+    raises, the temporary file is removed and ``path`` is left as it was. A symbolic link
+    is written through (the file it points to is replaced, the link stays); a device or
+    pipe (``/dev/null``, ``/dev/stdout``) is written directly, as renaming onto it would
+    replace the device node.
 
     Parameters
     ----------
@@ -34,7 +37,12 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         A fresh, empty file in the same folder, with the same suffix as ``path`` (some
         writers choose the format from it).
     """
-    target = Path(path)
+    target = _resolve(path)
+    if target.exists() and not target.is_file():
+        # A device or a pipe (``--json /dev/stdout``, ``/dev/null``): renaming onto it would
+        # replace the device node itself, so write through it; atomicity means nothing there.
+        yield target
+        return
     fd, tmp_name = tempfile.mkstemp(
         prefix=f".{target.name}.", suffix=f".tmp{target.suffix}", dir=target.parent or "."
     )
@@ -67,13 +75,19 @@ def atomic_write_text(path: str | Path, text: str, encoding: str = "utf-8") -> N
 def check_writable(path: str | Path) -> str | None:
     """Say why ``path`` cannot be written, or return ``None`` when it can.
 
-    Checks what a later atomic write needs: an existing folder in which a file can be
-    created, and a target that is not a folder. Nothing is left behind.
+    Checks what a later atomic write needs: an existing folder (not a regular file) in
+    which a file can be created, and a target that is not a folder. Nothing is left behind.
+    Root passes permission checks, so for root only the folder tests and the probe file
+    (which fails on a read-only file system) can refuse a path.
     """
-    target = Path(path)
+    target = _resolve(path)
     folder = target.parent if str(target.parent) else Path(".")
     if target.is_dir():
         return "is a folder"
+    if target.exists() and not target.is_file():
+        return None if os.access(target, os.W_OK) else "cannot be written"
+    if folder.exists() and not folder.is_dir():
+        return f"{folder} is not a folder"
     if not folder.is_dir():
         return f"folder {folder} does not exist"
     try:
@@ -86,6 +100,12 @@ def check_writable(path: str | Path) -> str | None:
     if target.exists() and not os.access(target, os.W_OK):
         return "file is read-only"
     return None
+
+
+def _resolve(path: str | Path) -> Path:
+    # Write through a symbolic link rather than replace the link with a file.
+    target = Path(path)
+    return Path(os.path.realpath(target)) if target.is_symlink() else target
 
 
 def _keep_mode(target: Path, tmp: Path) -> None:

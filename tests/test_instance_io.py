@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from hqts.errors import InstanceError
 from hqts.instance import Instance
 from hqts.instance_io import detect_format, find_problem, read_instance, write_instance
+from tests._layouts import Plain, solomon_text, vrplib_text
 from tests._paths import SOLOMON as SOLOMON_DIR
 
 BAD_DIR = Path(__file__).resolve().parent / "data" / "bad"
@@ -489,3 +490,119 @@ def test_mutated_files_raise_only_instance_error(
     # Whatever was accepted must be a sound instance.
     assert find_problem(inst) is None
     assert inst.num_customers >= 1
+
+
+# --------------------------------------------------------------------------- node ids
+
+_SHUFFLE_PLAIN = Plain(
+    name="SHUF",
+    xy=[(0, 0), (0, 10), (10, 10), (10, 0), (-10, 0), (-10, -10)],
+    demand=[0, 3, 4, 3, 5, 2],
+    ready=[0, 0, 10, 20, 0, 30],
+    due=[100, 50, 60, 80, 40, 90],
+    service=[0, 5, 5, 5, 5, 5],
+    capacity=10,
+    vehicles=3,
+)
+
+
+def test_vrplib_rows_in_any_order_are_numbered_by_node_id(tmp_path: Path) -> None:
+    """Customer c is VRPLIB node c + 1, whatever row (and section order) it is written on."""
+    orders = [[3, 0, 5, 1, 4, 2], [5, 4, 3, 2, 1, 0], [1, 0, 2, 5, 3, 4], [2, 3, 4, 5, 0, 1]]
+    shuffled, plain = tmp_path / "shuf.vrp", tmp_path / "plain.vrp"
+    shuffled.write_text(vrplib_text(_SHUFFLE_PLAIN, orders))
+    plain.write_text(vrplib_text(_SHUFFLE_PLAIN))
+    inst = read_instance(shuffled)
+    assert_same_data(inst, read_instance(plain))
+    np.testing.assert_array_equal(inst.coords, _SHUFFLE_PLAIN.xy)
+    np.testing.assert_array_equal(inst.demand, _SHUFFLE_PLAIN.demand)
+
+
+def test_solomon_rows_in_any_order_are_numbered_by_customer_number(tmp_path: Path) -> None:
+    shuffled, plain = tmp_path / "shuf.txt", tmp_path / "plain.txt"
+    shuffled.write_text(solomon_text(_SHUFFLE_PLAIN, [4, 2, 0, 5, 1, 3]))
+    plain.write_text(solomon_text(_SHUFFLE_PLAIN))
+    inst = read_instance(shuffled)
+    assert_same_data(inst, read_instance(plain))
+    np.testing.assert_array_equal(inst.ready, _SHUFFLE_PLAIN.ready)
+    np.testing.assert_array_equal(inst.due, _SHUFFLE_PLAIN.due)
+
+
+def test_write_instance_that_fails_midway_keeps_the_previous_file(
+    tmp_path: Path, tiny_instance: Instance, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A full disk is simulated by a writer that writes a fragment, then raises ENOSPC."""
+    import errno
+
+    path = tmp_path / "g.vrp"
+    write_instance(path, tiny_instance)
+    before = path.read_bytes()
+
+    def full_disk(name: str, data: object, *args: object, **kwargs: object) -> None:
+        Path(name).write_text("NAME : tr")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(vrplib, "write_instance", full_disk)
+    with pytest.raises(OSError, match="No space"):
+        write_instance(path, tiny_instance)
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["g.vrp"]
+
+
+@settings(
+    max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    n=st.integers(2, 14),
+    seed=st.integers(0, 10_000),
+    data=st.data(),
+)
+def test_shuffled_rows_change_no_solve_or_check_result(
+    n: int, seed: int, data: st.DataObject, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Rows in any order (VRPLIB sections shuffled one by one, Solomon rows shuffled).
+
+    ``hqts solve`` (fixed seed and iterations) returns the same routes in node ids, and
+    ``hqts check`` the same verdict and distance, as on the file with sorted rows.
+    """
+    import json
+
+    from hqts.cli import main
+    from hqts.generator import generate_instance
+    from tests._layouts import from_arrays, simulate, sol_text
+
+    gen = generate_instance(n, rng=np.random.default_rng(seed))
+    i = gen.instance
+    plain = from_arrays("P", i.coords, i.demand, i.ready, i.due, i.service, i.capacity,
+                        i.num_vehicles)  # fmt: skip
+    nodes = list(range(n + 1))
+    orders = [data.draw(st.permutations(nodes)) for _ in range(4)]
+    files = {
+        "sorted.vrp": vrplib_text(plain),
+        "shuffled.vrp": vrplib_text(plain, orders),
+        "shuffled.txt": solomon_text(plain, data.draw(st.permutations(nodes))),
+    }
+    # A solution in node ids: the generator's plan, or everyone on one route (often not).
+    routes = data.draw(st.sampled_from([[list(r) for r in gen.plan], [list(range(1, n + 1))]]))
+    sol = tmp_path / "s.sol"
+    sol.write_bytes(sol_text(routes, list(range(1, len(routes) + 1))))
+    solved, checked = {}, {}
+    for name, text in files.items():
+        path, js = tmp_path / name, tmp_path / f"{name}.json"
+        path.write_text(text)
+        capsys.readouterr()
+        rc = main(["solve", str(path), "--iterations", "60", "--seed", "1", "--quiet",
+                   "--json", str(js)])  # fmt: skip
+        doc = json.loads(js.read_text())
+        solved[name] = (rc, doc["routes"], doc["distance"])
+        capsys.readouterr()
+        rc = main(["check", str(path), str(sol), "--summary"])
+        out = capsys.readouterr().out
+        checked[name] = (rc, [ln for ln in out.splitlines() if ln.startswith("Total")])
+    assert len(set(map(repr, solved.values()))) == 1, solved
+    assert len(set(map(repr, checked.values()))) == 1, checked
+    # ... and agree with a plain re-simulation of the plain data.
+    want = simulate(plain, routes)
+    rc, total = checked["shuffled.txt"]
+    assert rc == (0 if want.feasible else 1)
+    assert float(total[0].split()[2]) == want.tenths / 10
