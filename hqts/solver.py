@@ -25,7 +25,7 @@ from hqts.routing.protocol import Router
 from hqts.search.multistart import MultiStart
 from hqts.search.protocol import SearchEngine
 from hqts.search.tabu import TabuParams
-from hqts.solution import normalize_routes
+from hqts.solution import Routes, normalize_routes
 from hqts.stop import StoppingCriterion, iteration_budget
 from hqts.tolerances import FEASIBILITY_TOL
 
@@ -200,10 +200,7 @@ def solve(
     start_routes: list[list[int]] = []
     try:
         t0 = time.perf_counter()
-        if initial is not None:
-            start_routes = fit_to_fleet(instance, normalize_routes(initial))
-        else:
-            start_routes = fit_to_fleet(instance, clarke_wright(instance))
+        start_routes = _start_routes(instance, initial)
         slots = max(instance.num_vehicles, len(start_routes))
         engine = MultiStart(
             instance, [tuple(r) for r in start_routes], params, rng, slots, ROUTING_EVERY
@@ -211,51 +208,13 @@ def solve(
         stats.construction_s = time.perf_counter() - t0
         if math.isfinite(engine.best_distance):
             history.append((time.perf_counter() - t_run, 0, engine.best_distance))
-        last_report = -math.inf
-        while True:
-            budget = iteration_budget(stop, ROUTING_EVERY)
-            if budget <= 0 or stop.remaining_s() <= 0:
-                break
-            # Chunks end at fixed iteration counts, where the routing phase runs: a run
-            # with an iteration limit is the same whatever the machine's speed.
-            n_it = min(ROUTING_EVERY - engine.iteration % ROUTING_EVERY, budget)
-            t1 = time.perf_counter()
-            improvements = engine.run(n_it)
-            stats.tabu_s += time.perf_counter() - t1
-            done = False
-            for _ in range(n_it):
-                if stop(engine.best_distance):
-                    done = True
-            if improvements:
-                phase.improve(engine, max(0.0, stop.remaining_s()))
-                history.append(
-                    (time.perf_counter() - t_run, engine.iteration, engine.best_distance)
-                )
-            now = time.perf_counter()
-            if progress is not None and (done or now - last_report >= PROGRESS_SECONDS):
-                last_report = now
-                progress(
-                    Progress(
-                        engine.iteration,
-                        now - t_run,
-                        engine.best_distance,
-                        len(engine.best_routes),
-                        math.isfinite(engine.best_distance),
-                    )
-                )
-            if done:
-                break
+        _search(engine, stop, phase, history, progress, t_run)
     except KeyboardInterrupt:
         interrupted = True
         log.warning("interrupted: returning the best solution found so far")
     if engine is not None:
         stats.trajectories = engine.trajectories
-    if engine is not None and math.isfinite(engine.best_distance):
-        routes = normalize_routes(engine.best_routes)
-    elif engine is not None:
-        routes = normalize_routes(engine.current_routes())
-    else:
-        routes = normalize_routes(start_routes)
+    routes = _final_routes(engine, start_routes)
     report = check_solution(instance, routes)
     return Result(
         instance=instance.name,
@@ -270,3 +229,59 @@ def solve(
         history=history,
         interrupted=interrupted,
     )
+
+
+def _start_routes(
+    instance: Instance, initial: Sequence[Sequence[int]] | None
+) -> list[list[int]]:
+    """The warm start or the Clarke-Wright savings solution, fitted to the fleet."""
+    if initial is not None:
+        return fit_to_fleet(instance, normalize_routes(initial))
+    return fit_to_fleet(instance, clarke_wright(instance))
+
+
+def _search(
+    engine: SearchEngine,
+    stop: StoppingCriterion,
+    phase: RoutingPhase,
+    history: list[tuple[float, int, float]],
+    progress: ProgressCallback | None,
+    t_run: float,
+) -> None:
+    """Alternate chunks of tabu iterations and routing phases until ``stop`` says so."""
+    stats = phase.stats
+    last_report = -math.inf
+    while True:
+        budget = iteration_budget(stop, ROUTING_EVERY)
+        if budget <= 0 or stop.remaining_s() <= 0:
+            return
+        # Chunks end at fixed iteration counts, where the routing phase runs: a run
+        # with an iteration limit is the same whatever the machine's speed.
+        n_it = min(ROUTING_EVERY - engine.iteration % ROUTING_EVERY, budget)
+        t1 = time.perf_counter()
+        improvements = engine.run(n_it)
+        stats.tabu_s += time.perf_counter() - t1
+        done = False
+        for _ in range(n_it):
+            if stop(engine.best_distance):
+                done = True
+        if improvements:
+            phase.improve(engine, max(0.0, stop.remaining_s()))
+            history.append((time.perf_counter() - t_run, engine.iteration, engine.best_distance))
+        now = time.perf_counter()
+        if progress is not None and (done or now - last_report >= PROGRESS_SECONDS):
+            last_report = now
+            best = engine.best_distance
+            n_routes = len(engine.best_routes)
+            progress(Progress(engine.iteration, now - t_run, best, n_routes, math.isfinite(best)))
+        if done:
+            return
+
+
+def _final_routes(engine: SearchEngine | None, start_routes: list[list[int]]) -> Routes:
+    """The best feasible solution, else where the search is, else the start."""
+    if engine is not None and math.isfinite(engine.best_distance):
+        return normalize_routes(engine.best_routes)
+    if engine is not None:
+        return normalize_routes(engine.current_routes())
+    return normalize_routes(start_routes)

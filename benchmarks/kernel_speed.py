@@ -1,0 +1,74 @@
+"""Tabu iterations per second of two source trees, side by side on the same machine.
+
+``python benchmarks/kernel_speed.py OLD_TREE NEW_TREE`` runs each tree's ``hqts.solve`` in
+its own process, alternating old and new so that machine load falls on both alike, on
+R101 (100 customers, from ``../shared``) and on a generated 1000-customer instance
+(``hqts generate --customers 1000 --kind mixed --windows tight --seed 1000``), with a
+fixed number of iterations, and prints the median over ``--repeats`` runs of iterations
+per second of search time (``stats.tabu_s``: the tabu kernel and its restarts, without
+construction or routing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+SOLOMON = Path(__file__).resolve().parents[1].parent / "shared" / "instances" / "solomon"
+
+_CHILD = """
+import json, sys
+import numpy as np
+import hqts
+from hqts.generator import generate_instance
+name, iterations = sys.argv[1], int(sys.argv[2])
+if name == "G1000":
+    inst = generate_instance(1000, "mixed", "tight", rng=np.random.default_rng(1000),
+                             name="G1000").instance
+else:
+    inst = hqts.read_instance(name)
+hqts.solve(inst, hqts.MaxIterations(5), seed=1)  # load the compiled kernels first
+res = hqts.solve(inst, hqts.MaxIterations(iterations), seed=1)
+print(json.dumps({"iterations": res.iterations, "tabu_s": res.stats.tabu_s,
+                  "distance": res.distance}))
+"""
+
+
+def _run(tree: Path, instance: str, iterations: int) -> dict[str, float]:
+    env = dict(os.environ, PYTHONPATH=str(tree), NUMBA_NUM_THREADS="1")
+    out = subprocess.run(
+        [sys.executable, "-c", _CHILD, instance, str(iterations)],
+        env=env, capture_output=True, text=True, check=True, cwd=tree,
+    )  # fmt: skip
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("old", type=Path)
+    p.add_argument("new", type=Path)
+    p.add_argument("--repeats", type=int, default=5)
+    args = p.parse_args()
+    cases = [(str(SOLOMON / "R101.vrp"), "R101 (100)", 6000), ("G1000", "G1000 (1000)", 1500)]
+    print("| instance | iterations | old it/s (median) | new it/s (median) | new / old |")
+    print("|---|---:|---:|---:|---:|")
+    for instance, label, iterations in cases:
+        rates: dict[str, list[float]] = {"old": [], "new": []}
+        for _ in range(args.repeats):
+            for key, tree in (("old", args.old), ("new", args.new)):
+                r = _run(tree, instance, iterations)
+                rates[key].append(r["iterations"] / r["tabu_s"])
+        old, new = statistics.median(rates["old"]), statistics.median(rates["new"])
+        print(f"| {label} | {iterations} | {old:.0f} | {new:.0f} | {new / old:.3f} |", flush=True)
+        for key in ("old", "new"):
+            print(f"<!-- {label} {key}: {', '.join(f'{x:.0f}' for x in rates[key])} -->")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
