@@ -20,7 +20,7 @@ import tempfile
 from pathlib import Path
 
 from hqts.cli import main as hqts_main
-from hqts.solution import write_solution
+from hqts.io import write_solution
 
 
 def main(argv: list[str] | None = None) -> int:

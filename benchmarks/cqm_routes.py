@@ -30,10 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from hqts.evaluation import evaluate_route
-from hqts.instance_io import read_instance
+from hqts.io import read_instance, read_solution
 from hqts.repair import fix_route
 from hqts.routing.registry import make_router
-from hqts.solution import read_solution
 
 SOLOMON = Path(__file__).resolve().parents[2] / "shared" / "instances" / "solomon"
 INSTANCES = ("C102", "C207", "R101", "RC101")

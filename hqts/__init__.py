@@ -1,45 +1,105 @@
-"""hqts: Hybrid Quantum Tabu Search for CVRPTW and TSPTW."""
+"""hqts: Hybrid Quantum Tabu Search for CVRPTW and TSPTW.
 
-import time as _time
+The public API is re-exported here and loaded on first use, so that ``import hqts`` (and
+the ``hqts`` command, whose clock starts in :mod:`hqts.cli`) pays only for what it uses:
+the CQM side alone pulls in dimod and friends, about half a second of imports.
+"""
 
-#: When the package was first imported: the CLI counts its time limit from here, so that
-#: imports, reading and everything after are covered.
-IMPORTED_AT = _time.perf_counter()
+from __future__ import annotations
 
-from hqts.cache import CachedRoute, RouteCache
-from hqts.errors import (
-    HQTSError,
-    InputError,
-    InstanceError,
-    SolutionFileError,
-    SolverUnavailableError,
-)
-from hqts.evaluation import CheckReport, RouteReport, StopReport, check_solution, evaluate_route
-from hqts.generator import GeneratedInstance, demo_instance_path, generate_instance
-from hqts.instance import Instance, distance_matrix
-from hqts.instance_io import find_problem, read_instance, validate_instance, write_instance
-from hqts.repair import RepairOutcome, fix_route
-from hqts.result import Result, RunStats
-from hqts.routing import Router, RouteResult
-from hqts.routing.classical import ClassicalRouter
-from hqts.routing.registry import FORMULATIONS, ROUTERS, SAMPLERS, make_router
-from hqts.search.tabu import TabuParams
-from hqts.solution import SolutionFile, read_solution, write_solution
-from hqts.solver import Progress, solve
-from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement, StoppingCriterion
-from hqts.tsptw_io import read_tsptw
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from hqts.cache import CachedRoute, RouteCache
+    from hqts.cqm import build_cvrptw_cqm, build_position_cqm, build_tsptw_cqm, make_sampler
+    from hqts.errors import (
+        HQTSError,
+        InputError,
+        InstanceError,
+        SolutionFileError,
+        SolverUnavailableError,
+    )
+    from hqts.evaluation import CheckReport, RouteReport, StopReport, check_solution, evaluate_route
+    from hqts.generator import GeneratedInstance, demo_instance_path, generate_instance
+    from hqts.instance import Instance, distance_matrix
+    from hqts.io import (
+        SolutionFile,
+        read_instance,
+        read_solution,
+        read_tsptw,
+        write_instance,
+        write_solution,
+    )
+    from hqts.repair import RepairOutcome, fix_route
+    from hqts.result import Result, RunStats
+    from hqts.routing import Router, RouteResult
+    from hqts.routing.classical import ClassicalRouter
+    from hqts.routing.cqm_router import CQMRouter, QUBORouter
+    from hqts.routing.registry import FORMULATIONS, ROUTERS, SAMPLERS, make_router
+    from hqts.search.tabu import TabuParams
+    from hqts.solver import Progress, solve
+    from hqts.stop import (
+        MaxIterations,
+        MaxRuntime,
+        MultipleCriteria,
+        NoImprovement,
+        StoppingCriterion,
+    )
+    from hqts.validation import find_problem, validate_instance
 
 __version__ = "0.1.0"
 
-# The CQM side pulls in dimod and friends (about half a second of imports): load it on first
-# use, so that `hqts solve` with the classical router starts fast.
 _LAZY = {
+    "CQMRouter": "hqts.routing.cqm_router",
+    "CachedRoute": "hqts.cache",
+    "CheckReport": "hqts.evaluation",
+    "ClassicalRouter": "hqts.routing.classical",
+    "FORMULATIONS": "hqts.routing.registry",
+    "GeneratedInstance": "hqts.generator",
+    "HQTSError": "hqts.errors",
+    "InputError": "hqts.errors",
+    "Instance": "hqts.instance",
+    "InstanceError": "hqts.errors",
+    "MaxIterations": "hqts.stop",
+    "MaxRuntime": "hqts.stop",
+    "MultipleCriteria": "hqts.stop",
+    "NoImprovement": "hqts.stop",
+    "Progress": "hqts.solver",
+    "QUBORouter": "hqts.routing.cqm_router",
+    "ROUTERS": "hqts.routing.registry",
+    "RepairOutcome": "hqts.repair",
+    "Result": "hqts.result",
+    "RouteCache": "hqts.cache",
+    "RouteReport": "hqts.evaluation",
+    "RouteResult": "hqts.routing",
+    "Router": "hqts.routing",
+    "RunStats": "hqts.result",
+    "SAMPLERS": "hqts.routing.registry",
+    "SolutionFile": "hqts.io",
+    "SolutionFileError": "hqts.errors",
+    "SolverUnavailableError": "hqts.errors",
+    "StopReport": "hqts.evaluation",
+    "StoppingCriterion": "hqts.stop",
+    "TabuParams": "hqts.search.tabu",
     "build_cvrptw_cqm": "hqts.cqm",
     "build_position_cqm": "hqts.cqm",
     "build_tsptw_cqm": "hqts.cqm",
+    "check_solution": "hqts.evaluation",
+    "demo_instance_path": "hqts.generator",
+    "distance_matrix": "hqts.instance",
+    "evaluate_route": "hqts.evaluation",
+    "find_problem": "hqts.validation",
+    "fix_route": "hqts.repair",
+    "generate_instance": "hqts.generator",
+    "make_router": "hqts.routing.registry",
     "make_sampler": "hqts.cqm",
-    "CQMRouter": "hqts.routing.cqm_router",
-    "QUBORouter": "hqts.routing.cqm_router",
+    "read_instance": "hqts.io",
+    "read_solution": "hqts.io",
+    "read_tsptw": "hqts.io",
+    "solve": "hqts.solver",
+    "validate_instance": "hqts.validation",
+    "write_instance": "hqts.io",
+    "write_solution": "hqts.io",
 }
 
 
@@ -47,8 +107,14 @@ def __getattr__(name: str) -> object:
     if name in _LAZY:
         import importlib
 
-        return getattr(importlib.import_module(_LAZY[name]), name)
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'hqts' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_LAZY])
 
 
 __all__ = [

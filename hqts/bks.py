@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 from hqts.errors import InputError
-from hqts.solution import read_solution
+from hqts.io import read_solution
 
 
 def find_bks(instance_path: str | Path | None, bks: str | float | None = None) -> float | None:

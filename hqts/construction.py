@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from hqts.instance import Instance
+from hqts.routes import Routes
 from hqts.segments import (
     NFIELDS,
     TW,
@@ -28,7 +29,6 @@ from hqts.segments import (
     segment_of_route,
     store,
 )
-from hqts.solution import Routes
 from hqts.tolerances import FEASIBILITY_TOL
 
 

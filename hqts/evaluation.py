@@ -13,9 +13,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from hqts.instance import Instance
+from hqts.tolerances import FEASIBILITY_TOL
 
 #: Slack allowed in time comparisons, so that float noise never flips a verdict.
-TIME_EPS = 1e-6
 
 
 @dataclass(frozen=True)
@@ -73,17 +73,17 @@ class RouteReport:
     @property
     def time_feasible(self) -> bool:
         """No stop (nor the return to the depot) starts after its due date."""
-        return self.lateness <= TIME_EPS
+        return self.lateness <= FEASIBILITY_TOL
 
     @property
     def feasible(self) -> bool:
         """Time windows and capacity both hold."""
-        return self.time_feasible and self.overload <= TIME_EPS
+        return self.time_feasible and self.overload <= FEASIBILITY_TOL
 
     @property
     def late_stops(self) -> list[StopReport]:
         """Stops that start after their due date."""
-        return [s for s in self.stops if s.lateness > TIME_EPS]
+        return [s for s in self.stops if s.lateness > FEASIBILITY_TOL]
 
 
 @dataclass(frozen=True)
@@ -227,7 +227,7 @@ def check_solution(instance: Instance, routes: Sequence[Sequence[int]]) -> Check
     missing = tuple(c for c in range(1, n + 1) if c not in seen)
     duplicated = tuple(sorted(c for c, k in seen.items() if k > 1))
     for k, rep in enumerate(reports, start=1):
-        if rep.overload > TIME_EPS:
+        if rep.overload > FEASIBILITY_TOL:
             violations.append(
                 f"route {k}: load {rep.load:g} exceeds capacity {instance.capacity:g} "
                 f"by {rep.overload:g}"

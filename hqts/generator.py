@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqts.instance import Instance, Rounding, distance_matrix
-from hqts.instance_io import find_problem
+from hqts.validation import find_problem
 
 logger = logging.getLogger(__name__)
 

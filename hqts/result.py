@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
-from hqts.solution import Routes
+from hqts.routes import Routes
 
 
 @dataclass

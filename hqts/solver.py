@@ -20,12 +20,12 @@ from hqts.evaluation import check_solution, route_distance
 from hqts.instance import Instance
 from hqts.repair import fix_route, route_lateness
 from hqts.result import Result, RunStats
+from hqts.routes import Routes, normalize_routes
 from hqts.routing.classical import ClassicalRouter
 from hqts.routing.protocol import Router
 from hqts.search.multistart import MultiStart
 from hqts.search.protocol import SearchEngine
 from hqts.search.tabu import TabuParams
-from hqts.solution import Routes, normalize_routes
 from hqts.stop import StoppingCriterion, iteration_budget
 from hqts.tolerances import FEASIBILITY_TOL
 

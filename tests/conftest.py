@@ -16,8 +16,7 @@ from hypothesis import settings
 
 from hqts.generator import demo_instance_path
 from hqts.instance import Instance
-from hqts.instance_io import read_instance
-from hqts.solution import SolutionFile, read_solution
+from hqts.io import SolutionFile, read_instance, read_solution
 from tests._paths import SOLOMON as SOLOMON_DIR
 
 DATA = Path(__file__).parent / "data"

@@ -14,8 +14,7 @@ import pytest
 
 from hqts.cli import main
 from hqts.cli.common import demo_path
-from hqts.instance_io import read_instance
-from hqts.solution import read_solution
+from hqts.io import read_instance, read_solution
 from tests._paths import solomon
 
 

@@ -63,7 +63,7 @@ def test_cqm_arrival_is_optimal_on_tsptw_file(tsptw_file: Path, tmp_path: Path) 
     import itertools
 
     from hqts.evaluation import evaluate_route
-    from hqts.tsptw_io import read_tsptw
+    from hqts.io import read_tsptw
 
     inst = read_tsptw(tsptw_file)
     best = min(

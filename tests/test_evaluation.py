@@ -14,8 +14,7 @@ from hypothesis import strategies as st
 from hqts.evaluation import check_solution, evaluate_route, round_cost, route_distance
 from hqts.generator import generate_instance
 from hqts.instance import Instance
-from hqts.instance_io import read_instance
-from hqts.solution import read_solution
+from hqts.io import read_instance, read_solution
 from tests._paths import SOLOMON as SOLOMON_DIR
 
 SOLOMON_NAMES = sorted(p.stem for p in SOLOMON_DIR.glob("*.vrp"))

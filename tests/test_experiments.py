@@ -23,8 +23,7 @@ from hqts.experiments.tsptw import (
     select_routes,
     starting_orders,
 )
-from hqts.instance_io import read_instance
-from hqts.solution import read_solution
+from hqts.io import read_instance, read_solution
 
 
 def _records(path: Path) -> list[dict[str, str]]:

@@ -20,8 +20,8 @@ from hqts.generator import (
     demo_instance_path,
     generate_instance,
 )
-from hqts.instance_io import find_problem, read_instance, write_instance
-from hqts.solution import read_solution
+from hqts.io import read_instance, read_solution, write_instance
+from hqts.validation import find_problem
 
 
 def make(

@@ -9,7 +9,7 @@ import numpy as np
 from hqts.construction import clarke_wright
 from hqts.evaluation import check_solution
 from hqts.instance import Instance
-from hqts.instance_io import read_instance
+from hqts.io import read_instance
 from hqts.search.multistart import MultiStart
 from hqts.search.tabu import TabuEngine, TabuParams
 

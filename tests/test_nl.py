@@ -34,7 +34,7 @@ from hqts.errors import SolverUnavailableError
 from hqts.evaluation import evaluate_route
 from hqts.generator import demo_instance_path, generate_instance
 from hqts.instance import Instance
-from hqts.instance_io import read_instance
+from hqts.io import read_instance, read_solution
 from hqts.nl.models import (
     build_tsptw_nl,
     build_tsptw_nl_generator,
@@ -48,7 +48,6 @@ from hqts.nl.sampler import (
 )
 from hqts.routing.nl_router import NLRouter, pick_state
 from hqts.routing.registry import make_router
-from hqts.solution import read_solution
 from tests._paths import solomon
 
 pytest.importorskip("dwave.optimization")
@@ -389,7 +388,7 @@ def test_cli_tsptw_nl_with_mocked_cloud(
 ) -> None:
     out = tmp_path / "route.json"
     gen = generate_instance(6, "mixed", "tight", rng=np.random.default_rng(3))
-    from hqts.instance_io import write_instance
+    from hqts.io import write_instance
 
     path = tmp_path / "g6.vrp"
     write_instance(path, gen.instance)
@@ -542,8 +541,7 @@ def test_default_min_time_limit_is_the_floor_for_small_models(tiny_instance: Ins
 def _instance_dir(tmp_path: Path) -> tuple[Path, str]:
     """A generated instance and its plan as NAME.vrp / NAME.sol (what the experiment reads)."""
     from hqts.evaluation import check_solution
-    from hqts.instance_io import write_instance
-    from hqts.solution import write_solution
+    from hqts.io import write_instance, write_solution
 
     gen = generate_instance(10, "mixed", "tight", rng=np.random.default_rng(11), name="G10")
     folder = tmp_path / "inst"

@@ -11,10 +11,10 @@ import pytest
 from hqts.construction import clarke_wright
 from hqts.evaluation import check_solution
 from hqts.instance import Instance
+from hqts.io import SolutionFile
 from hqts.search.perturb import closest_customers, recreate, string_removal
 from hqts.search.state import SearchState
 from hqts.search.tabu import TabuEngine, TabuParams
-from hqts.solution import SolutionFile
 
 
 def _customers(state: SearchState) -> list[int]:

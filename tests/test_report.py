@@ -25,7 +25,7 @@ from hqts.cli import main
 from hqts.evaluation import check_solution, evaluate_route
 from hqts.generator import demo_instance_path
 from hqts.instance import Instance
-from hqts.instance_io import read_instance
+from hqts.io import read_instance
 from hqts.report.schedule import route_schedule, solution_schedule
 from hqts.result import Result, RunStats, result_to_dict
 

@@ -8,9 +8,9 @@ import numpy as np
 
 from hqts.evaluation import check_solution
 from hqts.instance import Instance
+from hqts.io import SolutionFile
 from hqts.routing.protocol import RouteResult
 from hqts.search.tabu import TabuParams
-from hqts.solution import SolutionFile
 from hqts.solver import Progress, fit_to_fleet, solve
 from hqts.stop import MaxIterations, MaxRuntime, NoImprovement
 

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from hqts.errors import SolverUnavailableError
 from hqts.evaluation import check_solution, round_cost
 from hqts.instance import Instance
-from hqts.solution import Routes, normalize_routes
+from hqts.routes import Routes, normalize_routes
 
 if TYPE_CHECKING:
     from hqts.baselines.ortools_solver import solve_ortools

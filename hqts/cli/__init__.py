@@ -6,14 +6,19 @@ its parser and sets ``func`` (a callable ``args -> int`` exit code).
 
 from __future__ import annotations
 
-import argparse
-import importlib
-import logging
-import sys
 import time
-from collections.abc import Sequence
 
-from hqts.errors import HQTSError, Terminated
+#: When the command started: ``hqts/__init__.py`` loads nothing eagerly, so this module is
+#: among the first imported, and a time limit covers the imports, reading and all after.
+STARTED_AT = time.perf_counter()
+
+import argparse  # noqa: E402
+import importlib  # noqa: E402
+import logging  # noqa: E402
+import sys  # noqa: E402
+from collections.abc import Sequence  # noqa: E402
+
+from hqts.errors import HQTSError, Terminated  # noqa: E402
 
 #: Modules under ``hqts.cli`` that provide sub-commands, in help order.
 COMMANDS = ("solve", "check", "generate", "tsptw", "cqm", "bench", "experiment", "report")
@@ -30,23 +35,15 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more logging")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"hqts.cli.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"hqts.cli.{name}":
-                continue  # a sub-command that is not part of this build
-            raise
-        module.register(sub)
+        importlib.import_module(f"hqts.cli.{name}").register(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``hqts`` console script; returns the exit code."""
-    import hqts
-
     # A time limit covers the whole command: run as the console script (no argv given),
-    # that starts with the package's import; called from Python (tests) it starts now.
-    started_at = hqts.IMPORTED_AT if argv is None else time.perf_counter()
+    # that starts with this module's import; called from Python (tests) it starts now.
+    started_at = STARTED_AT if argv is None else time.perf_counter()
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from hqts.cli.common import add_rounding
+from hqts.tolerances import FEASIBILITY_TOL
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -25,8 +26,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     from hqts.evaluation import check_solution, round_cost
-    from hqts.instance_io import read_instance
-    from hqts.solution import read_solution
+    from hqts.io import read_instance, read_solution
 
     out = Console(highlight=False)
     instance = read_instance(args.instance, rounding=args.rounding)
@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         out.print(table)
     total = round_cost(instance, report.distance)
     out.print(f"Total distance {total}  routes {report.num_routes}/{instance.num_vehicles}")
-    if sol.cost is not None and abs(sol.cost - total) > 1e-6:
+    if sol.cost is not None and abs(sol.cost - total) > FEASIBILITY_TOL:
         out.print(f"note: the file's Cost line says {sol.cost:g}, recomputed {total:g}")
     if report.feasible:
         out.print("FEASIBLE")

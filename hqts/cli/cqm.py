@@ -50,8 +50,7 @@ def run_export(args: argparse.Namespace) -> int:
     import dimod
 
     from hqts.cqm.models import build_cvrptw_cqm, build_tsptw_cqm
-    from hqts.instance_io import read_instance
-    from hqts.tsptw_io import looks_like_tsptw, read_tsptw
+    from hqts.io import looks_like_tsptw, read_instance, read_tsptw
 
     out = writable(args.output, "--output")
     tsptw = looks_like_tsptw(args.instance)

@@ -12,8 +12,7 @@ from hqts.cli.common import plan_outputs, seed_value, write_outputs
 from hqts.evaluation import check_solution, round_cost
 from hqts.generator import KINDS, WINDOWS, generate_instance
 from hqts.instance import ROUNDINGS
-from hqts.instance_io import write_instance
-from hqts.solution import write_solution
+from hqts.io import write_instance, write_solution
 
 logger = logging.getLogger(__name__)
 

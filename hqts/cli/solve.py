@@ -21,11 +21,11 @@ from hqts.cli.common import (
     write_outputs,
 )
 from hqts.evaluation import check_solution, round_cost
+from hqts.io import read_solution, write_solution
 from hqts.result import result_to_dict
 from hqts.routing.registry import FORMULATIONS as FORMULATION_CHOICES
 from hqts.routing.registry import ROUTERS as ROUTER_CHOICES
 from hqts.routing.registry import SAMPLERS as SAMPLER_CHOICES
-from hqts.solution import read_solution, write_solution
 from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
 
 #: Time limit when no stopping option is given: the demo answers in a few seconds.
@@ -154,7 +154,7 @@ def _run(args: argparse.Namespace) -> int:
     started = getattr(args, "started_at", None) or time.perf_counter()
     from rich.console import Console
 
-    from hqts.instance_io import read_instance
+    from hqts.io import read_instance
     from hqts.solver import Progress, solve
 
     console = Console(stderr=True)

@@ -24,8 +24,8 @@ from hqts.cli.common import (
 )
 from hqts.errors import InputError
 from hqts.instance import Instance
+from hqts.io import SolutionFile
 from hqts.routing.registry import FALLBACKS, FORMULATIONS, ROUTERS, SAMPLERS
-from hqts.solution import SolutionFile
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -84,9 +84,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 
 def _load(args: argparse.Namespace) -> tuple[Instance, list[int]]:
-    from hqts.instance_io import read_instance
-    from hqts.solution import read_solution
-    from hqts.tsptw_io import looks_like_tsptw, read_tsptw
+    from hqts.io import looks_like_tsptw, read_instance, read_solution, read_tsptw
 
     tsptw = looks_like_tsptw(args.instance)
     instance = read_tsptw(args.instance) if tsptw else read_instance(args.instance, args.rounding)

@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 from hqts.errors import InputError
 from hqts.instance import Instance
+from hqts.tolerances import FEASIBILITY_TOL
 
 Formulation = Literal["tsptw-paper", "tsptw-corrected", "tsptw-arrival"]
 #: The TSPTW formulations :func:`build_tsptw_cqm` knows.
@@ -40,7 +41,6 @@ MODELS: tuple[str, ...] = (*TSPTW_FORMULATIONS, "cvrptw")
 
 #: Two times closer than this are equal: the conditions that drop arcs or add precedences must
 #: never cut off a route that is feasible up to float noise.
-_EPS = 1e-6
 
 Sample = Mapping[str, float]
 
@@ -63,7 +63,7 @@ def _check_stops(instance: Instance, stops: Sequence[int]) -> list[int]:
         dup = sorted({s for s in out if out.count(s) > 1})
         raise InputError(f"stops {dup} appear more than once")
     for s in (0, *out):
-        if instance.ready[s] > instance.due[s] + _EPS:
+        if instance.ready[s] > instance.due[s] + FEASIBILITY_TOL:
             raise InputError(
                 f"node {s} has ready time {instance.ready[s]:g} after its due date "
                 f"{instance.due[s]:g}"
@@ -173,7 +173,7 @@ def cannot_precede(instance: Instance, nodes: Sequence[int]) -> list[tuple[int, 
     for i, j in _arcs(nodes):
         if i == 0 or j == 0:
             continue
-        if earliest[i] + sp[pos[i], pos[j]] > float(instance.due[j]) + _EPS:
+        if earliest[i] + sp[pos[i], pos[j]] > float(instance.due[j]) + FEASIBILITY_TOL:
             out.append((i, j))
     return out
 
@@ -356,7 +356,7 @@ def _add_time_link(
     travel = float(s[i] + d[i, j])
     hi_i = r0 if i == 0 else float(due[i])
     big_m = hi_i + travel - float(r[j])
-    if big_m <= _EPS:
+    if big_m <= FEASIBILITY_TOL:
         return
     terms = [(t_label(j), 1.0)] + [(v, -big_m) for v in arc_vars]
     rhs = travel - big_m
@@ -606,7 +606,7 @@ def build_cvrptw_cqm(
         travel = float(s[i] + d[i, j])
         if j == 0:
             big_m = float(due[i]) + travel - float(due[0])
-            if big_m > _EPS:
+            if big_m > FEASIBILITY_TOL:
                 terms = [(t_label(i), 1.0)] + [(xk_label(i, 0, k), big_m) for k in vehicles]
                 cqm.add_constraint_from_iterable(
                     terms, "<=", rhs=float(due[0]) - travel + big_m, label=f"return_{i}"

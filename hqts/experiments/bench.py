@@ -291,8 +291,7 @@ def read_bks(instance_path: str | Path) -> float | None:
     if not path.exists():
         return None
     from hqts.evaluation import check_solution, round_cost
-    from hqts.instance_io import read_instance
-    from hqts.solution import read_solution
+    from hqts.io import read_instance, read_solution
 
     sol = read_solution(path)
     if sol.cost is not None:
@@ -399,7 +398,7 @@ def execute(spec: RunSpec) -> RunRow:
         read under the DIMACS convention.
     """
     from hqts.evaluation import check_solution, round_cost
-    from hqts.instance_io import read_instance
+    from hqts.io import read_instance
 
     row = RunRow(spec.name, spec.solver, spec.router, spec.seed, spec.time_limit)
     try:

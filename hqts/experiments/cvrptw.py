@@ -265,7 +265,7 @@ def plot_best_routes(rows: Sequence[RunRow], instance_dir: Path, path: Path) -> 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from hqts.instance_io import read_instance
+    from hqts.io import read_instance
     from hqts.plot import plot_routes
 
     best = best_rows(rows)

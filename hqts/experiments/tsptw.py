@@ -456,8 +456,7 @@ def run_tsptw(
     -------
     TSPTWOutputs
     """
-    from hqts.instance_io import read_instance
-    from hqts.solution import read_solution
+    from hqts.io import read_instance, read_solution
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 
 from hqts.errors import InputError
-from hqts.evaluation import TIME_EPS
 from hqts.instance import Instance
 from hqts.nl.models import NLModelSize, require_dwave_optimization
+from hqts.tolerances import FEASIBILITY_TOL
 
 #: Due date of the padding node that unused positions of a list point to.
 _OPEN = 1e12
@@ -128,7 +128,7 @@ def build_cvrptw_nl(
     customers: Sequence[int] | None = None,
     num_vehicles: int | None = None,
     max_stops: int | None = None,
-    time_eps: float = TIME_EPS,
+    time_eps: float = FEASIBILITY_TOL,
 ) -> CVRPTWNLModel:
     """The CVRPTW on (a subset of) the customers as an NL model with disjoint lists.
 

@@ -41,8 +41,8 @@ from typing import Any, Literal
 import numpy as np
 
 from hqts.errors import InputError, SolverUnavailableError
-from hqts.evaluation import TIME_EPS
 from hqts.instance import Instance
+from hqts.tolerances import FEASIBILITY_TOL
 
 #: NL formulations of one route.
 NLFormulation = Literal["tsptw-nl", "tsptw-nl-generator"]
@@ -220,7 +220,7 @@ def _route_data(instance: Instance, stops: Sequence[int]) -> tuple[list[int], di
 
 
 def build_tsptw_nl(
-    instance: Instance, stops: Sequence[int], time_eps: float = TIME_EPS
+    instance: Instance, stops: Sequence[int], time_eps: float = FEASIBILITY_TOL
 ) -> TSPTWNLModel:
     """The TSPTW of one route as an NL model with one list variable (written here).
 
@@ -231,7 +231,7 @@ def build_tsptw_nl(
     stops
         The route's customers (any order; the list variable orders them).
     time_eps
-        Slack on every due date, the checker's :data:`hqts.evaluation.TIME_EPS`, so that the
+        Slack on every due date, the checker's :data:`hqts.tolerances.FEASIBILITY_TOL`, so that the
         model and the checker call the same routes late.
 
     Returns

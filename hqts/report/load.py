@@ -149,7 +149,7 @@ def load_result_instance(
         When the instance file cannot be found (naming where it looked), cannot be read, or
         does not hold the customers the routes visit.
     """
-    from hqts.instance_io import read_instance
+    from hqts.io import read_instance
 
     rounding: Rounding = "exact" if doc.get("rounding") == "exact" else "dimacs"
     if instance_path is not None:

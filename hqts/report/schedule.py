@@ -12,9 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from hqts.instance import Instance
-
-#: Slack allowed in time comparisons (the checker's ``TIME_EPS``).
-LATE_EPS = 1e-6
+from hqts.tolerances import FEASIBILITY_TOL
 
 
 @dataclass(frozen=True)
@@ -60,7 +58,7 @@ class StopTime:
     @property
     def late(self) -> bool:
         """Service starts after the due date."""
-        return self.lateness > LATE_EPS
+        return self.lateness > FEASIBILITY_TOL
 
     @property
     def slack(self) -> float:
@@ -105,7 +103,7 @@ class RouteSchedule:
     @property
     def overloaded(self) -> bool:
         """The load exceeds the capacity."""
-        return self.load > self.capacity + LATE_EPS
+        return self.load > self.capacity + FEASIBILITY_TOL
 
     @property
     def end_time(self) -> float:

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from hqts.errors import InstanceError
 from hqts.evaluation import evaluate_route
-from hqts.tsptw_io import looks_like_tsptw, read_tsptw
+from hqts.io import looks_like_tsptw, read_tsptw
 
 SAMPLE = """\
 4

@@ -1,4 +1,4 @@
-"""Tests of the ``.sol`` reader and writer, hqts.solution."""
+"""Tests of the ``.sol`` reader and writer, hqts.io.solution."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import pytest
 
 from hqts.errors import SolutionFileError
 from hqts.instance import Instance
-from hqts.solution import SolutionFile, normalize_routes, read_solution, write_solution
+from hqts.io import SolutionFile, read_solution, write_solution
+from hqts.routes import normalize_routes
 
 
 def write(tmp_path: Path, text: str, name: str = "s.sol") -> Path:

@@ -1,4 +1,4 @@
-"""Tests of hqts.instance_io: both readers, the bad-file corpus, round trips, fuzzing."""
+"""Tests of hqts.io: both instance readers, the bad-file corpus, round trips, fuzzing."""
 
 from __future__ import annotations
 
@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 
 from hqts.errors import InstanceError
 from hqts.instance import Instance
-from hqts.instance_io import detect_format, find_problem, read_instance, write_instance
+from hqts.io import detect_format, read_instance, write_instance
+from hqts.validation import find_problem
 from tests._layouts import Plain, solomon_text, vrplib_text
 from tests._paths import SOLOMON as SOLOMON_DIR
 
@@ -211,7 +212,7 @@ def test_missing_vehicles_warns_and_allows_one_per_customer(
 ) -> None:
     path = tmp_path / "novehicles.vrp"
     path.write_text(TINY_VRPLIB.replace("VEHICLES : 3\n", ""))
-    with caplog.at_level(logging.WARNING, logger="hqts.instance_io"):
+    with caplog.at_level(logging.WARNING, logger="hqts.io.vrplib"):
         inst = read_instance(path)
     assert inst.num_vehicles == 5
     assert any("VEHICLES" in r.getMessage() for r in caplog.records)

@@ -25,8 +25,7 @@ import vrplib
 from hqts.atomic import atomic_path
 from hqts.errors import SolutionFileError
 from hqts.instance import Instance
-
-Routes = tuple[tuple[int, ...], ...]
+from hqts.routes import Routes
 
 # "Route #3", "Route 3", "route#3": the number a route line is labelled with.
 _LABEL_RE = re.compile(r"route\s*#?\s*(\d+)\s*\Z", re.IGNORECASE)
@@ -176,8 +175,3 @@ def write_solution(
     data: dict[str, object] = {"Cost": cost, **extra}
     with atomic_path(path) as tmp:
         vrplib.write_solution(str(tmp), [list(map(int, r)) for r in routes if len(r)], data)
-
-
-def normalize_routes(routes: Sequence[Sequence[int]]) -> Routes:
-    """Drop empty routes and make everything hashable ints."""
-    return tuple(tuple(int(c) for c in r) for r in routes if len(r))

@@ -1,0 +1,22 @@
+"""Readers and writers: VRPLIB and Solomon instances, the TSPTW benchmark layout, ``.sol`` files.
+
+Every reader reports a problem as :class:`~hqts.errors.InputError` naming the file, the
+1-based line and the field; every writer replaces its file atomically (:mod:`hqts.atomic`).
+"""
+
+from hqts.io.instance import InstanceFormat, detect_format, read_instance
+from hqts.io.solution import SolutionFile, read_solution, write_solution
+from hqts.io.tsptw import looks_like_tsptw, read_tsptw
+from hqts.io.vrplib import write_instance
+
+__all__ = [
+    "InstanceFormat",
+    "SolutionFile",
+    "detect_format",
+    "looks_like_tsptw",
+    "read_instance",
+    "read_solution",
+    "read_tsptw",
+    "write_instance",
+    "write_solution",
+]
