@@ -219,11 +219,34 @@ def print_records(records: Sequence[dict[str, object]], title: str) -> None:
     Console().print(table)
 
 
+def report_skipped(skipped: Sequence[tuple[Path, str]]) -> None:
+    """List, once, the files of an instance folder that were left out as not instances."""
+    if not skipped:
+        return
+    print(f"skipped {len(skipped)} file(s) that are not instances:", file=sys.stderr)
+    for path, why in skipped:
+        print(f"  {path}: {why}", file=sys.stderr)
+
+
+def check_out(out: Path) -> None:
+    """Refuse, before any run, a ``--out`` that cannot take bench rows."""
+    from hqts.atomic import check_writable
+    from hqts.experiments.bench import ResultsCSV
+
+    if out.suffix.lower() != ".csv":
+        raise InputError("must end in .csv", out, field="--out")
+    if out.parent.exists():
+        why = check_writable(out)
+        if why is not None:
+            raise InputError(f"cannot be written: {why}", out, field="--out")
+    ResultsCSV(out).check()
+
+
 def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
     from hqts.experiments.bench import (
+        check_router,
         check_solvers,
         expand_instances,
-        parse_router,
         plan_runs,
         run_sweep,
         write_bench_report,
@@ -232,15 +255,16 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
 
     solvers = parse_list(args.solvers, "--solvers")
     routers = parse_list(args.router, "--router")
-    for r in routers:
-        parse_router(r)
     seeds = parse_seeds(args.seeds)
     check_solvers(solvers)
-    instances = expand_instances(args.instances)
-    specs = plan_runs(instances, solvers, seeds, args.time_limit, routers)
+    for r in routers:
+        check_router(r)
     out: Path = args.out
-    if out.suffix.lower() != ".csv":
-        raise InputError("must end in .csv", out, field="--out")
+    check_out(out)
+    skipped: list[tuple[Path, str]] = []
+    instances = expand_instances(args.instances, skipped)
+    report_skipped(skipped)
+    specs = plan_runs(instances, solvers, seeds, args.time_limit, routers)
     write_run_info(
         out.parent,
         argv,

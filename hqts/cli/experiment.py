@@ -176,14 +176,14 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
 
 
 def run_cvrptw_cmd(args: argparse.Namespace) -> int:
-    from hqts.experiments.bench import check_solvers, parse_router
+    from hqts.experiments.bench import check_router, check_solvers
     from hqts.experiments.cvrptw import CVRPTWConfig, run_cvrptw
     from hqts.experiments.runinfo import write_run_info
 
     solvers = tuple(parse_list(args.solvers, "--solvers"))
     routers = tuple(parse_list(args.routers, "--routers"))
     for r in routers:
-        parse_router(r)
+        check_router(r)
     check_solvers(solvers)
     instance_dir = _instance_dir(args.instance_dir)
     instances = tuple(parse_list(args.instances, "--instances"))

@@ -27,12 +27,13 @@ import subprocess
 import sys
 import time
 import traceback
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from hqts.atomic import atomic_path, atomic_write_text
 from hqts.errors import InputError, SolverUnavailableError
 
 logger = logging.getLogger(__name__)
@@ -317,6 +318,35 @@ def parse_router(text: str) -> tuple[str, str | None, str | None]:
     return str(parts[0]), parts[1], parts[2]
 
 
+def check_router(text: str) -> None:
+    """Fail before a sweep on a router that cannot be built, not once per run.
+
+    The combination is checked by :func:`hqts.routing.registry.make_router`; a cloud sampler
+    (``leap``, ``qpu``) also needs a token.
+
+    Raises
+    ------
+    InputError
+        For a malformed or unknown router, formulation or sampler (the message names
+        ``--router`` and the valid choices).
+    SolverUnavailableError
+        For a cloud sampler without a token.
+    """
+    name, formulation, sampler = parse_router(text)
+    if (name, formulation, sampler) == ("classical", None, None):
+        return
+    from hqts.routing.registry import make_router
+
+    try:
+        make_router(router=name, formulation=formulation, sampler=sampler)
+    except InputError as exc:
+        raise InputError(f"{text!r}: {exc.message}", field="--router") from None
+    if sampler in ("leap", "qpu"):
+        from hqts.cqm.samplers.cloud import require_token
+
+        require_token()
+
+
 # ----------------------------------------------------------------------------- running
 
 
@@ -492,25 +522,229 @@ def _work(spec: RunSpec, isolate: bool, timeout_s: float | None) -> RunRow:
 # ----------------------------------------------------------------------------- CSV
 
 
+@dataclass
+class CSVScan:
+    """A results CSV read record by record, with what is damaged in it.
+
+    Attributes
+    ----------
+    header
+        The column names of the first line (empty for a new or empty file).
+    records
+        ``(line, record)`` for every sound record after the header, ``line`` being the
+        1-based line on which it starts.
+    damaged_lines
+        First lines of the damaged records *before* the last one: they are ignored (and
+        their runs done again) but left in the file, since good rows follow them.
+    tail_offset
+        Byte offset at which a damaged last record starts, or ``None`` when the file ends
+        with a sound record.
+    tail_line
+        The line on which that damaged last record starts (0 when there is none).
+    tail_lines
+        Physical lines in the damaged last record.
+    """
+
+    header: list[str] = field(default_factory=list)
+    records: list[tuple[int, dict[str, str]]] = field(default_factory=list)
+    damaged_lines: list[int] = field(default_factory=list)
+    tail_offset: int | None = None
+    tail_line: int = 0
+    tail_lines: int = 0
+
+
+RecordCheck = Callable[[dict[str, str]], None]
+
+
+def _split_records(data: bytes) -> Iterator[tuple[int, int, int, bytes]]:
+    """``(offset, first line, physical lines, bytes)`` of each CSV record of ``data``.
+
+    A record ends at a newline outside quotes. Quotes are escaped by doubling them in CSV,
+    so a record is inside a quoted field exactly when it holds an odd number of ``"``;
+    counting them gives the same split as :mod:`csv` and, unlike it, the byte offsets.
+    """
+    offset, line, start, start_line, quotes, count = 0, 1, 0, 1, 0, 0
+    for raw in data.split(b"\n"):
+        end = offset + len(raw) + 1  # the newline split() removed
+        count += 1
+        quotes += raw.count(b'"')
+        if quotes % 2 == 0 or end > len(data):
+            yield start, start_line, count, data[start : min(end, len(data))]
+            start, start_line, quotes, count = end, line + 1, 0, 0
+        offset = end
+        line += 1
+
+
+def _parse_record(chunk: bytes) -> list[str] | None:
+    """The fields of one complete record, or ``None`` when it is cut or unparsable."""
+    if not chunk.endswith(b"\n") or chunk.count(b'"') % 2:
+        return None
+    try:
+        rows = list(csv.reader(io.StringIO(chunk.decode("utf-8"), newline="")))
+    except (csv.Error, UnicodeDecodeError):
+        return None
+    return rows[0] if len(rows) == 1 else None
+
+
+def scan_csv(
+    path: str | Path, columns: Sequence[str] | None = None, check: RecordCheck | None = None
+) -> CSVScan:
+    """Read a CSV written by :func:`append_record`, finding what a crash may have damaged.
+
+    A record is damaged when it lacks its final newline, ends inside a quoted field, has a
+    number of fields other than the header's, or fails ``check``. A damaged *last* record is
+    what a crash in the middle of an append leaves: :func:`repair_tail` cuts it off.
+
+    Parameters
+    ----------
+    path
+        The CSV; a missing file scans as empty.
+    columns
+        The header the file must have; ``None`` accepts the file's own.
+    check
+        Raises ``ValueError`` (or ``TypeError``/``KeyError``) on a record that is not sound.
+
+    Raises
+    ------
+    InputError
+        For a file that is not UTF-8 text, or whose header is not ``columns``.
+    """
+    p = Path(path)
+    scan = CSVScan()
+    if not p.exists() or p.stat().st_size == 0:
+        return scan
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot be read ({exc.strerror or exc})", p) from None
+    _check_text(p, data)
+    chunks = list(_split_records(data))
+    off, line, nlines, first = chunks[0]
+    head = _parse_record(first)
+    if head is None or (columns is not None and head != list(columns)):
+        if columns is not None and _is_cut_header(first, columns) and len(chunks) == 1:
+            # A crash while writing the header of a new file: nothing but the cut header.
+            scan.header = list(columns)
+            scan.tail_offset, scan.tail_line, scan.tail_lines = off, line, nlines
+            return scan
+        expected = ",".join(columns) if columns is not None else "a CSV header"
+        raise InputError(
+            f"the header is not that of this results file (expected {expected}); "
+            "choose another file name",
+            p,
+            1,
+        )
+    scan.header = head
+    width = len(head)
+    body = [c for c in chunks[1:] if c[3].strip()]  # blank lines are no records
+    for k, (off, line, nlines, chunk) in enumerate(body):
+        fields_ = _parse_record(chunk)
+        ok = fields_ is not None and len(fields_) == width
+        if ok and fields_ is not None:
+            rec = dict(zip(head, fields_, strict=True))
+            try:
+                if check is not None:
+                    check(rec)
+            except (ValueError, TypeError, KeyError):
+                ok = False
+            else:
+                scan.records.append((line, rec))
+        if not ok:
+            if k == len(body) - 1:
+                scan.tail_offset, scan.tail_line, scan.tail_lines = off, line, nlines
+            else:
+                scan.damaged_lines.append(line)
+    return scan
+
+
+def _check_text(path: Path, data: bytes) -> None:
+    """Refuse a binary file: appending rows to it would damage it further."""
+    if b"\x00" in data:
+        line = data[: data.index(b"\x00")].count(b"\n") + 1
+        raise InputError("not a CSV text file (contains NUL bytes)", path, line)
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise InputError(f"not a UTF-8 CSV text file ({exc.reason})", path, line) from None
+
+
+def _is_cut_header(chunk: bytes, columns: Sequence[str]) -> bool:
+    header = (",".join(columns) + "\n").encode("utf-8")
+    return not chunk.endswith(b"\n") and header.startswith(chunk)
+
+
+def repair_tail(path: str | Path, scan: CSVScan) -> int:
+    """Cut a damaged last record off the file; return the physical lines removed.
+
+    The cut text is appended to ``<path>.damaged`` first, so that nothing the file held is
+    lost; the next row then starts on a clean line.
+    """
+    if scan.tail_offset is None:
+        return 0
+    p = Path(path)
+    with p.open("rb+") as fh:
+        fh.seek(scan.tail_offset)
+        cut = fh.read()
+        keep = p.with_name(p.name + ".damaged")
+        with keep.open("ab") as side:
+            side.write(cut if cut.endswith(b"\n") else cut + b"\n")
+            side.flush()
+            os.fsync(side.fileno())
+        fh.truncate(scan.tail_offset)
+        fh.flush()
+        os.fsync(fh.fileno())
+    logger.warning(
+        "%s: dropped %d damaged line(s) at the end, from line %d (a run cut by a crash; "
+        "it is run again); the text is kept in %s",
+        p,
+        scan.tail_lines,
+        scan.tail_line,
+        keep,
+    )
+    lines = scan.tail_lines
+    scan.tail_offset, scan.tail_line, scan.tail_lines = None, 0, 0
+    return lines
+
+
+def _check_run_record(rec: dict[str, str]) -> None:
+    """A bench row is sound when it parses and its ``info`` is empty or a JSON object."""
+    RunRow.from_csv(dict(rec))
+    info = rec.get("info") or ""
+    if info and not isinstance(json.loads(info), dict):
+        raise ValueError("info is not a JSON object")
+
+
 class ResultsCSV:
     """The append-only results file.
 
-    Rows are appended and flushed one at a time, so that a crash loses at most the run in
-    progress; a damaged last line (cut by a crash) is ignored when reading.
+    Rows are appended one at a time, each in one write followed by ``fsync``, so that a
+    crash loses at most the run in progress. A damaged last line (cut by a crash) is cut
+    off before the next append and its run done again; a file with another header, or
+    not a text file, is refused (:class:`hqts.errors.InputError`).
     """
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
 
+    def scan(self) -> CSVScan:
+        """The file's sound rows and damage (see :func:`scan_csv`)."""
+        scan = scan_csv(self.path, CSV_FIELDS, _check_run_record)
+        for line in scan.damaged_lines:
+            logger.warning("%s:%d: damaged row ignored (its run is done again)", self.path, line)
+        return scan
+
+    def check(self) -> None:
+        """Raise :class:`hqts.errors.InputError` when the file cannot take bench rows."""
+        scan_csv(self.path, CSV_FIELDS, _check_run_record)
+
+    def repair(self) -> int:
+        """Cut a damaged last row off the file; return the lines removed."""
+        return repair_tail(self.path, self.scan())
+
     def rows(self) -> list[RunRow]:
-        """Every complete row, in file order."""
-        out: list[RunRow] = []
-        for k, rec in enumerate(read_records(self.path), start=2):
-            try:
-                out.append(RunRow.from_csv(rec))
-            except (ValueError, TypeError, KeyError):
-                logger.warning("%s:%d: damaged row ignored", self.path, k)
-        return out
+        """Every sound row, in file order (a damaged last line is left out)."""
+        return [RunRow.from_csv(dict(rec)) for _, rec in self.scan().records]
 
     def latest(self) -> list[RunRow]:
         """One row per run: the last one written (a retried run replaces its failure)."""
@@ -525,32 +759,42 @@ class ResultsCSV:
 
     def append(self, row: RunRow) -> None:
         """Append one row (writing the header first in a new file) and flush it to disk."""
-        append_record(self.path, CSV_FIELDS, row.to_csv())
+        append_record(self.path, CSV_FIELDS, row.to_csv(), _check_run_record)
 
 
-def read_records(path: str | Path) -> list[dict[str, str | None]]:
-    """The records of a CSV file (none when it does not exist)."""
-    p = Path(path)
-    if not p.exists():
-        return []
-    with p.open(newline="", encoding="utf-8") as fh:
-        return list(csv.DictReader(fh))
+def read_records(path: str | Path, columns: Sequence[str] | None = None) -> list[dict[str, str]]:
+    """The sound records of a CSV file (none when it does not exist).
+
+    A damaged last record (cut by a crash) is left out; see :func:`scan_csv`.
+    """
+    return [rec for _, rec in scan_csv(path, columns).records]
 
 
-def append_record(path: str | Path, columns: Sequence[str], record: dict[str, Any]) -> None:
-    """Append one record to a CSV file and flush it to disk.
+def append_record(
+    path: str | Path,
+    columns: Sequence[str],
+    record: dict[str, Any],
+    check: RecordCheck | None = None,
+) -> None:
+    """Append one record to a CSV file in one write, and ``fsync`` it.
 
-    The header is written first when the file is new; a last line cut by a crash (no final
-    newline) is closed first, so that the new record starts on a line of its own.
+    The header is written first when the file is new. When the file does not end cleanly
+    (a crash cut its last record), the damaged record is cut off first (:func:`repair_tail`)
+    so that the new one starts on a line of its own.
+
+    Raises
+    ------
+    InputError
+        For a file whose header is not ``columns`` or that is not text.
     """
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
+    if p.exists() and p.stat().st_size > 0:
+        if not _ends_with_newline(p):
+            repair_tail(p, scan_csv(p, columns, check))
+        else:
+            _check_header(p, columns)
     new = not p.exists() or p.stat().st_size == 0
-    needs_newline = False
-    if not new:
-        with p.open("rb") as fh:
-            fh.seek(-1, os.SEEK_END)
-            needs_newline = fh.read(1) not in (b"\n", b"\r")
     buf = io.StringIO()
     writer = csv.DictWriter(
         buf, fieldnames=list(columns), lineterminator="\n", extrasaction="ignore"
@@ -558,38 +802,110 @@ def append_record(path: str | Path, columns: Sequence[str], record: dict[str, An
     if new:
         writer.writeheader()
     writer.writerow({k: "" if v is None else v for k, v in record.items()})
-    with p.open("a", newline="", encoding="utf-8") as fh:
-        if needs_newline:
-            fh.write("\n")
-        fh.write(buf.getvalue())
-        fh.flush()
-        os.fsync(fh.fileno())
+    _append_bytes(p, buf.getvalue().encode("utf-8"))
+
+
+def _check_header(path: Path, columns: Sequence[str]) -> None:
+    """Refuse to append to a CSV with another header (reads the first line only)."""
+    with path.open("rb") as fh:
+        first = fh.readline()
+    expected = (",".join(columns) + "\n").encode("utf-8")
+    if first != expected:
+        _check_text(path, first)
+        raise InputError(
+            f"the header is not that of this results file (expected {','.join(columns)}); "
+            "choose another file name",
+            path,
+            1,
+        )
+
+
+def _ends_with_newline(path: Path) -> bool:
+    with path.open("rb") as fh:
+        fh.seek(-1, os.SEEK_END)
+        return fh.read(1) == b"\n"
+
+
+def _append_bytes(path: Path, data: bytes) -> None:
+    """Append ``data`` with ``O_APPEND`` writes, then ``fsync``: one row, one write."""
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
+    try:
+        view = memoryview(data)
+        while view:
+            # A regular file takes the whole buffer at once; loop for the rare short write.
+            n = os.write(fd, view)
+            view = view[n:]
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 # ----------------------------------------------------------------------------- sweeps
 
 
-def expand_instances(items: Iterable[str | Path]) -> list[Path]:
-    """Instance files from files and directories (a directory gives its ``*.vrp``, sorted).
+def expand_instances(
+    items: Iterable[str | Path], skipped: list[tuple[Path, str]] | None = None
+) -> list[Path]:
+    """Instance files from files and directories (a directory gives its ``*.vrp`` and
+    ``*.txt``, sorted).
+
+    A file found in a directory that is not an instance (a README, notes, a binary) is left
+    out, and added with the reason to ``skipped`` when given: it would only become a failed
+    run that lowers the summary. A file named on its own is always kept.
 
     Raises
     ------
     InputError
-        For a path that does not exist or a directory without ``.vrp`` files.
+        For a path that does not exist or a directory without instance files.
     """
     out: list[Path] = []
     for item in items:
         p = Path(item)
         if p.is_dir():
             found = sorted(p.glob("*.vrp")) + sorted(p.glob("*.txt"))
-            if not found:
-                raise InputError("no .vrp files in this directory", p)
-            out.extend(found)
+            kept = []
+            for f in found:
+                why = not_an_instance(f)
+                if why is None:
+                    kept.append(f)
+                elif skipped is not None:
+                    skipped.append((f, why))
+            if not kept:
+                raise InputError("no instance files (.vrp, Solomon .txt) in this directory", p)
+            out.extend(kept)
         elif p.exists():
             out.append(p)
         else:
             raise InputError("no such instance file", p)
     return out
+
+
+def not_an_instance(path: Path) -> str | None:
+    """Why ``path`` is not an instance file at all, or ``None`` when it looks like one.
+
+    Only the layout is recognised here (:func:`hqts.instance_io.detect_format`); a file in a
+    known layout with bad data stays an instance, so that its run reports the error.
+    """
+    from hqts.instance_io import detect_format
+
+    if not path.is_file():
+        return "not a regular file"
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        return f"cannot be read ({exc.strerror or exc})"
+    if b"\x00" in data:
+        return "binary file"
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        return "not UTF-8 text"
+    lines = [ln.strip() for ln in text.split("\n") if ln.strip()]
+    if not lines:
+        return "empty"
+    if detect_format(lines) is None:
+        return "neither VRPLIB nor Solomon layout"
+    return None
 
 
 def plan_runs(
@@ -665,6 +981,9 @@ def run_sweep(
         The rows written by this call, in completion order.
     """
     store = ResultsCSV(csv_path)
+    # A row cut by a crash of the last sweep is cut off now, before anything is appended,
+    # and its run is done again.
+    store.repair()
     done = store.done_keys(retry_errors)
     todo: list[RunSpec] = []
     seen: set[tuple[str, str, str, int, str]] = set()
@@ -899,15 +1218,27 @@ def markdown_table(records: Sequence[dict[str, object]], digits: int = 2) -> str
 
 
 def write_csv(path: str | Path, records: Sequence[dict[str, object]]) -> Path:
-    """Write a list of dicts as CSV."""
+    """Write a list of dicts as CSV, atomically (:func:`hqts.atomic.atomic_write_text`)."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    with p.open("w", newline="", encoding="utf-8") as fh:
-        if records:
-            w = csv.DictWriter(fh, fieldnames=list(records[0]), lineterminator="\n")
-            w.writeheader()
-            for rec in records:
-                w.writerow({k: _fmt(v, 4) for k, v in rec.items()})
+    buf = io.StringIO()
+    if records:
+        w = csv.DictWriter(buf, fieldnames=list(records[0]), lineterminator="\n")
+        w.writeheader()
+        for rec in records:
+            w.writerow({k: _fmt(v, 4) for k, v in rec.items()})
+    atomic_write_text(p, buf.getvalue())
+    return p
+
+
+def save_figure(fig: Any, path: str | Path, dpi: int = 150) -> Path:
+    """``fig.savefig`` to a temporary file beside ``path``, then moved onto it.
+
+    A crash or a full disk while matplotlib writes leaves the previous figure intact.
+    """
+    p = Path(path)
+    with atomic_path(p) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=p.suffix.lstrip(".") or "png")
     return p
 
 
@@ -931,10 +1262,10 @@ def plot_family_gaps(summary: Summary, path: str | Path) -> Path:
     ax.axhline(0, color="black", linewidth=0.6)
     ax.legend(fontsize="small")
     fig.tight_layout()
-    p = Path(path)
-    fig.savefig(p, dpi=150)
-    plt.close(fig)
-    return p
+    try:
+        return save_figure(fig, path, dpi=150)
+    finally:
+        plt.close(fig)
 
 
 @dataclass(frozen=True)
@@ -963,7 +1294,7 @@ def write_bench_report(csv_path: str | Path) -> BenchReport:
         "\n## Per instance\n",
         markdown_table(per_instance),
     ]
-    md.write_text("\n".join(text), encoding="utf-8")
+    atomic_write_text(md, "\n".join(text))
     png = plot_family_gaps(summary, base.with_suffix(".png"))
     inst_csv = write_csv(base.parent / f"{base.name}_instances.csv", per_instance)
     return BenchReport(summary, md, png, inst_csv)

@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from hqts.atomic import atomic_write_text
 from hqts.experiments.bench import (
     ProgressCallback,
     ResultsCSV,
@@ -24,6 +25,7 @@ from hqts.experiments.bench import (
     order_labels,
     plan_runs,
     run_sweep,
+    save_figure,
     write_csv,
 )
 
@@ -237,9 +239,10 @@ def plot_gaps(records: Sequence[dict[str, object]], labels: Sequence[str], path:
     ax.axhline(0, color="black", linewidth=0.6)
     ax.legend(fontsize="small", ncols=2)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    try:
+        return save_figure(fig, path, dpi=150)
+    finally:
+        plt.close(fig)
 
 
 def best_rows(rows: Sequence[RunRow]) -> dict[str, RunRow]:
@@ -284,9 +287,10 @@ def plot_best_routes(rows: Sequence[RunRow], instance_dir: Path, path: Path) -> 
         )
         plot_routes(inst, row.route_list(), title=title, ax=ax)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    try:
+        return save_figure(fig, path, dpi=130)
+    finally:
+        plt.close(fig)
 
 
 def write_cvrptw_report(
@@ -321,7 +325,7 @@ def write_cvrptw_report(
             )
         ]
     table_md = out / "table7.md"
-    table_md.write_text("\n".join(lines), encoding="utf-8")
+    atomic_write_text(table_md, "\n".join(lines))
     gaps_png = plot_gaps(records, labels, out / "fig4_gaps.png")
     routes_png = plot_best_routes(rows, Path(instance_dir), out / "fig5_best_routes.png")
     return CVRPTWOutputs(

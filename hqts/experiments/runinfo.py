@@ -20,6 +20,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from hqts.atomic import atomic_write_text
+
 logger = logging.getLogger(__name__)
 
 #: Distributions whose versions are recorded.
@@ -180,5 +182,5 @@ def write_run_info(
         else:
             previous = old.pop("previous", [])
             data["previous"] = [*previous, old]
-    path.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+    atomic_write_text(path, json.dumps(data, indent=2) + "\n")
     return path

@@ -35,9 +35,16 @@ from typing import Any
 
 import numpy as np
 
+from hqts.atomic import atomic_write_text
 from hqts.errors import HQTSError, SolverUnavailableError
 from hqts.evaluation import evaluate_route, round_cost
-from hqts.experiments.bench import append_record, markdown_table, read_records, write_csv
+from hqts.experiments.bench import (
+    append_record,
+    markdown_table,
+    read_records,
+    save_figure,
+    write_csv,
+)
 from hqts.instance import Instance
 
 logger = logging.getLogger(__name__)
@@ -611,10 +618,10 @@ def plot_violations(props: Sequence[dict[str, object]], path: str | Path) -> Pat
     ax.grid(alpha=0.3)
     ax.legend(fontsize="small")
     fig.tight_layout()
-    p = Path(path)
-    fig.savefig(p, dpi=150)
-    plt.close(fig)
-    return p
+    try:
+        return save_figure(fig, path, dpi=150)
+    finally:
+        plt.close(fig)
 
 
 def determinism_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, object]]:
@@ -682,7 +689,7 @@ def write_tsptw_report(rows: Sequence[dict[str, Any]], out_dir: str | Path) -> T
     lines += [markdown_table(props, 2)]
     lines += ["## Table VI: the same input solved repeatedly\n", markdown_table(det, 1)]
     tables_md = out / "tsptw_tables.md"
-    tables_md.write_text("\n".join(lines), encoding="utf-8")
+    atomic_write_text(tables_md, "\n".join(lines))
     return TSPTWOutputs(
         results_csv=out / "tsptw_results.csv",
         tables_md=tables_md,
