@@ -261,9 +261,9 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
         check_router(r)
     out: Path = args.out
     check_out(out)
-    skipped: list[tuple[Path, str]] = []
-    instances = expand_instances(args.instances, skipped)
-    report_skipped(skipped)
+    not_instances: list[tuple[Path, str]] = []
+    instances = expand_instances(args.instances, not_instances)
+    report_skipped(not_instances)
     specs = plan_runs(instances, solvers, seeds, args.time_limit, routers)
     write_run_info(
         out.parent,
