@@ -53,6 +53,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         level=logging.WARNING - 10 * min(args.verbose, 2),
         format="%(levelname)s %(name)s: %(message)s",
     )
+    # The README promises that the Leap token is never logged, by any library (-vv shows
+    # dwave-cloud-client's DEBUG records, which hold its whole configuration).
+    from hqts.redact import install as redact_logs
+
+    redact_logs()
     if args.command is None:
         # Plain `hqts` behaves like `hqts solve` on the bundled demo instance.
         args = parser.parse_args(["solve", *(argv or sys.argv[1:])])

@@ -199,6 +199,8 @@ def run(args: argparse.Namespace) -> int:
     if args.sol:
         write_solution(args.sol, result.routes, round_cost(instance, result.distance))
     if args.json:
+        from hqts.routing.cqm_router import sampler_report
+
         write_json(
             args.json,
             result_to_dict(
@@ -210,7 +212,8 @@ def run(args: argparse.Namespace) -> int:
                     "source": str(path),
                     "time_limit_s": args.time_limit,
                     "formulation": getattr(router, "formulation", None),
-                    "sampler": router_sampler(router),
+                    # What ran, not what was asked for: a fallback is counted and explained.
+                    **sampler_report(router, result.stats.calls),
                 },
             ),
         )

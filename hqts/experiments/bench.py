@@ -401,6 +401,12 @@ def _solve(spec: RunSpec, instance: Any) -> tuple[list[list[int]] | None, float,
             "solver_distance": res.distance,
             "interrupted": res.interrupted,
         }
+        if router is not None:
+            from hqts.routing.cqm_router import sampler_report
+
+            # What ran, not what the --router text asked for (a fallback says so).
+            info["formulation"] = getattr(router, "formulation", None)
+            info.update(sampler_report(router, stats.calls))
         return [list(r) for r in res.routes], runtime, info
     if spec.solver in ("ortools", "pyvrp"):
         from hqts.baselines import get_baseline

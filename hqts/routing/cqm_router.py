@@ -19,6 +19,8 @@ import numpy as np
 from hqts.cqm.models import TSPTW_FORMULATIONS, Formulation, build_tsptw_cqm, decode_tour
 from hqts.cqm.qubo import build_position_cqm, decode_positions
 from hqts.cqm.samplers import CQMSampler, SolverConnectionError, make_sampler
+from hqts.cqm.samplers.cloud import DeadlineReached
+from hqts.cqm.samplers.protocol import sample
 from hqts.errors import InputError
 from hqts.instance import Instance
 from hqts.routing.protocol import RouteResult
@@ -63,6 +65,93 @@ def _trivial(stops: list[int], name: str, start: float, formulation: str) -> Rou
 
 
 @dataclass
+class SamplerUsage:
+    """What a router's sampler calls did, since the router was made (issue #12, item 7).
+
+    Attributes
+    ----------
+    ran
+        Calls per sampler that actually solved the model.
+    fallback_calls
+        Calls solved by the fallback because the requested sampler could not be reached.
+    kept_calls
+        Calls where nothing could run before the deadline: the route was kept as sent.
+    reasons
+        The distinct reasons of the fallbacks and kept routes, in order of first occurrence.
+    """
+
+    ran: dict[str, int] = field(default_factory=dict)
+    fallback_calls: int = 0
+    kept_calls: int = 0
+    reasons: list[str] = field(default_factory=list)
+
+    def record(
+        self, ran: str | None, fallback_reason: str | None = None, kept_reason: str | None = None
+    ) -> None:
+        """Count one call: ``ran`` solved it (``None``: nothing did)."""
+        if ran is not None:
+            self.ran[ran] = self.ran.get(ran, 0) + 1
+        if fallback_reason is not None:
+            self.fallback_calls += 1
+        if kept_reason is not None:
+            self.kept_calls += 1
+        for why in (fallback_reason, kept_reason):
+            if why is not None and why not in self.reasons and len(self.reasons) < 10:
+                self.reasons.append(why)
+
+
+def requested_sampler(router: object) -> str | None:
+    """The name of the sampler a router was configured with (``None`` for classical)."""
+    sampler = getattr(router, "sampler", None)
+    if sampler is None or isinstance(sampler, str):
+        return sampler
+    return getattr(sampler, "name", None)
+
+
+def sampler_report(router: object, calls: Sequence[dict[str, object]]) -> dict[str, object]:
+    """What ran in a run's routing phase, for its JSON or CSV record.
+
+    Parameters
+    ----------
+    router
+        The router of the run.
+    calls
+        ``Result.stats.calls`` (one record per router call, with the sampler that ran).
+
+    Returns
+    -------
+    dict
+        ``sampler`` (what ran: one name, or several joined by ``+``, most calls first;
+        ``None`` when no call ran a sampler), ``requested_sampler``, ``sampler_calls``
+        (calls per sampler), ``fallback_used``, ``fallback_calls``, ``fallback_reason``,
+        ``kept_calls`` (routes left as they were because nothing could run before the
+        deadline). A classical router gives ``sampler: None`` and no other key.
+    """
+    requested = requested_sampler(router)
+    if requested is None:
+        return {"sampler": None}
+    counts: dict[str, int] = {}
+    for c in calls:
+        name = c.get("sampler")
+        if isinstance(name, str) and not c.get("cache_hit"):
+            counts[name] = counts.get(name, 0) + 1
+    ranked = sorted(counts, key=lambda s: (-counts[s], s))
+    usage = getattr(router, "usage", None)
+    fallback_calls = usage.fallback_calls if isinstance(usage, SamplerUsage) else 0
+    kept_calls = usage.kept_calls if isinstance(usage, SamplerUsage) else 0
+    reasons = usage.reasons if isinstance(usage, SamplerUsage) else []
+    return {
+        "sampler": "+".join(ranked) if ranked else None,
+        "requested_sampler": requested,
+        "sampler_calls": {s: counts[s] for s in ranked},
+        "fallback_used": fallback_calls > 0,
+        "fallback_calls": fallback_calls,
+        "fallback_reason": "; ".join(reasons) if reasons else None,
+        "kept_calls": kept_calls,
+    }
+
+
+@dataclass
 class CQMRouter:
     """Order a route by solving one of the TSPTW CQMs (paper §III-A, eqs. 1–6).
 
@@ -79,6 +168,9 @@ class CQMRouter:
         Sampler to run when ``sampler`` cannot be reached (network failure after its
         retries), e.g. ``"highs"`` behind ``"leap"``. A missing token is not a network
         failure: it raises.
+    fallback_reserve_s
+        With a fallback and a time limit, the cloud sampler must be done this many seconds
+        (at most half the limit) before the limit, so that the fallback has time to run.
 
     Notes
     -----
@@ -86,14 +178,20 @@ class CQMRouter:
     ``fallback_used``, ``status`` (the sampler's), ``decoded`` (``"sample"`` or
     ``"input-order"``), ``seed``, ``num_samples`` and the sampler's own fields (MIP gap,
     objective, ...). ``RouteResult.sampler`` is what actually ran: ``"highs"`` when leap fell
-    back to it. Note that a feasible ``tsptw-paper`` sample may still break a time window.
+    back to it, ``None`` when nothing could run before the time limit (the route is then
+    returned as sent, ``info["status"] == "not-solved"``, ``info["kept_reason"]``). The time
+    limit of a call is also its deadline: a cloud sampler's retries, back-off and answer
+    must fit in it (:func:`hqts.cqm.samplers.cloud.with_retries`); :attr:`usage` counts
+    what ran. Note that a feasible ``tsptw-paper`` sample may still break a time window.
     """
 
     formulation: Formulation = "tsptw-arrival"
     sampler: str | CQMSampler = "highs"
     time_limit_s: float | None = None
     fallback: str | CQMSampler | None = None
+    fallback_reserve_s: float = 1.0
     name: str = "cqm"
+    usage: SamplerUsage = field(default_factory=SamplerUsage, repr=False)
     _sampler: CQMSampler = field(init=False, repr=False)
     _fallback: CQMSampler | None = field(init=False, repr=False)
 
@@ -120,21 +218,37 @@ class CQMRouter:
         if len(stops) <= 1:
             return _trivial(stops, self.name, start, self.formulation)
         limit = self.time_limit_s if time_limit_s is None else time_limit_s
+        # The time limit is the time left for this call: a cloud sampler must keep its
+        # retries, back-off and answer before this deadline, and leave the rest to the
+        # fallback.
+        deadline = None if limit is None else start + limit
+        first_deadline = deadline
+        if deadline is not None and limit is not None and self._fallback is not None:
+            first_deadline = deadline - min(self.fallback_reserve_s, 0.5 * limit)
         cqm = build_tsptw_cqm(instance, stops, self.formulation)
         seed = int(rng.integers(2**31))
         ran = self._sampler
         fallback_reason = None
         try:
-            ss = ran.sample(cqm, time_limit_s=limit, seed=seed)
+            ss = sample(ran, cqm, limit, seed, first_deadline)
         except SolverConnectionError as exc:
-            if self._fallback is None:
+            deadline_hit = isinstance(exc, DeadlineReached)
+            if self._fallback is None and not deadline_hit:
                 raise
+            left = limit if deadline is None else deadline - time.perf_counter()
+            if self._fallback is None or (left is not None and left <= 0):
+                # Nothing can run before the deadline: keep the route (the caller's
+                # order, which Fix-Route checks) rather than overrun the time limit.
+                log.warning("%s: %s; route kept as it was", ran.name, exc)
+                self.usage.record(None, kept_reason=str(exc))
+                return self._kept(stops, start, str(exc))
             log.warning(
                 "%s unavailable (%s); solving with %s instead", ran.name, exc, self._fallback.name
             )
             fallback_reason = str(exc)
             ran = self._fallback
-            ss = ran.sample(cqm, time_limit_s=limit, seed=seed)
+            ss = sample(ran, cqm, left, seed, deadline)
+        self.usage.record(ran.name, fallback_reason=fallback_reason)
 
         def decode(sample: dict[str, float]) -> tuple[tuple[int, ...] | None, bool]:
             return decode_tour(sample, stops), False
@@ -159,6 +273,22 @@ class CQMRouter:
             self.formulation,
             ran.name,
             info,
+        )
+
+
+    def _kept(self, stops: list[int], start: float, reason: str) -> RouteResult:
+        """The route as sent, when no sampler could run before the deadline."""
+        info: dict[str, object] = {
+            "feasible_sample": False,
+            "fallback_used": False,
+            "status": "not-solved",
+            "decoded": "input-order",
+            "num_samples": 0,
+            "kept_reason": reason,
+            "requested_sampler": self._sampler.name,
+        }
+        return RouteResult(
+            tuple(stops), self.name, time.perf_counter() - start, self.formulation, None, info
         )
 
 

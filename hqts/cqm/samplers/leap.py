@@ -11,11 +11,17 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import dimod
 
-from hqts.cqm.samplers.cloud import redact, require_token, with_retries
+from hqts.cqm.samplers.cloud import (
+    DeadlineReached,
+    redact,
+    require_token,
+    time_left,
+    with_retries,
+)
 from hqts.errors import SolverUnavailableError
 
 log = logging.getLogger(__name__)
@@ -24,7 +30,7 @@ log = logging.getLogger(__name__)
 _KEEP_INFO = ("problem_id", "problem_label", "run_time", "charge_time", "qpu_access_time")
 
 
-def _hybrid_sampler(token: str) -> Any:
+def _hybrid_sampler(token: str, timeout_s: float | None = None) -> Any:
     # Imported here: dwave-system is an optional extra, and tests patch this class.
     try:
         from dwave.system import LeapHybridCQMSampler
@@ -32,7 +38,12 @@ def _hybrid_sampler(token: str) -> Any:
         raise SolverUnavailableError(
             "the leap sampler needs dwave-system: pip install 'hqts[leap]'"
         ) from exc
-    return LeapHybridCQMSampler(token=token)
+    if timeout_s is None:
+        return LeapHybridCQMSampler(token=token)
+    # With a deadline, the client's own timeouts end its requests and polling by then too,
+    # so that an abandoned call (see cloud.call_before) does not linger.
+    timeout_s = max(1.0, timeout_s)
+    return LeapHybridCQMSampler(token=token, request_timeout=timeout_s, polling_timeout=timeout_s)
 
 
 @dataclass
@@ -49,6 +60,9 @@ class LeapSampler:
         Wait before the second attempt, doubled each time.
     label
         Problem label shown in the Leap dashboard.
+    overhead_s
+        Seconds kept, with a deadline, for upload, queueing and download beyond the
+        solver's run time.
 
     Notes
     -----
@@ -62,21 +76,50 @@ class LeapSampler:
     retries: int = 3
     backoff_s: float = 1.0
     label: str = "hqts"
+    overhead_s: float = 2.0
     name: str = "leap"
+    #: :meth:`sample` takes ``deadline`` (see :func:`hqts.cqm.samplers.protocol.sample`).
+    takes_deadline: ClassVar[bool] = True
 
     def sample(
         self,
         cqm: dimod.ConstrainedQuadraticModel,
         time_limit_s: float | None = None,
         seed: int | None = None,
+        deadline: float | None = None,
     ) -> dimod.SampleSet:
+        """Solve ``cqm`` on Leap; see the class notes.
+
+        Parameters
+        ----------
+        cqm
+            The model.
+        time_limit_s
+            Run time asked of the hybrid solver (raised to its minimum for the model).
+        seed
+            Recorded only: the hybrid solver takes none.
+        deadline
+            :func:`time.perf_counter` time by which the call must be over, retries and
+            back-off included. A problem is submitted only when its run time plus
+            ``overhead_s`` (upload, queue, download) ends before it; its run time is cut to
+            fit. Else :class:`hqts.cqm.samplers.cloud.DeadlineReached` is raised.
+        """
         token = require_token(self.token)
         sent: dict[str, float] = {}
 
         def request() -> dimod.SampleSet:
-            sampler = _hybrid_sampler(token)
+            sampler = _hybrid_sampler(token, None if deadline is None else time_left(deadline))
             minimum = float(sampler.min_time_limit(cqm))
             limit = max(float(time_limit_s or 0.0), minimum)
+            if deadline is not None:
+                room = time_left(deadline) - self.overhead_s
+                if room < minimum:
+                    # Leap would charge for a run whose answer comes after the deadline.
+                    raise DeadlineReached(
+                        f"D-Wave Leap not called: it needs at least {minimum:g} s for this "
+                        f"model, {max(0.0, room):.1f} s are left before the time limit"
+                    )
+                limit = min(limit, room)
             sent.update(time_limit_s=limit, min_time_limit_s=minimum)
             ss = sampler.sample_cqm(cqm, time_limit=limit, label=self.label)
             ss.resolve()  # block here, so that network errors surface inside the retry loop
@@ -84,7 +127,12 @@ class LeapSampler:
 
         start = time.perf_counter()
         remote, attempts = with_retries(
-            "D-Wave Leap", request, token, retries=self.retries, backoff_s=self.backoff_s
+            "D-Wave Leap",
+            request,
+            token,
+            retries=self.retries,
+            backoff_s=self.backoff_s,
+            deadline=deadline,
         )
         info: dict[str, object] = {
             k: redact(str(v), token) if isinstance(v, str) else v

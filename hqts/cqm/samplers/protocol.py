@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import Protocol, cast, runtime_checkable
 
 import dimod
 
@@ -25,3 +25,40 @@ class CQMSampler(Protocol):
         time_limit_s: float | None = None,
         seed: int | None = None,
     ) -> dimod.SampleSet: ...
+
+
+@runtime_checkable
+class DeadlineSampler(CQMSampler, Protocol):
+    """A sampler (a cloud one) that keeps a whole call, retries included, before a deadline.
+
+    ``takes_deadline`` is ``True``; ``sample`` takes ``deadline``, a
+    :func:`time.perf_counter` time.
+    """
+
+    takes_deadline: bool
+
+    def sample(
+        self,
+        cqm: dimod.ConstrainedQuadraticModel,
+        time_limit_s: float | None = None,
+        seed: int | None = None,
+        deadline: float | None = None,
+    ) -> dimod.SampleSet: ...
+
+
+def sample(
+    sampler: CQMSampler,
+    cqm: dimod.ConstrainedQuadraticModel,
+    time_limit_s: float | None,
+    seed: int | None,
+    deadline: float | None,
+) -> dimod.SampleSet:
+    """``sampler.sample``, passing ``deadline`` to the samplers that take one.
+
+    A local sampler has none to keep: its ``time_limit_s`` bounds it.
+    """
+    if deadline is not None and getattr(sampler, "takes_deadline", False):
+        return cast(DeadlineSampler, sampler).sample(
+            cqm, time_limit_s=time_limit_s, seed=seed, deadline=deadline
+        )
+    return sampler.sample(cqm, time_limit_s=time_limit_s, seed=seed)
