@@ -173,6 +173,23 @@ def test_router_without_fallback_keeps_the_route_at_the_deadline(
     assert router.usage.kept_calls == 1 and router.usage.ran == {}
 
 
+def test_qubo_router_on_a_hanging_qpu_keeps_the_route_at_the_deadline(
+    fake_leap: type[FakeLeap], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import dwave.system
+
+    from hqts.routing.cqm_router import QUBORouter
+
+    fake_leap.mode = "hang"
+    monkeypatch.setattr(dwave.system, "DWaveSampler", FakeLeap)  # the QPU client, same fake
+    router = QUBORouter(sampler="qpu")
+    t0 = time.perf_counter()
+    res = router.route(small_instance(), [2, 3, 1], np.random.default_rng(0), time_limit_s=1.0)
+    assert time.perf_counter() - t0 < 1.3
+    assert res.route == (2, 3, 1) and res.sampler is None
+    assert res.info["status"] == "not-solved" and router.usage.kept_calls == 1
+
+
 def _solve_cli(argv: list[str], out: Path) -> tuple[int, float, dict[str, object]]:
     from hqts.cli import main
 

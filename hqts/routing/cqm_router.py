@@ -275,7 +275,6 @@ class CQMRouter:
             info,
         )
 
-
     def _kept(self, stops: list[int], start: float, reason: str) -> RouteResult:
         """The route as sent, when no sampler could run before the deadline."""
         info: dict[str, object] = {
@@ -321,6 +320,7 @@ class QUBORouter:
     num_sweeps: int = 1000
     penalty: float | None = None
     name: str = "qubo"
+    usage: SamplerUsage = field(default_factory=SamplerUsage, repr=False)
     _sampler: CQMSampler = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -349,7 +349,25 @@ class QUBORouter:
             return _trivial(stops, self.name, start, "qubo-position")
         cqm = build_position_cqm(instance, stops)
         seed = int(rng.integers(2**31))
-        ss = self._sampler.sample(cqm, time_limit_s=time_limit_s, seed=seed)
+        deadline = None if time_limit_s is None else start + time_limit_s
+        try:
+            ss = sample(self._sampler, cqm, time_limit_s, seed, deadline)
+        except DeadlineReached as exc:
+            # No fallback for the QUBO: keep the route rather than overrun the time limit.
+            log.warning("%s: %s; route kept as it was", self._sampler.name, exc)
+            self.usage.record(None, kept_reason=str(exc))
+            info: dict[str, object] = {
+                "feasible_sample": False,
+                "fallback_used": False,
+                "status": "not-solved",
+                "decoded": "input-order",
+                "num_samples": 0,
+                "kept_reason": str(exc),
+                "requested_sampler": self._sampler.name,
+            }
+            elapsed = time.perf_counter() - start
+            return RouteResult(tuple(stops), self.name, elapsed, "qubo-position", None, info)
+        self.usage.record(self._sampler.name)
 
         def decode(sample: dict[str, float]) -> tuple[tuple[int, ...] | None, bool]:
             route, is_perm = decode_positions(sample, stops)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import dimod
 
@@ -130,13 +130,21 @@ class QPUSampler:
     backoff_s: float = 1.0
     label: str = "hqts"
     name: str = "qpu"
+    #: :meth:`sample` takes ``deadline`` (see :func:`hqts.cqm.samplers.protocol.sample`).
+    takes_deadline: ClassVar[bool] = True
 
     def sample(
         self,
         cqm: dimod.ConstrainedQuadraticModel,
         time_limit_s: float | None = None,
         seed: int | None = None,
+        deadline: float | None = None,
     ) -> dimod.SampleSet:
+        """Sample the penalty QUBO of ``cqm`` on the QPU.
+
+        ``deadline`` (a :func:`time.perf_counter` time) bounds the whole call, retries and
+        back-off included (:func:`hqts.cqm.samplers.cloud.with_retries`).
+        """
         token = require_token(self.token)
         bqm, invert, lam = _to_bqm(cqm, self.penalty)
 
@@ -147,7 +155,12 @@ class QPUSampler:
 
         start = time.perf_counter()
         raw, attempts = with_retries(
-            "the D-Wave QPU", request, token, retries=self.retries, backoff_s=self.backoff_s
+            "the D-Wave QPU",
+            request,
+            token,
+            retries=self.retries,
+            backoff_s=self.backoff_s,
+            deadline=deadline,
         )
         info: dict[str, object] = {
             "sampler": self.name,
