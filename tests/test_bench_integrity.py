@@ -107,6 +107,50 @@ def test_a_figure_that_fails_midway_leaves_the_old_one(
     assert not list(tmp_path.glob(".*.tmp*"))
 
 
+def _replaced(paths: list[Path], write: object) -> None:
+    """Assert that calling ``write`` gives each of ``paths`` a new inode (os.replace), so a
+    hard link to the old file keeps the old content whole."""
+    import warnings
+
+    inodes = {p: p.stat().st_ino for p in paths}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # matplotlib: an empty legend
+        write()  # type: ignore[operator]
+    for p in paths:
+        assert p.stat().st_ino != inodes[p], p.name
+
+
+@pytest.mark.solomon
+def test_experiment_tables_and_figures_are_replaced(solomon_dir: Path, tmp_path: Path) -> None:
+    import warnings
+
+    from hqts.experiments.bench import format_solution
+    from hqts.experiments.cvrptw import write_cvrptw_report
+    from hqts.experiments.tsptw import write_tsptw_report
+    from hqts.solution import read_solution
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        t = write_tsptw_report([], tmp_path)
+    _replaced(
+        [t.tables_md, t.tables_csv, t.determinism_csv, t.violations_csv, t.figure],
+        lambda: write_tsptw_report([], tmp_path),
+    )
+    sol = read_solution(solomon_dir / "C101.sol")
+    rows = [
+        RunRow(
+            "C101", "pyvrp", "", 1, 1.0, distance=827.3, routes=len(sol.routes), feasible=True,
+            bks=827.3, gap_pct=0.0, solution=format_solution(sol.routes),
+        )
+    ]  # fmt: skip
+    c = write_cvrptw_report(rows, tmp_path, solomon_dir)
+    _replaced(
+        [c.table_csv, c.table_md, c.gaps_png, c.routes_png],
+        lambda: write_cvrptw_report(rows, tmp_path, solomon_dir),
+    )
+    assert not list(tmp_path.glob(".*.tmp*"))
+
+
 def test_each_row_is_one_write_then_fsync(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     out = tmp_path / "r.csv"
     ResultsCSV(out).append(_row(1))
@@ -185,9 +229,11 @@ def test_a_damaged_row_in_the_middle_is_ignored_and_kept(
     text = HEADER + _line(_row(1)) + "C101,pyvrp,,2,0.5,827.3\n" + _line(_row(3))
     out.write_text(text)
     caplog.set_level(logging.WARNING)
-    assert [r.seed for r in ResultsCSV(out).rows()] == [1, 3]
-    assert "r.csv:3: damaged row ignored" in caplog.text
-    assert ResultsCSV(out).repair() == 0 and out.read_text() == text
+    store = ResultsCSV(out)
+    assert [r.seed for r in store.rows()] == [1, 3]
+    assert store.repair() == 0 and out.read_text() == text
+    assert [r.seed for r in store.latest()] == [1, 3]
+    assert caplog.text.count("r.csv:3: damaged row ignored") == 1  # said once
 
 
 def test_a_csv_with_another_header_is_refused(tmp_path: Path) -> None:

@@ -732,12 +732,17 @@ class ResultsCSV:
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
+        self._warned: set[int] = set()
 
     def scan(self) -> CSVScan:
         """The file's sound rows and damage (see :func:`scan_csv`)."""
         scan = scan_csv(self.path, CSV_FIELDS, _check_run_record)
         for line in scan.damaged_lines:
-            logger.warning("%s:%d: damaged row ignored (its run is done again)", self.path, line)
+            if line not in self._warned:  # once per line, however often the file is read
+                self._warned.add(line)
+                logger.warning(
+                    "%s:%d: damaged row ignored (its run is done again)", self.path, line
+                )
         return scan
 
     def check(self) -> None:
@@ -815,8 +820,8 @@ def _check_header(path: Path, columns: Sequence[str]) -> None:
     """Refuse to append to a CSV with another header (reads the first line only)."""
     with path.open("rb") as fh:
         first = fh.readline()
-    expected = (",".join(columns) + "\n").encode("utf-8")
-    if first != expected:
+    expected = ",".join(columns).encode("utf-8")
+    if first.rstrip(b"\r\n") != expected:  # a file saved with CRLF line ends is still ours
         _check_text(path, first)
         raise InputError(
             f"the header is not that of this results file (expected {','.join(columns)}); "
