@@ -160,6 +160,15 @@ def test_router_falls_back_within_the_time_left(fake_leap: type[FakeLeap]) -> No
     assert router.usage.fallback_calls == 1 and router.usage.ran == {"highs": 1}
 
 
+def test_an_iteration_bounded_run_sends_leap_a_finite_time_limit(
+    fake_leap: type[FakeLeap],
+) -> None:
+    # Without --time-limit the solver gives the router math.inf seconds.
+    router = CQMRouter(sampler="leap", fallback="highs")
+    res = router.route(small_instance(), [3, 1, 2], np.random.default_rng(0), time_limit_s=np.inf)
+    assert res.sampler == "leap" and fake_leap.submitted == [5.0]  # the model's minimum
+
+
 def test_router_without_fallback_keeps_the_route_at_the_deadline(
     fake_leap: type[FakeLeap],
 ) -> None:

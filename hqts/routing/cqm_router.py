@@ -9,6 +9,7 @@ caller repairs the route (Fix-Route, paper Algorithm 1).
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -125,7 +126,8 @@ def sampler_report(router: object, calls: Sequence[dict[str, object]]) -> dict[s
         ``None`` when no call ran a sampler), ``requested_sampler``, ``sampler_calls``
         (calls per sampler), ``fallback_used``, ``fallback_calls``, ``fallback_reason``,
         ``kept_calls`` (routes left as they were because nothing could run before the
-        deadline). A classical router gives ``sampler: None`` and no other key.
+        deadline); ``fallback_reason`` gives the distinct reasons of both fallbacks and
+        kept routes. A classical router gives ``sampler: None`` and no other key.
     """
     requested = requested_sampler(router)
     if requested is None:
@@ -221,7 +223,8 @@ class CQMRouter:
         # The time limit is the time left for this call: a cloud sampler must keep its
         # retries, back-off and answer before this deadline, and leave the rest to the
         # fallback.
-        deadline = None if limit is None else start + limit
+        # No time limit (an iteration-bounded run passes inf): no deadline either.
+        deadline = None if limit is None or not math.isfinite(limit) else start + limit
         first_deadline = deadline
         if deadline is not None and limit is not None and self._fallback is not None:
             first_deadline = deadline - min(self.fallback_reserve_s, 0.5 * limit)
@@ -349,7 +352,8 @@ class QUBORouter:
             return _trivial(stops, self.name, start, "qubo-position")
         cqm = build_position_cqm(instance, stops)
         seed = int(rng.integers(2**31))
-        deadline = None if time_limit_s is None else start + time_limit_s
+        finite = time_limit_s is not None and math.isfinite(time_limit_s)
+        deadline = start + time_limit_s if finite and time_limit_s is not None else None
         try:
             ss = sample(self._sampler, cqm, time_limit_s, seed, deadline)
         except DeadlineReached as exc:

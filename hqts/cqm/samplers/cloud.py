@@ -52,7 +52,7 @@ def call_before(deadline: float | None, call: Callable[[], T], what: str) -> T:
     the thread is abandoned (it ends with the process) and :class:`DeadlineReached` is
     raised. Without a deadline ``call`` runs here, as before.
     """
-    if deadline is None:
+    if deadline is None or not math.isfinite(deadline):
         return call()
     box: dict[str, Any] = {}
     done = threading.Event()

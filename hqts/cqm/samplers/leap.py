@@ -9,6 +9,7 @@ records that it did. The token never reaches a log line, an error message or ``i
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -110,7 +111,9 @@ class LeapSampler:
         def request() -> dimod.SampleSet:
             sampler = _hybrid_sampler(token, None if deadline is None else time_left(deadline))
             minimum = float(sampler.min_time_limit(cqm))
-            limit = max(float(time_limit_s or 0.0), minimum)
+            # No limit (or an infinite one, from a run bounded by iterations): the minimum.
+            asked = float(time_limit_s or 0.0)
+            limit = max(asked if math.isfinite(asked) else 0.0, minimum)
             if deadline is not None:
                 room = time_left(deadline) - self.overhead_s
                 if room < minimum:
