@@ -198,6 +198,26 @@ def test_a_row_cut_inside_the_solution_is_not_a_finished_run(
     assert (tmp_path / "r.csv.damaged").read_text() == cut + "\n"  # ... but kept aside
 
 
+@pytest.mark.solomon
+def test_cli_says_on_stderr_how_many_lines_it_dropped(solomon_dir: Path, tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    out = tmp_path / "r.csv"
+    cut = _line(RunRow("C101", "pyvrp", "", 1, 0.3, distance=1.0, solution="1 2 3|4 5"))
+    out.write_text(HEADER + cut[: cut.index("|4")])  # the crash came inside `solution`
+    argv = [sys.executable, "-m", "hqts", "bench", str(solomon_dir / "C101.vrp")]
+    argv += ["--solvers", "pyvrp", "--time-limit", "0.3", "--seeds", "1", "--out", str(out)]
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    proc = subprocess.run(
+        [*argv, "--quiet"], env=env, capture_output=True, text=True, timeout=120, check=False
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "dropped 1 damaged line(s) at the end, from line 2" in proc.stderr
+    rows = ResultsCSV(out).rows()
+    assert [(r.instance, r.seed, r.ok) for r in rows] == [("C101", 1, True)]  # run again
+
+
 def test_a_row_cut_inside_info_does_not_swallow_the_next(tmp_path: Path) -> None:
     out = tmp_path / "r.csv"
     cut = _line(_row(2))

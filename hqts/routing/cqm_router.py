@@ -21,7 +21,7 @@ from hqts.cqm.models import TSPTW_FORMULATIONS, Formulation, build_tsptw_cqm, de
 from hqts.cqm.qubo import build_position_cqm, decode_positions
 from hqts.cqm.samplers import CQMSampler, SolverConnectionError, make_sampler
 from hqts.cqm.samplers.cloud import DeadlineReached
-from hqts.cqm.samplers.protocol import sample
+from hqts.cqm.samplers.protocol import sample as sample_within
 from hqts.errors import InputError
 from hqts.instance import Instance
 from hqts.routing.protocol import RouteResult
@@ -62,6 +62,22 @@ def _pick(
 def _trivial(stops: list[int], name: str, start: float, formulation: str) -> RouteResult:
     """A route of zero or one stop has one order: no model is built or sampled."""
     info: dict[str, object] = {"feasible_sample": True, "fallback_used": False, "status": "trivial"}
+    return RouteResult(tuple(stops), name, time.perf_counter() - start, formulation, None, info)
+
+
+def _kept(
+    stops: list[int], name: str, start: float, formulation: str, requested: str, reason: str
+) -> RouteResult:
+    """The route as sent, when no sampler could run before the deadline: nothing ran."""
+    info: dict[str, object] = {
+        "feasible_sample": False,
+        "fallback_used": False,
+        "status": "not-solved",
+        "decoded": "input-order",
+        "num_samples": 0,
+        "kept_reason": reason,
+        "requested_sampler": requested,
+    }
     return RouteResult(tuple(stops), name, time.perf_counter() - start, formulation, None, info)
 
 
@@ -222,8 +238,7 @@ class CQMRouter:
         limit = self.time_limit_s if time_limit_s is None else time_limit_s
         # The time limit is the time left for this call: a cloud sampler must keep its
         # retries, back-off and answer before this deadline, and leave the rest to the
-        # fallback.
-        # No time limit (an iteration-bounded run passes inf): no deadline either.
+        # fallback. No time limit (an iteration-bounded run passes inf): no deadline.
         deadline = None if limit is None or not math.isfinite(limit) else start + limit
         first_deadline = deadline
         if deadline is not None and limit is not None and self._fallback is not None:
@@ -233,7 +248,7 @@ class CQMRouter:
         ran = self._sampler
         fallback_reason = None
         try:
-            ss = sample(ran, cqm, limit, seed, first_deadline)
+            ss = sample_within(ran, cqm, limit, seed, first_deadline)
         except SolverConnectionError as exc:
             deadline_hit = isinstance(exc, DeadlineReached)
             if self._fallback is None and not deadline_hit:
@@ -244,13 +259,13 @@ class CQMRouter:
                 # order, which Fix-Route checks) rather than overrun the time limit.
                 log.warning("%s: %s; route kept as it was", ran.name, exc)
                 self.usage.record(None, kept_reason=str(exc))
-                return self._kept(stops, start, str(exc))
+                return _kept(stops, self.name, start, self.formulation, ran.name, str(exc))
             log.warning(
                 "%s unavailable (%s); solving with %s instead", ran.name, exc, self._fallback.name
             )
             fallback_reason = str(exc)
             ran = self._fallback
-            ss = sample(ran, cqm, left, seed, deadline)
+            ss = sample_within(ran, cqm, left, seed, deadline)
         self.usage.record(ran.name, fallback_reason=fallback_reason)
 
         def decode(sample: dict[str, float]) -> tuple[tuple[int, ...] | None, bool]:
@@ -276,21 +291,6 @@ class CQMRouter:
             self.formulation,
             ran.name,
             info,
-        )
-
-    def _kept(self, stops: list[int], start: float, reason: str) -> RouteResult:
-        """The route as sent, when no sampler could run before the deadline."""
-        info: dict[str, object] = {
-            "feasible_sample": False,
-            "fallback_used": False,
-            "status": "not-solved",
-            "decoded": "input-order",
-            "num_samples": 0,
-            "kept_reason": reason,
-            "requested_sampler": self._sampler.name,
-        }
-        return RouteResult(
-            tuple(stops), self.name, time.perf_counter() - start, self.formulation, None, info
         )
 
 
@@ -355,22 +355,13 @@ class QUBORouter:
         finite = time_limit_s is not None and math.isfinite(time_limit_s)
         deadline = start + time_limit_s if finite and time_limit_s is not None else None
         try:
-            ss = sample(self._sampler, cqm, time_limit_s, seed, deadline)
+            ss = sample_within(self._sampler, cqm, time_limit_s, seed, deadline)
         except DeadlineReached as exc:
             # No fallback for the QUBO: keep the route rather than overrun the time limit.
             log.warning("%s: %s; route kept as it was", self._sampler.name, exc)
             self.usage.record(None, kept_reason=str(exc))
-            info: dict[str, object] = {
-                "feasible_sample": False,
-                "fallback_used": False,
-                "status": "not-solved",
-                "decoded": "input-order",
-                "num_samples": 0,
-                "kept_reason": str(exc),
-                "requested_sampler": self._sampler.name,
-            }
-            elapsed = time.perf_counter() - start
-            return RouteResult(tuple(stops), self.name, elapsed, "qubo-position", None, info)
+            name = self._sampler.name
+            return _kept(stops, self.name, start, "qubo-position", name, str(exc))
         self.usage.record(self._sampler.name)
 
         def decode(sample: dict[str, float]) -> tuple[tuple[int, ...] | None, bool]:
