@@ -339,15 +339,15 @@ def test_non_instance_files_in_a_folder_are_listed_and_skipped(
     (folder / "C101.sol").symlink_to(solomon_dir / "C101.sol")
     (folder / "README.txt").write_text("Instances of the Solomon set, from the VRP-REP site.\n")
     (folder / "broken.vrp").write_bytes(b"\x00\x01binary")
-    skipped: list[tuple[Path, str]] = []
-    assert expand_instances([folder], skipped) == [folder / "C101.vrp"]
-    assert sorted(p.name for p, _ in skipped) == ["README.txt", "broken.vrp"]
-
     out = tmp_path / "r.csv"
     argv = ["bench", str(folder), "--solvers", "pyvrp", "--time-limit", "0.3", "--seeds", "1"]
     code, err = _cli([*argv, "--out", str(out), "--quiet"], capsys)
     assert code == 0
     rows = ResultsCSV(out).rows()
-    assert [(r.instance, r.ok) for r in rows] == [("C101", True)]
+    assert [(r.instance, r.ok) for r in rows] == [("C101", True)]  # no failed runs added
     assert err.count("README.txt") == 1 and err.count("broken.vrp") == 1
     assert "skipped 2 file(s) that are not instances" in err
+
+    skipped: list[tuple[Path, str]] = []
+    assert expand_instances([folder], skipped) == [folder / "C101.vrp"]
+    assert sorted(p.name for p, _ in skipped) == ["README.txt", "broken.vrp"]
