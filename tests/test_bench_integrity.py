@@ -315,7 +315,12 @@ def test_cli_binary_out_is_one_line_and_exit_2(
 
 @pytest.mark.parametrize(
     ("router", "match"),
-    [("quantum", "unknown router"), ("cqm:tsptw-nope", "formulation"), ("cqm::anneal", "anneal")],
+    [
+        ("quantum", "unknown router"),
+        ("cqm:tsptw-nope", "formulation"),
+        ("cqm::anneal", "anneal"),
+        ("cqm:tsptw-arrival:highs:x", "name[:formulation[:sampler]]"),
+    ],
 )
 @pytest.mark.solomon
 def test_cli_checks_the_router_before_running_anything(

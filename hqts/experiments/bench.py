@@ -332,12 +332,12 @@ def check_router(text: str) -> None:
     SolverUnavailableError
         For a cloud sampler without a token.
     """
-    name, formulation, sampler = parse_router(text)
-    if (name, formulation, sampler) == ("classical", None, None):
-        return
     from hqts.routing.registry import make_router
 
     try:
+        name, formulation, sampler = parse_router(text)
+        if (name, formulation, sampler) == ("classical", None, None):
+            return
         make_router(router=name, formulation=formulation, sampler=sampler)
     except InputError as exc:
         raise InputError(f"{text!r}: {exc.message}", field="--router") from None
