@@ -257,6 +257,26 @@ def test_bench_cqm_rows_record_formulation_and_sampler(solomon_dir: Path) -> Non
     assert info["fallback_used"] is False and info["fallback_calls"] == 0
 
 
+@pytest.mark.solomon
+def test_a_bench_run_where_leap_never_ran_is_not_counted_as_leap(
+    solomon_dir: Path, fake_leap: type[FakeLeap]
+) -> None:
+    from hqts.experiments.bench import RunSpec, execute, summarize
+
+    fake_leap.mode = "hang"
+    spec = RunSpec(str(solomon_dir / "C101.vrp"), "hqts", 1, 1.5, "cqm:tsptw-arrival:leap")
+    t0 = time.perf_counter()
+    row = execute(spec)
+    assert time.perf_counter() - t0 < 4.0
+    assert "sampler leap never ran" in row.error  # a failed run, not a Leap result
+    assert row.solution and row.distance is not None  # the answer is still on record
+    info = json.loads(row.info)
+    assert info["sampler"] is None and info["kept_calls"] >= 1
+    s = summarize([row])
+    assert s.feasible[("all", "hqts/cqm:tsptw-arrival:leap")] == (0, 1)
+    assert ("all", "hqts/cqm:tsptw-arrival:leap") not in s.mean_gap
+
+
 # --- item 6: the token is in no log record -------------------------------------------------------
 
 

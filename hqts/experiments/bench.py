@@ -420,6 +420,23 @@ def _solve(spec: RunSpec, instance: Any) -> tuple[list[list[int]] | None, float,
     raise SolverUnavailableError(f"unknown solver {spec.solver!r}; choose from {list(SOLVERS)}")
 
 
+def _sampler_never_ran(info: dict[str, Any]) -> str:
+    """An error when the requested sampler solved none of the routes, else ``""``.
+
+    Such a run (Leap unreachable: every call fell back or kept its route) would otherwise
+    be summarised under ``hqts/cqm:...:leap`` although Leap never ran; its row keeps the
+    answer, but as a failed run it is left out of the mean gaps.
+    """
+    requested = info.get("requested_sampler")
+    ran = info.get("sampler_calls") or {}
+    not_run = int(info.get("fallback_calls") or 0) + int(info.get("kept_calls") or 0)
+    if not requested or not not_run or ran.get(requested):
+        return ""
+    why = info.get("fallback_reason") or "unknown"
+    text = f"sampler {requested} never ran ({not_run} calls fell back or kept their route: {why})"
+    return text[:500]
+
+
 def execute(spec: RunSpec) -> RunRow:
     """Do one run in this process and judge it; an exception becomes the row's ``error``.
 
@@ -462,6 +479,7 @@ def execute(spec: RunSpec) -> RunRow:
     row.feasible = report.feasible
     row.solution = format_solution(routes)
     row.gap_pct = gap_pct(row.distance, row.bks) if row.feasible else None
+    row.error = _sampler_never_ran(info)
     return row
 
 
