@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import sys
 import time
 from dataclasses import asdict, dataclass
@@ -29,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hqts.atomic import atomic_write_text
 from hqts.evaluation import evaluate_route
 from hqts.instance_io import read_instance
 from hqts.repair import fix_route
@@ -142,6 +144,15 @@ def print_table(summary: list[dict[str, object]]) -> None:
         print("  ".join(str(s[c]).ljust(w) for c, w in zip(cols, widths, strict=True)))
 
 
+def csv_text(records: list[dict[str, object]]) -> str:
+    """Records (same keys) as CSV text, header first."""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(records[0]))
+    w.writeheader()
+    w.writerows(records)
+    return buf.getvalue()
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0] if __doc__ else None)
     p.add_argument("--solomon", type=Path, default=SOLOMON, help="Solomon .vrp/.sol directory")
@@ -161,15 +172,10 @@ def main(argv: list[str] | None = None) -> int:
         print("no route in the stop range", file=sys.stderr)
         return 0
     args.out.mkdir(parents=True, exist_ok=True)
-    with (args.out / "cqm_routes.csv").open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(asdict(rows[0])))
-        w.writeheader()
-        w.writerows(asdict(r) for r in rows)
+    # Written beside the target and moved onto it: an interrupted run keeps the old file.
+    atomic_write_text(args.out / "cqm_routes.csv", csv_text([asdict(r) for r in rows]))
     summary = summarize(rows)
-    with (args.out / "cqm_routes_summary.csv").open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(summary[0]))
-        w.writeheader()
-        w.writerows(summary)
+    atomic_write_text(args.out / "cqm_routes_summary.csv", csv_text(summary))
     print_table(summary)
     arrival = [r for r in rows if r.model == "cqm/tsptw-arrival/highs"]
     ok = all(r.feasible_after_repair and not r.broke_tw_before_repair and r.cost_le_bks

@@ -20,12 +20,14 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
+from hqts.atomic import atomic_write_text
 from hqts.baselines import get_baseline
 from hqts.experiments.runinfo import write_run_info
 from hqts.generator import generate_instance
@@ -79,14 +81,17 @@ def main(argv: list[str] | None = None) -> int:
         )
         print(rows[-1], flush=True)
     keys = list(rows[0])
-    with open(out / "scaling.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        w.writerows(rows)
+    # Written beside the target and moved onto it: an interrupted run keeps the old file.
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=keys)
+    w.writeheader()
+    w.writerows(rows)
+    atomic_write_text(out / "scaling.csv", buf.getvalue())
     md = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
     md += ["| " + " | ".join(str(r[k]) for k in keys) + " |" for r in rows]
-    (out / "scaling.md").write_text(
-        f"# Scaling (generated mixed/tight instances, seed {args.seed})\n\n" + "\n".join(md) + "\n"
+    atomic_write_text(
+        out / "scaling.md",
+        f"# Scaling (generated mixed/tight instances, seed {args.seed})\n\n" + "\n".join(md) + "\n",
     )
     write_run_info(out, extra={"experiment": "scaling", **vars(args)}, name="run_scaling.json")
     print("\n".join(md))
