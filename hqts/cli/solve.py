@@ -136,14 +136,6 @@ def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: i
     )
 
 
-def router_sampler(router: object) -> str | None:
-    """The configured sampler's name (each call's ``stats.calls`` says what actually ran)."""
-    sampler = getattr(router, "sampler", None)
-    if sampler is None or isinstance(sampler, str):
-        return sampler
-    return getattr(sampler, "name", None)
-
-
 def run(args: argparse.Namespace) -> int:
     """``hqts solve``: SIGTERM (a batch scheduler, ``timeout``) ends the search as Ctrl-C does."""
     with terminate_as_interrupt():
@@ -250,12 +242,15 @@ def _run(args: argparse.Namespace) -> int:
     def write_sol(target: Path) -> None:
         write_solution(target, result.routes, distance)
 
+    from hqts.routing.cqm_router import sampler_report
+
     extra: dict[str, object] = {
         "rounding": instance.rounding,
         "source": str(path),
         "time_limit_s": args.time_limit,
         "formulation": getattr(router, "formulation", None),
-        "sampler": router_sampler(router),
+        # What ran, not what was asked for: a fallback is counted and explained.
+        **sampler_report(router, result.stats.calls),
     }
     doc = result_to_dict(result, bks, gap, extra)
 
