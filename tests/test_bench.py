@@ -19,7 +19,6 @@ from hqts.experiments.bench import (
     family,
     format_solution,
     gap_pct,
-    parse_router,
     parse_solution,
     plan_runs,
     read_bks,
@@ -28,6 +27,7 @@ from hqts.experiments.bench import (
     summarize,
     write_bench_report,
 )
+from hqts.routing.registry import RouterSpec
 
 pytest.importorskip("pyvrp")
 
@@ -60,10 +60,11 @@ def test_gap_formula() -> None:
     assert gap_pct(100.0, None) is None
 
 
-def test_parse_router() -> None:
-    assert parse_router("classical") == ("classical", None, None)
-    assert parse_router("cqm:tsptw-arrival:highs") == ("cqm", "tsptw-arrival", "highs")
-    assert parse_router("qubo::anneal") == ("qubo", None, "anneal")
+def test_router_specs_are_the_registry_s() -> None:
+    assert RouterSpec.parse("classical") == RouterSpec("classical")
+    cqm = RouterSpec("cqm", "tsptw-arrival", "highs")
+    assert RouterSpec.parse("cqm:tsptw-arrival:highs") == cqm
+    assert RouterSpec.parse("qubo::anneal") == RouterSpec("qubo", None, "anneal")
 
 
 @given(st.lists(st.lists(st.integers(1, 500), min_size=1, max_size=8), max_size=6))

@@ -124,11 +124,10 @@ def _replaced(paths: list[Path], write: object) -> None:
 def test_experiment_tables_and_figures_are_replaced(solomon_dir: Path, tmp_path: Path) -> None:
     import warnings
 
-    from hqts.io import read_solution
-
     from hqts.experiments.bench import format_solution
     from hqts.experiments.cvrptw import write_cvrptw_report
     from hqts.experiments.tsptw import write_tsptw_report
+    from hqts.io import read_solution
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

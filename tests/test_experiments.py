@@ -11,19 +11,19 @@ import numpy as np
 import pytest
 
 import hqts
+from hqts.errors import InputError
 from hqts.evaluation import evaluate_route
 from hqts.experiments.bench import RunRow
 from hqts.experiments.cvrptw import PAPER_TABLE_VII, CVRPTWConfig, run_cvrptw, table_vii
 from hqts.experiments.runinfo import collect_run_info, write_run_info
 from hqts.experiments.tsptw import (
-    RouterConfig,
     TSPTWConfig,
-    registry_configs,
     run_tsptw,
     select_routes,
     starting_orders,
 )
 from hqts.io import read_instance, read_solution
+from hqts.routing.registry import RouterSpec, all_specs
 
 
 def _records(path: Path) -> list[dict[str, str]]:
@@ -89,26 +89,27 @@ def test_starting_orders_are_seeded_permutations() -> None:
     assert all(sorted(o) == sorted(route) for o in a)
 
 
-def test_registry_configs_cover_the_issue() -> None:
-    configs = registry_configs()
-    if configs is None:
-        pytest.skip("hqts.routing.registry is not part of this build")
-    labels = {c.label for c in configs}
+def test_all_specs_cover_the_issue() -> None:
+    labels = {c.label for c in all_specs()}
     assert "classical" in labels
     assert {"cqm/tsptw-paper/highs", "cqm/tsptw-arrival/highs", "qubo/anneal"} <= labels
-    assert not any("leap" in x or "qpu" in x for x in labels)  # cloud only when asked
+    assert not any("leap" in x or "qpu" in x or x == "nl/nl" for x in labels)  # cloud if asked
+    assert {"cqm/tsptw-arrival/leap", "qubo/qpu", "nl/nl"} <= {c.label for c in all_specs(True)}
 
 
-def test_router_config_parse() -> None:
-    assert RouterConfig.parse("cqm:tsptw-arrival:highs").label == "cqm/tsptw-arrival/highs"
-    assert RouterConfig.parse("classical") == RouterConfig("classical")
+def test_router_spec_parse_takes_both_separators() -> None:
+    assert RouterSpec.parse("cqm:tsptw-arrival:highs").label == "cqm/tsptw-arrival/highs"
+    slash, colon = RouterSpec.parse("cqm/tsptw-arrival/highs"), RouterSpec.parse("cqm::highs")
+    assert slash.sampler == colon.sampler == "highs" and colon.formulation is None
+    assert RouterSpec.parse("qubo::anneal") == RouterSpec("qubo", None, "anneal")
+    assert RouterSpec.parse("classical") == RouterSpec("classical")
+    with pytest.raises(InputError, match="not of the form"):
+        RouterSpec.parse("a:b:c:d")
 
 
 @pytest.mark.solomon
 def test_tsptw_experiment_small(solomon_dir: Path, tmp_path: Path) -> None:
-    configs: tuple[RouterConfig, ...] = (RouterConfig("classical"),)
-    if registry_configs() is not None:
-        configs += (RouterConfig("cqm", "tsptw-arrival", "highs"),)
+    configs = (RouterSpec("classical"), RouterSpec("cqm", "tsptw-arrival", "highs"))
     cfg = TSPTWConfig(
         solomon_dir,
         instances=("C102",),

@@ -553,12 +553,13 @@ def _instance_dir(tmp_path: Path) -> tuple[Path, str]:
 
 
 def test_experiment_without_a_solve_shows_the_local_validation(tmp_path: Path) -> None:
-    from hqts.experiments.tsptw import RouterConfig, TSPTWConfig, run_tsptw
+    from hqts.experiments.tsptw import TSPTWConfig, run_tsptw
+    from hqts.routing.registry import RouterSpec
 
     folder, name = _instance_dir(tmp_path)
     cfg = TSPTWConfig(
         folder, instances=(name,), sizes=(2, 4), max_stops=4, orders=3, repeats=0,
-        configs=(RouterConfig("classical"),),
+        configs=(RouterSpec("classical"),),
     )  # fmt: skip
     out = run_tsptw(cfg, tmp_path / "out")
     assert out.nl_csv is not None
@@ -574,13 +575,14 @@ def test_experiment_without_a_solve_shows_the_local_validation(tmp_path: Path) -
 def test_experiment_with_mocked_cloud_shows_the_solve(
     fake_nl: type[FakeNL], tmp_path: Path
 ) -> None:
-    from hqts.experiments.tsptw import RouterConfig, TSPTWConfig, run_tsptw
+    from hqts.experiments.tsptw import TSPTWConfig, run_tsptw
+    from hqts.routing.registry import RouterSpec
 
     folder, name = _instance_dir(tmp_path)
-    exact = RouterConfig("cqm", "tsptw-arrival", "highs")
+    exact = RouterSpec("cqm", "tsptw-arrival", "highs")
     cfg = TSPTWConfig(
         folder, instances=(name,), sizes=(2, 4), max_stops=4, orders=2, repeats=0,
-        time_limit_s=30.0, configs=(exact, RouterConfig("nl", None, "nl")),
+        time_limit_s=30.0, configs=(exact, RouterSpec("nl", None, "nl")),
     )  # fmt: skip
     out = run_tsptw(cfg, tmp_path / "out")
     rows = _csv(out.results_csv)

@@ -116,7 +116,8 @@ def _instance_dir(path: Path) -> Path:
 
 def run_tsptw_cmd(args: argparse.Namespace) -> int:
     from hqts.experiments.runinfo import write_run_info
-    from hqts.experiments.tsptw import RouterConfig, TSPTWConfig, config_dict, run_tsptw
+    from hqts.experiments.tsptw import TSPTWConfig, config_dict, run_tsptw
+    from hqts.routing.registry import RouterSpec
 
     try:
         sizes = tuple(int(s) for s in parse_list(args.sizes, "--sizes"))
@@ -125,13 +126,13 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
     configs = None
     if args.routers:
         try:
-            configs = tuple(RouterConfig.parse(r) for r in parse_list(args.routers, "--routers"))
-        except ValueError as exc:
-            raise InputError(str(exc), field="--routers") from None
-        if any(c.router == "nl" for c in configs):
+            configs = tuple(RouterSpec.parse(r) for r in parse_list(args.routers, "--routers"))
+        except InputError as exc:
+            raise InputError(exc.message, field="--routers") from None
+        if any(c.needs_cloud for c in configs):
             from hqts.cqm.samplers.cloud import require_token
 
-            require_token()  # the nl router needs Leap: fail now, not in every row
+            require_token()  # the cloud needs a token: fail now, not in every row
     if args.repeats < 0:
         raise InputError("must be >= 0", field="--repeats")
     config = TSPTWConfig(

@@ -23,7 +23,6 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Literal
 
 import dimod
 import numpy as np
@@ -31,11 +30,11 @@ from numpy.typing import NDArray
 
 from hqts.errors import InputError
 from hqts.instance import Instance
+from hqts.routing.registry import FORMULATIONS, Formulation
 from hqts.tolerances import FEASIBILITY_TOL
 
-Formulation = Literal["tsptw-paper", "tsptw-corrected", "tsptw-arrival"]
 #: The TSPTW formulations :func:`build_tsptw_cqm` knows.
-TSPTW_FORMULATIONS: tuple[Formulation, ...] = ("tsptw-paper", "tsptw-corrected", "tsptw-arrival")
+TSPTW_FORMULATIONS: tuple[Formulation, ...] = FORMULATIONS
 #: Every model of this module, ``cvrptw`` included (for ``hqts cqm export``).
 MODELS: tuple[str, ...] = (*TSPTW_FORMULATIONS, "cvrptw")
 

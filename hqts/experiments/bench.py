@@ -308,15 +308,6 @@ def gap_pct(distance: float | None, bks: float | None) -> float | None:
     return 100.0 * (distance - bks) / bks
 
 
-def parse_router(text: str) -> tuple[str, str | None, str | None]:
-    """``"cqm:tsptw-arrival:highs"`` -> ``("cqm", "tsptw-arrival", "highs")``."""
-    parts = [p.strip() or None for p in text.split(":")]
-    if not parts or parts[0] is None or len(parts) > 3:
-        raise InputError(f"router {text!r} is not of the form name[:formulation[:sampler]]")
-    parts += [None] * (3 - len(parts))
-    return str(parts[0]), parts[1], parts[2]
-
-
 def check_router(text: str) -> None:
     """Fail before a sweep on a router that cannot be built, not once per run.
 
@@ -331,16 +322,14 @@ def check_router(text: str) -> None:
     SolverUnavailableError
         For a cloud sampler without a token.
     """
-    from hqts.routing.registry import make_router
+    from hqts.routing.registry import RouterSpec
 
     try:
-        name, formulation, sampler = parse_router(text)
-        if (name, formulation, sampler) == ("classical", None, None):
-            return
-        make_router(router=name, formulation=formulation, sampler=sampler)
+        spec = RouterSpec.parse(text)
+        spec.build()
     except InputError as exc:
         raise InputError(f"{text!r}: {exc.message}", field="--router") from None
-    if sampler in ("leap", "qpu", "nl") or name == "nl":
+    if spec.needs_cloud:
         from hqts.cqm.samplers.cloud import require_token
 
         require_token()  # the cloud needs a token: fail before the sweep, not in every row
@@ -377,15 +366,11 @@ def check_solvers(solvers: Iterable[str]) -> None:
 def _solve(spec: RunSpec, instance: Any) -> tuple[list[list[int]] | None, float, dict[str, Any]]:
     """Run the solver of ``spec``; returns (routes or None, runtime, info)."""
     if spec.solver == "hqts":
-        from hqts.solver import solve  # the lead's solver; imported late on purpose
+        from hqts.routing.registry import RouterSpec
+        from hqts.solver import solve
         from hqts.stop import MaxRuntime
 
-        router = None
-        name, formulation, sampler = parse_router(spec.router or "classical")
-        if (name, formulation, sampler) != ("classical", None, None):
-            from hqts.routing.registry import make_router
-
-            router = make_router(router=name, formulation=formulation, sampler=sampler)
+        router = RouterSpec.parse(spec.router or "classical").build()
         t0 = time.perf_counter()
         res = solve(instance, MaxRuntime(spec.time_limit), seed=spec.seed, router=router)
         runtime = time.perf_counter() - t0

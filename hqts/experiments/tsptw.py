@@ -47,6 +47,7 @@ from hqts.experiments.bench import (
 )
 from hqts.experiments.tsptw_nl import validation_rows as nl_validation_rows
 from hqts.instance import Instance
+from hqts.routing.registry import RouterSpec, all_specs
 
 logger = logging.getLogger(__name__)
 
@@ -87,49 +88,6 @@ RESULT_FIELDS = (
     "solve_time_s",
     "route",
     "error",
-)
-
-
-@dataclass(frozen=True)
-class RouterConfig:
-    """One router, model and sampler combination.
-
-    Attributes
-    ----------
-    router
-        ``"classical"``, ``"cqm"``, ``"qubo"``, ...
-    formulation
-        The model (``"tsptw-paper"``, ``"tsptw-corrected"``, ``"tsptw-arrival"``) or ``None``.
-    sampler
-        What solves it (``"highs"``, ``"anneal"``, ...) or ``None``.
-    """
-
-    router: str
-    formulation: str | None = None
-    sampler: str | None = None
-
-    @classmethod
-    def parse(cls, text: str) -> RouterConfig:
-        """``"cqm:tsptw-arrival:highs"`` (or ``cqm/tsptw-arrival/highs``) -> RouterConfig."""
-        parts = [p.strip() or None for p in text.replace("/", ":").split(":")]
-        if not parts or parts[0] is None or len(parts) > 3:
-            raise ValueError(f"{text!r} is not of the form router[:formulation[:sampler]]")
-        parts += [None] * (3 - len(parts))
-        return cls(str(parts[0]), parts[1], parts[2])
-
-    @property
-    def label(self) -> str:
-        """``cqm/tsptw-arrival/highs``."""
-        return "/".join(p for p in (self.router, self.formulation, self.sampler) if p)
-
-
-#: The configurations of the issue, used when the registry gives no list.
-DEFAULT_CONFIGS = (
-    RouterConfig("classical"),
-    RouterConfig("cqm", "tsptw-paper", "highs"),
-    RouterConfig("cqm", "tsptw-corrected", "highs"),
-    RouterConfig("cqm", "tsptw-arrival", "highs"),
-    RouterConfig("qubo", None, "anneal"),
 )
 
 
@@ -199,7 +157,7 @@ class TSPTWConfig:
     time_limit_s: float = 10.0
     repeats: int = 3
     seed: int = 0
-    configs: tuple[RouterConfig, ...] | None = None
+    configs: tuple[RouterSpec, ...] | None = None
     cloud: bool = False
     nl_validation: bool = True
 
@@ -217,76 +175,16 @@ class TSPTWConfig:
 # ----------------------------------------------------------------------------- routers
 
 
-#: Samplers that need a cloud account; used only when asked for (``cloud=True``).
-CLOUD_SAMPLERS = ("leap", "qpu", "nl")
-
-
-def registry_configs(cloud: bool = False) -> list[RouterConfig] | None:
-    """Every router, formulation and sampler combination of :mod:`hqts.routing.registry`.
-
-    Parameters
-    ----------
-    cloud
-        Include the samplers that run on D-Wave's cloud (:data:`CLOUD_SAMPLERS`).
-
-    Returns
-    -------
-    list of RouterConfig, or None
-        ``None`` when the registry is not part of this build.
-    """
-    try:
-        from hqts.routing import registry
-    except ImportError:
-        return None
-    routers = getattr(registry, "ROUTERS", ())
-    samplers: dict[str, tuple[str, ...]] = getattr(registry, "ROUTER_SAMPLERS", {})
-    formulations = getattr(registry, "FORMULATIONS", ())
-    out: list[RouterConfig] = []
-    for name in routers:
-        usable = [s for s in samplers.get(name, ()) if cloud or s not in CLOUD_SAMPLERS]
-        if not samplers.get(name):
-            out.append(RouterConfig(name))
-            continue
-        for sampler in usable:
-            if name == "cqm":
-                out.extend(RouterConfig(name, f, sampler) for f in formulations)
-            else:
-                out.append(RouterConfig(name, None, sampler))
-    return out
-
-
-def make_router(config: RouterConfig) -> Any:
-    """Build the router of a configuration (:func:`hqts.routing.registry.make_router`).
-
-    Raises
-    ------
-    SolverUnavailableError
-        When the configuration cannot run here.
-    """
-    try:
-        from hqts.routing.registry import make_router as registry_make_router
-    except ImportError:
-        if config.router == "classical":
-            from hqts.routing.classical import ClassicalRouter
-
-            return ClassicalRouter()
-        raise SolverUnavailableError(
-            f"{config.label}: hqts.routing.registry is not part of this build"
-        ) from None
-    return registry_make_router(
-        router=config.router, formulation=config.formulation, sampler=config.sampler
-    )
-
 
 def available_routers(
-    configs: Iterable[RouterConfig] | None = None, cloud: bool = False
-) -> tuple[list[tuple[RouterConfig, Any]], list[tuple[RouterConfig, str]]]:
+    configs: Iterable[RouterSpec] | None = None, cloud: bool = False
+) -> tuple[list[tuple[RouterSpec, Any]], list[tuple[RouterSpec, str]]]:
     """The routers that can be built here, and why the others cannot.
 
     Parameters
     ----------
     configs
-        Configurations to try; default the registry's list, else :data:`DEFAULT_CONFIGS`.
+        Configurations to try; default every one of :func:`hqts.routing.registry.all_specs`.
     cloud
         With the default list: include the cloud samplers.
 
@@ -295,14 +193,12 @@ def available_routers(
     (usable, unavailable)
         ``(config, router)`` pairs, and ``(config, reason)`` pairs.
     """
-    wanted = (
-        list(configs) if configs is not None else registry_configs(cloud) or list(DEFAULT_CONFIGS)
-    )
-    usable: list[tuple[RouterConfig, Any]] = []
-    missing: list[tuple[RouterConfig, str]] = []
+    wanted = list(configs) if configs is not None else all_specs(cloud)
+    usable: list[tuple[RouterSpec, Any]] = []
+    missing: list[tuple[RouterSpec, str]] = []
     for cfg in dict.fromkeys(wanted):
         try:
-            usable.append((cfg, make_router(cfg)))
+            usable.append((cfg, cfg.build()))
         except (HQTSError, ImportError, ValueError, KeyError, TypeError) as exc:
             logger.info("router %s unavailable: %s", cfg.label, exc)
             missing.append((cfg, f"{type(exc).__name__}: {exc}"))
@@ -544,7 +440,7 @@ def _has_dwave_optimization() -> bool:
     return True
 
 
-def _base(t: TestRoute, kind: str, order: int, repeat: int, cfg: RouterConfig) -> dict[str, Any]:
+def _base(t: TestRoute, kind: str, order: int, repeat: int, cfg: RouterSpec) -> dict[str, Any]:
     return {
         "kind": kind,
         "instance": t.instance,

@@ -1,18 +1,24 @@
 """Routers by name, with the valid combinations of formulation and sampler.
 
-``make_router`` is what the CLI and the experiments call; the tuples below are the argparse
-choices.
+This is the one list of router, formulation and sampler names, and the one parser of router
+specs such as ``cqm:tsptw-arrival:highs`` (:class:`RouterSpec`). :func:`make_router` is what
+the CLI and the experiments call; the tuples below are the argparse choices.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, get_args
 
 from hqts.errors import InputError
 from hqts.routing.protocol import Router
 
 #: Router names.
 ROUTERS: tuple[str, ...] = ("classical", "cqm", "qubo", "nl")
-#: Formulations of the ``cqm`` router (paper §III-A).
-FORMULATIONS: tuple[str, ...] = ("tsptw-paper", "tsptw-corrected", "tsptw-arrival")
+#: A TSPTW formulation of the ``cqm`` router (paper §III-A; ``hqts.cqm.models``).
+Formulation = Literal["tsptw-paper", "tsptw-corrected", "tsptw-arrival"]
+#: Formulations of the ``cqm`` router, in the paper's order.
+FORMULATIONS: tuple[Formulation, ...] = get_args(Formulation)
 #: Every sampler name; which router takes which is in :data:`ROUTER_SAMPLERS`.
 SAMPLERS: tuple[str, ...] = ("highs", "leap", "anneal", "qpu", "nl")
 #: Samplers accepted per router, the first being the default.
@@ -26,6 +32,69 @@ ROUTER_SAMPLERS: dict[str, tuple[str, ...]] = {
 FALLBACKS: tuple[str, ...] = ("highs",)
 #: Routers that take a fallback sampler.
 FALLBACK_ROUTERS: tuple[str, ...] = ("cqm", "nl")
+#: Samplers that run in D-Wave's cloud (they need a token).
+CLOUD_SAMPLERS: tuple[str, ...] = ("leap", "qpu", "nl")
+
+
+@dataclass(frozen=True)
+class RouterSpec:
+    """A router by name: router, formulation and sampler (``None``: the router's default).
+
+    Written ``name[:formulation[:sampler]]`` or with ``/``: ``cqm:tsptw-arrival:highs``,
+    ``qubo::anneal``, ``cqm/tsptw-paper/highs``, ``classical``.
+    """
+
+    router: str
+    formulation: str | None = None
+    sampler: str | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> RouterSpec:
+        """Read a spec; the names themselves are checked by :meth:`build`.
+
+        Raises
+        ------
+        InputError
+            When ``text`` is not of the form ``name[:formulation[:sampler]]``.
+        """
+        parts = [p.strip() or None for p in text.replace("/", ":").split(":")]
+        if not parts or parts[0] is None or len(parts) > 3:
+            raise InputError(f"router {text!r} is not of the form name[:formulation[:sampler]]")
+        parts += [None] * (3 - len(parts))
+        return cls(str(parts[0]), parts[1], parts[2])
+
+    @property
+    def label(self) -> str:
+        """``cqm/tsptw-arrival/highs``: the names that were given, joined by ``/``."""
+        return "/".join(p for p in (self.router, self.formulation, self.sampler) if p)
+
+    @property
+    def needs_cloud(self) -> bool:
+        """Whether the sampler it runs (given or default) is a cloud one."""
+        default = ROUTER_SAMPLERS.get(self.router, (None,))[:1]
+        sampler = self.sampler or (default[0] if default else None)
+        return sampler in CLOUD_SAMPLERS
+
+    def build(self, fallback: str | None = None, time_limit_s: float | None = None) -> Router:
+        """:func:`make_router` of this spec."""
+        return make_router(self.router, self.formulation, self.sampler, fallback, time_limit_s)
+
+
+def all_specs(cloud: bool = False) -> list[RouterSpec]:
+    """Every router, formulation and sampler combination (cloud samplers only if ``cloud``)."""
+    out: list[RouterSpec] = []
+    for name in ROUTERS:
+        samplers = ROUTER_SAMPLERS[name]
+        if not samplers:
+            out.append(RouterSpec(name))
+        for sampler in samplers:
+            if sampler in CLOUD_SAMPLERS and not cloud:
+                continue
+            if name == "cqm":
+                out.extend(RouterSpec(name, f, sampler) for f in FORMULATIONS)
+            else:
+                out.append(RouterSpec(name, None, sampler))
+    return out
 
 
 def make_router(
@@ -78,7 +147,7 @@ def make_router(
         )
     if formulation is not None and router != "cqm":
         raise InputError(
-            f"--formulation is for the cqm router only; the {router} router takes none "
+            f"a formulation is for the cqm router only; the {router} router takes none "
             f"(got {formulation!r})"
         )
     if fallback is not None:
