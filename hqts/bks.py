@@ -1,4 +1,9 @@
-"""Best-known solutions and gaps."""
+"""Best-known solutions and gaps: one lookup and one gap formula for ``solve`` and ``bench``.
+
+The best-known solution (BKS) of ``X.vrp`` is the ``X.sol`` beside it: its ``Cost`` line,
+or, when it has none, the distance of its routes as the checker computes it under the
+DIMACS convention.
+"""
 
 from __future__ import annotations
 
@@ -44,17 +49,37 @@ def find_bks(instance_path: str | Path | None, bks: str | float | None = None) -
         return value
     if instance_path is None:
         return None
-    sibling = Path(instance_path).with_suffix(".sol")
-    if sibling.is_file():
-        try:
-            return read_solution(sibling).cost
-        except InputError:
-            return None
-    return None
+    return _sibling_bks(Path(instance_path))
 
 
-def gap_pct(distance: float, bks: float | None) -> float | None:
-    """``100 (distance - BKS) / BKS``, or ``None`` when the BKS is unknown."""
+def bks_path(instance_path: str | Path) -> Path:
+    """Where the best-known solution of an instance is looked for: ``X.sol`` beside ``X``."""
+    return Path(instance_path).with_suffix(".sol")
+
+
+def _sibling_bks(instance_path: Path) -> float | None:
+    """The BKS from the ``.sol`` beside the instance; ``None`` when absent or unreadable."""
+    from hqts.evaluation import check_solution, round_cost
+    from hqts.io import read_instance
+
+    sibling = bks_path(instance_path)
+    if not sibling.is_file():
+        return None
+    try:
+        sol = read_solution(sibling)
+        if sol.cost is not None:
+            return float(sol.cost)
+        instance = read_instance(instance_path, "dimacs")
+        report = check_solution(instance, sol.routes)
+    except InputError:
+        return None
+    return round_cost(instance, report.distance) if report.feasible else None
+
+
+def gap_pct(distance: float | None, bks: float | None) -> float | None:
+    """``100 (distance - BKS) / BKS``, or ``None`` when either is unknown (or not finite)."""
+    if distance is None or not math.isfinite(distance):
+        return None
     if bks is None or not (math.isfinite(bks) and bks > 0):
         return None
     return 100.0 * (distance - bks) / bks

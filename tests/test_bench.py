@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from hqts.bks import find_bks, gap_pct
 from hqts.experiments.bench import (
     CSV_FIELDS,
     ResultsCSV,
@@ -18,10 +19,8 @@ from hqts.experiments.bench import (
     SweepProgress,
     family,
     format_solution,
-    gap_pct,
     parse_solution,
     plan_runs,
-    read_bks,
     run_isolated,
     run_sweep,
     summarize,
@@ -95,8 +94,8 @@ def test_row_csv_round_trip(row: RunRow) -> None:
 
 @pytest.mark.solomon
 def test_bks_from_the_sol_beside(c101_path: Path, tmp_path: Path) -> None:
-    assert read_bks(c101_path) == pytest.approx(827.3)
-    assert read_bks(tmp_path / "none.vrp") is None
+    assert find_bks(c101_path) == pytest.approx(827.3)
+    assert find_bks(tmp_path / "none.vrp") is None
 
 
 @pytest.mark.solomon

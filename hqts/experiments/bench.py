@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from hqts.atomic import atomic_path, atomic_write_text
+from hqts.bks import find_bks, gap_pct
 from hqts.errors import InputError, SolverUnavailableError
 
 logger = logging.getLogger(__name__)
@@ -278,36 +279,6 @@ def family(name: str) -> str:
     return m.group(1) + m.group(2) if m else "other"
 
 
-def bks_path(instance_path: str | Path) -> Path:
-    """The best-known solution file of an instance: same stem, ``.sol``."""
-    return Path(instance_path).with_suffix(".sol")
-
-
-def read_bks(instance_path: str | Path) -> float | None:
-    """The best-known distance beside an instance, or ``None`` when there is no ``.sol``.
-
-    The ``Cost`` line is used; a file without one is re-evaluated by the checker.
-    """
-    path = bks_path(instance_path)
-    if not path.exists():
-        return None
-    from hqts.evaluation import check_solution, round_cost
-    from hqts.io import read_instance, read_solution
-
-    sol = read_solution(path)
-    if sol.cost is not None:
-        return float(sol.cost)
-    instance = read_instance(instance_path, "dimacs")
-    return round_cost(instance, check_solution(instance, sol.routes).distance)
-
-
-def gap_pct(distance: float | None, bks: float | None) -> float | None:
-    """``100 (distance - bks) / bks``, or ``None`` when either is unknown."""
-    if distance is None or bks is None or not math.isfinite(distance) or bks <= 0:
-        return None
-    return 100.0 * (distance - bks) / bks
-
-
 def check_router(text: str) -> None:
     """Fail before a sweep on a router that cannot be built, not once per run.
 
@@ -440,7 +411,7 @@ def execute(spec: RunSpec) -> RunRow:
 
     row = RunRow(spec.name, spec.solver, spec.router, spec.seed, spec.time_limit)
     try:
-        row.bks = read_bks(spec.instance)
+        row.bks = find_bks(spec.instance)
     except Exception as exc:  # noqa: BLE001 - a bad .sol must not stop the run
         logger.warning("%s: cannot read the BKS: %s", spec.name, exc)
     t0 = time.perf_counter()
@@ -500,7 +471,7 @@ def run_isolated(spec: RunSpec, timeout_s: float | None = None) -> RunRow:
         row.runtime_s = time.perf_counter() - t0
         row.error = f"timed out: killed after {timeout_s:g} s (limit {spec.time_limit:g} s)"
         try:
-            row.bks = read_bks(spec.instance)
+            row.bks = find_bks(spec.instance)
         except Exception:  # noqa: BLE001
             pass
         return row
