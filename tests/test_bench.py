@@ -11,21 +11,19 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from hqts.bks import find_bks, gap_pct
-from hqts.experiments.bench import (
+from hqts.experiments.reports import summarize, write_bench_report
+from hqts.experiments.results import ResultsCSV
+from hqts.experiments.runs import (
     CSV_FIELDS,
-    ResultsCSV,
     RunRow,
     RunSpec,
     SweepProgress,
     family,
     format_solution,
     parse_solution,
-    plan_runs,
     run_isolated,
-    run_sweep,
-    summarize,
-    write_bench_report,
 )
+from hqts.experiments.sweep import plan_runs, run_sweep
 from hqts.routing.registry import RouterSpec
 
 pytest.importorskip("pyvrp")
@@ -194,7 +192,7 @@ def test_dask_local_cluster(c101_path: Path, tmp_path: Path) -> None:
 @pytest.mark.solomon
 def test_hqts_runs_in_the_bench(c101_path: Path) -> None:
     pytest.importorskip("hqts.solver")
-    from hqts.experiments.bench import execute
+    from hqts.experiments.runs import execute
 
     row = execute(RunSpec(str(c101_path), "hqts", 1, 1.0, "classical"))
     assert row.ok, row.error

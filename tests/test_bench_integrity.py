@@ -16,16 +16,11 @@ from pathlib import Path
 import pytest
 
 from hqts.errors import InputError
-from hqts.experiments.bench import (
-    CSV_FIELDS,
-    ResultsCSV,
-    RunRow,
-    RunSpec,
-    expand_instances,
-    run_sweep,
-    write_bench_report,
-)
+from hqts.experiments.reports import write_bench_report
+from hqts.experiments.results import ResultsCSV
 from hqts.experiments.runinfo import write_run_info
+from hqts.experiments.runs import CSV_FIELDS, RunRow, RunSpec
+from hqts.experiments.sweep import expand_instances, run_sweep
 
 HEADER = ",".join(CSV_FIELDS) + "\n"
 
@@ -124,8 +119,8 @@ def _replaced(paths: list[Path], write: object) -> None:
 def test_experiment_tables_and_figures_are_replaced(solomon_dir: Path, tmp_path: Path) -> None:
     import warnings
 
-    from hqts.experiments.bench import format_solution
     from hqts.experiments.cvrptw import write_cvrptw_report
+    from hqts.experiments.runs import format_solution
     from hqts.experiments.tsptw import write_tsptw_report
     from hqts.io import read_solution
 

@@ -247,7 +247,7 @@ def test_solve_without_fallback_keeps_routes_and_holds_the_time_limit(
 
 @pytest.mark.solomon
 def test_bench_cqm_rows_record_formulation_and_sampler(solomon_dir: Path) -> None:
-    from hqts.experiments.bench import RunSpec, execute
+    from hqts.experiments.runs import RunSpec, execute
 
     row = execute(RunSpec(str(solomon_dir / "C101.vrp"), "hqts", 1, 1.0, "cqm:tsptw-arrival"))
     assert row.ok, row.error
@@ -261,7 +261,8 @@ def test_bench_cqm_rows_record_formulation_and_sampler(solomon_dir: Path) -> Non
 def test_a_bench_run_where_leap_never_ran_is_not_counted_as_leap(
     solomon_dir: Path, fake_leap: type[FakeLeap]
 ) -> None:
-    from hqts.experiments.bench import RunSpec, execute, summarize
+    from hqts.experiments.reports import summarize
+    from hqts.experiments.runs import RunSpec, execute
 
     fake_leap.mode = "hang"
     spec = RunSpec(str(solomon_dir / "C101.vrp"), "hqts", 1, 1.5, "cqm:tsptw-arrival:leap")

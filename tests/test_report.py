@@ -301,7 +301,8 @@ def test_report_rejects_an_instance_the_routes_do_not_fit(
 
 
 def _bench_csv(tmp_path: Path) -> Path:
-    from hqts.experiments.bench import ResultsCSV, RunRow
+    from hqts.experiments.results import ResultsCSV
+    from hqts.experiments.runs import RunRow
 
     store = ResultsCSV(tmp_path / "bench.csv")
     runs = [

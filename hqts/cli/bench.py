@@ -137,7 +137,7 @@ def register(subparsers: Any) -> None:
 def sweep_progress(
     quiet: bool, description: str = "runs"
 ) -> Iterator[Callable[[Any], None] | None]:
-    """A rich progress bar fed by :class:`hqts.experiments.bench.SweepProgress` updates.
+    """A rich progress bar fed by :class:`hqts.experiments.SweepProgress` updates.
 
     Yields ``None`` (no bar) when ``quiet`` or when stderr is not a terminal.
     """
@@ -186,7 +186,7 @@ def sweep_progress(
 
 
 def print_summary(summary: Any, title: str) -> None:
-    """Print a :class:`hqts.experiments.bench.Summary` as a rich table."""
+    """Print a :class:`hqts.experiments.Summary` as a rich table."""
     from rich.console import Console
     from rich.table import Table
 
@@ -243,7 +243,7 @@ def report_skipped(skipped: Sequence[tuple[Path, str]]) -> None:
 def check_out(out: Path) -> None:
     """Refuse, before any run, a ``--out`` that cannot take bench rows."""
     from hqts.atomic import check_writable
-    from hqts.experiments.bench import ResultsCSV
+    from hqts.experiments.results import ResultsCSV
 
     if out.suffix.lower() != ".csv":
         raise InputError("must end in .csv", out, field="--out")
@@ -255,15 +255,10 @@ def check_out(out: Path) -> None:
 
 
 def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
-    from hqts.experiments.bench import (
-        check_router,
-        check_solvers,
-        expand_instances,
-        plan_runs,
-        run_sweep,
-        write_bench_report,
-    )
+    from hqts.experiments.reports import write_bench_report
     from hqts.experiments.runinfo import write_run_info
+    from hqts.experiments.runs import check_router, check_solvers
+    from hqts.experiments.sweep import expand_instances, plan_runs, run_sweep
 
     solvers = parse_list(args.solvers, "--solvers")
     routers = parse_list(args.router, "--router")

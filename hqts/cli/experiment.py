@@ -185,9 +185,9 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
 
 
 def run_cvrptw_cmd(args: argparse.Namespace) -> int:
-    from hqts.experiments.bench import check_router, check_solvers
     from hqts.experiments.cvrptw import CVRPTWConfig, run_cvrptw
     from hqts.experiments.runinfo import write_run_info
+    from hqts.experiments.runs import check_router, check_solvers
 
     solvers = tuple(parse_list(args.solvers, "--solvers"))
     routers = tuple(parse_list(args.routers, "--routers"))

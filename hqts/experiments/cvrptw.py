@@ -3,7 +3,7 @@
 Table VII (mean distance and gap per solver, beside the paper's own OR-Tools and HQTS
 columns), Fig. 4 (gap per instance and solver, grouped bars) and Fig. 5 (the best HQTS routes
 of each instance, six panels). The runs go through the benchmark harness
-(:mod:`hqts.experiments.bench`): same time limit and seeds for every solver, one process per
+(:mod:`hqts.experiments.sweep`): same time limit and seeds for every solver, one process per
 run, a resumable CSV.
 """
 
@@ -17,17 +17,10 @@ from pathlib import Path
 from typing import Any
 
 from hqts.atomic import atomic_write_text
-from hqts.experiments.bench import (
-    ProgressCallback,
-    ResultsCSV,
-    RunRow,
-    markdown_table,
-    order_labels,
-    plan_runs,
-    run_sweep,
-    save_figure,
-    write_csv,
-)
+from hqts.experiments.reports import markdown_table, order_labels, save_figure, write_csv
+from hqts.experiments.results import ResultsCSV
+from hqts.experiments.runs import ProgressCallback, RunRow
+from hqts.experiments.sweep import plan_runs, run_sweep
 
 logger = logging.getLogger(__name__)
 
@@ -136,7 +129,7 @@ def run_cvrptw(
     out_dir
         Output folder; the runs go to ``cvrptw_results.csv`` there.
     jobs, scheduler, progress, retry_errors, timeout_s
-        As for :func:`hqts.experiments.bench.run_sweep`.
+        As for :func:`hqts.experiments.run_sweep`.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

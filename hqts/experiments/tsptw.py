@@ -38,13 +38,8 @@ import numpy as np
 from hqts.atomic import atomic_write_text
 from hqts.errors import HQTSError, SolverUnavailableError
 from hqts.evaluation import evaluate_route, round_cost
-from hqts.experiments.bench import (
-    append_record,
-    markdown_table,
-    read_records,
-    save_figure,
-    write_csv,
-)
+from hqts.experiments.reports import markdown_table, save_figure, write_csv
+from hqts.experiments.results import append_record, read_records
 from hqts.experiments.tsptw_nl import validation_rows as nl_validation_rows
 from hqts.instance import Instance
 from hqts.routing.registry import RouterSpec, all_specs

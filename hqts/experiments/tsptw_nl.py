@@ -160,7 +160,7 @@ def markdown_lines(
     valid: Sequence[dict[str, Any]], solved: Sequence[dict[str, object]]
 ) -> list[str]:
     """The NL section of ``tsptw_tables.md``."""
-    from hqts.experiments.bench import markdown_table
+    from hqts.experiments.reports import markdown_table
 
     lines = [
         "## NL model (list variable, `hqts.nl.models.build_tsptw_nl`)\n",

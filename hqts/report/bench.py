@@ -58,7 +58,7 @@ def _mean(values: Sequence[float]) -> float | None:
 
 
 def cells(rows: Sequence[Any]) -> dict[tuple[str, str], Cell]:
-    """``(instance, solver label) -> Cell`` from :class:`hqts.experiments.bench.RunRow` s."""
+    """``(instance, solver label) -> Cell`` from :class:`hqts.experiments.RunRow` s."""
     groups: dict[tuple[str, str], list[Any]] = {}
     for r in rows:
         groups.setdefault((r.instance, r.label), []).append(r)
@@ -222,7 +222,7 @@ def instance_table(
     bks: dict[str, float | None],
 ) -> str:
     """Per instance: gap, routes and runtime per solver; the best solver's cells marked."""
-    from hqts.experiments.bench import family
+    from hqts.experiments.runs import family
 
     head = ["instance", "family", "BKS"]
     for s in solvers:
@@ -276,7 +276,8 @@ def bench_report_html(csv_path: str | Path) -> str:
     str
         The page.
     """
-    from hqts.experiments.bench import ResultsCSV, order_labels, summarize
+    from hqts.experiments.reports import order_labels, summarize
+    from hqts.experiments.results import ResultsCSV
 
     path = Path(csv_path)
     rows = ResultsCSV(path).latest()

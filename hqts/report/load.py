@@ -16,7 +16,7 @@ from typing import Any, Literal
 from hqts.errors import InputError
 from hqts.instance import Instance, Rounding
 
-#: Columns a bench CSV must have (the first twelve of ``hqts.experiments.bench.CSV_FIELDS``).
+#: Columns a bench CSV must have (the first twelve of ``hqts.experiments.CSV_FIELDS``).
 BENCH_COLUMNS = (
     "instance",
     "solver",

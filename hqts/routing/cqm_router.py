@@ -151,7 +151,7 @@ def sampler_report(router: object, calls: Sequence[dict[str, object]]) -> dict[s
     counts: dict[str, int] = {}
     for c in calls:
         name = c.get("sampler")
-        if isinstance(name, str) and not c.get("cache_hit"):
+        if isinstance(name, str):
             counts[name] = counts.get(name, 0) + 1
     ranked = sorted(counts, key=lambda s: (-counts[s], s))
     usage = getattr(router, "usage", None)

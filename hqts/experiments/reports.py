@@ -1,0 +1,217 @@
+"""Reports of a sweep: mean gap per family and solver, per-instance tables, the family
+plot, and the table helpers the paper experiments share (Markdown, CSV, figures), all
+written atomically.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import logging
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hqts.atomic import atomic_path, atomic_write_text
+from hqts.experiments.results import ResultsCSV
+from hqts.experiments.runs import FAMILIES, RunRow, family
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class Summary:
+    """Mean gap per family and solver.
+
+    Attributes
+    ----------
+    solvers
+        Solver labels in column order.
+    families
+        Family names in row order (``all`` last).
+    mean_gap
+        ``(family, solver) -> mean gap_pct`` over feasible runs (missing when none).
+    feasible
+        ``(family, solver) -> (feasible runs, runs)``.
+    """
+
+    solvers: list[str]
+    families: list[str]
+    mean_gap: dict[tuple[str, str], float] = field(default_factory=dict)
+    feasible: dict[tuple[str, str], tuple[int, int]] = field(default_factory=dict)
+
+    def cell(self, fam: str, solver: str) -> str:
+        """Table cell text: ``"2.35 (3/3)"``."""
+        ok, n = self.feasible.get((fam, solver), (0, 0))
+        if n == 0:
+            return ""
+        gap = self.mean_gap.get((fam, solver))
+        text = "-" if gap is None else f"{gap:.2f}"
+        return f"{text} ({ok}/{n})"
+
+    def markdown(self) -> str:
+        """The summary as a Markdown table."""
+        head = ["Family", *self.solvers]
+        lines = [
+            "| " + " | ".join(head) + " |",
+            "|" + "|".join(["---"] + ["---:"] * len(self.solvers)) + "|",
+        ]
+        for fam in self.families:
+            lines.append(
+                "| " + " | ".join([fam, *(self.cell(fam, s) for s in self.solvers)]) + " |"
+            )
+        return "\n".join(lines) + "\n"
+
+
+def order_labels(labels: Iterable[str]) -> list[str]:
+    """Solver labels in report order: HQTS routers, then OR-Tools, then PyVRP."""
+    rank = {"hqts": 0, "ortools": 1, "pyvrp": 2}
+    return sorted(set(labels), key=lambda s: (rank.get(s.split("/")[0], 9), s))
+
+
+def summarize(rows: Iterable[RunRow]) -> Summary:
+    """Mean gap per Solomon family (and ``all``) and solver, over feasible runs."""
+    rows = list(rows)
+    solvers = order_labels(r.label for r in rows)
+    present = {family(r.instance) for r in rows}
+    families = [f for f in (*FAMILIES, "other") if f in present] + ["all"]
+    summary = Summary(solvers, families)
+    for fam in families:
+        for s in solvers:
+            sel = [r for r in rows if r.label == s and (fam == "all" or family(r.instance) == fam)]
+            if not sel:
+                continue
+            gaps = [r.gap_pct for r in sel if r.ok and r.feasible and r.gap_pct is not None]
+            summary.feasible[(fam, s)] = (sum(r.ok and r.feasible for r in sel), len(sel))
+            if gaps:
+                summary.mean_gap[(fam, s)] = sum(gaps) / len(gaps)
+    return summary
+
+
+def instance_table(rows: Iterable[RunRow]) -> list[dict[str, object]]:
+    """Per instance and solver: BKS, mean distance and mean gap over feasible runs."""
+    rows = list(rows)
+    out: list[dict[str, object]] = []
+    for inst in dict.fromkeys(r.instance for r in rows):
+        for s in order_labels(r.label for r in rows if r.instance == inst):
+            sel = [r for r in rows if r.instance == inst and r.label == s]
+            good = [r for r in sel if r.ok and r.feasible and r.distance is not None]
+            dists = [float(r.distance) for r in good if r.distance is not None]
+            gaps = [r.gap_pct for r in good if r.gap_pct is not None]
+            out.append(
+                {
+                    "instance": inst,
+                    "solver": s,
+                    "bks": sel[0].bks,
+                    "runs": len(sel),
+                    "feasible": len(good),
+                    "errors": sum(not r.ok for r in sel),
+                    "mean_distance": sum(dists) / len(dists) if dists else None,
+                    "best_distance": min(dists) if dists else None,
+                    "mean_gap_pct": sum(gaps) / len(gaps) if gaps else None,
+                }
+            )
+    return out
+
+
+def _fmt(v: object, digits: int = 2) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.{digits}f}"
+    return str(v)
+
+
+def markdown_table(records: Sequence[dict[str, object]], digits: int = 2) -> str:
+    """A list of dicts (same keys) as a Markdown table."""
+    if not records:
+        return "(no rows)\n"
+    keys = list(records[0])
+    lines = ["| " + " | ".join(keys) + " |", "|" + "|".join("---" for _ in keys) + "|"]
+    for rec in records:
+        lines.append("| " + " | ".join(_fmt(rec.get(k), digits) for k in keys) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(path: str | Path, records: Sequence[dict[str, object]]) -> Path:
+    """Write a list of dicts as CSV, atomically (:func:`hqts.atomic.atomic_write_text`)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    buf = io.StringIO()
+    if records:
+        w = csv.DictWriter(buf, fieldnames=list(records[0]), lineterminator="\n")
+        w.writeheader()
+        for rec in records:
+            w.writerow({k: _fmt(v, 4) for k, v in rec.items()})
+    atomic_write_text(p, buf.getvalue())
+    return p
+
+
+def save_figure(fig: Any, path: str | Path, dpi: int = 150) -> Path:
+    """``fig.savefig`` to a temporary file beside ``path``, then moved onto it.
+
+    A crash or a full disk while matplotlib writes leaves the previous figure intact.
+    """
+    p = Path(path)
+    with atomic_path(p) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=p.suffix.lstrip(".") or "png")
+    return p
+
+
+def plot_family_gaps(summary: Summary, path: str | Path) -> Path:
+    """Grouped bars: mean gap per family, one bar per solver."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fams = summary.families
+    width = 0.8 / max(1, len(summary.solvers))
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.2 * len(fams) + 2), 3.5))
+    x = np.arange(len(fams))
+    for k, s in enumerate(summary.solvers):
+        vals = [summary.mean_gap.get((f, s), np.nan) for f in fams]
+        ax.bar(x + (k - (len(summary.solvers) - 1) / 2) * width, vals, width, label=s)
+    ax.set_xticks(x, fams)
+    ax.set_ylabel("mean gap to BKS (%)")
+    ax.axhline(0, color="black", linewidth=0.6)
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    try:
+        return save_figure(fig, path, dpi=150)
+    finally:
+        plt.close(fig)
+
+
+@dataclass(frozen=True)
+class BenchReport:
+    """Files written by :func:`write_bench_report` and the summary they show."""
+
+    summary: Summary
+    markdown: Path
+    png: Path
+    instances_csv: Path
+
+
+def write_bench_report(csv_path: str | Path) -> BenchReport:
+    """Summarise a results CSV: ``<stem>.md`` (per family and per instance), ``<stem>.png``
+    (mean gap per family) and ``<stem>_instances.csv`` beside it."""
+    store = ResultsCSV(csv_path)
+    rows = store.latest()
+    summary = summarize(rows)
+    per_instance = instance_table(rows)
+    base = store.path.with_suffix("")
+    md = base.with_suffix(".md")
+    text = [
+        f"# Benchmark summary: `{store.path.name}`\n",
+        "Mean gap to the BKS, `100 (distance - BKS) / BKS`, over feasible runs (feasible/runs).\n",
+        summary.markdown(),
+        "\n## Per instance\n",
+        markdown_table(per_instance),
+    ]
+    atomic_write_text(md, "\n".join(text))
+    png = plot_family_gaps(summary, base.with_suffix(".png"))
+    inst_csv = write_csv(base.parent / f"{base.name}_instances.csv", per_instance)
+    return BenchReport(summary, md, png, inst_csv)

@@ -1,0 +1,511 @@
+"""One benchmark run: what to run (:class:`RunSpec`), what came of it (:class:`RunRow`), and
+running it, in this process (:func:`execute`) or in a fresh one (:func:`run_isolated`).
+
+Solvers are looked up by name in :data:`BENCH_SOLVERS`. Every answer is judged by the
+project's checker (:func:`hqts.evaluation.check_solution`); the gap to the best-known
+solution (:func:`hqts.bks.find_bks`) is ``100 (distance - BKS) / BKS``, for feasible answers
+only. Protocol: ``benchmarks/README.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import re
+import subprocess
+import sys
+import time
+import traceback
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any
+
+from hqts.bks import find_bks, gap_pct
+from hqts.errors import InputError, SolverUnavailableError
+
+logger = logging.getLogger(__name__)
+
+#: The columns of the results CSV, in order.
+CSV_FIELDS = (
+    "instance",
+    "solver",
+    "router",
+    "seed",
+    "time_limit",
+    "distance",
+    "routes",
+    "feasible",
+    "bks",
+    "gap_pct",
+    "runtime_s",
+    "error",
+    "solution",
+    "info",
+)
+
+#: Solvers the harness knows (the keys of :data:`BENCH_SOLVERS`).
+SOLVERS = ("hqts", "ortools", "pyvrp")
+
+#: Solomon families in report order; ``all`` is every instance together.
+FAMILIES = ("C1", "C2", "R1", "R2", "RC1", "RC2")
+
+#: Marker of the result line a child process prints.
+_ROW_MARK = "HQTS-BENCH-ROW "
+
+#: Extra seconds a run may take beyond its time limit (start-up, model building, the last
+#: iteration) before it is killed as overrunning.
+DEFAULT_GRACE_S = 60.0
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a sweep.
+
+    Attributes
+    ----------
+    instance
+        Path of the ``.vrp`` file (made absolute, so that remote workers find it on a shared
+        file system).
+    solver
+        ``"hqts"``, ``"ortools"`` or ``"pyvrp"``.
+    seed
+        The run's seed.
+    time_limit
+        Wall-clock limit in seconds.
+    router
+        HQTS only: the router, ``name[:formulation[:sampler]]`` (e.g. ``"classical"``,
+        ``"cqm:tsptw-arrival:highs"``); empty for the baselines.
+    """
+
+    instance: str
+    solver: str
+    seed: int
+    time_limit: float
+    router: str = ""
+
+    @property
+    def name(self) -> str:
+        """The instance name as written in the CSV (the file stem)."""
+        return Path(self.instance).stem
+
+    @property
+    def label(self) -> str:
+        """Solver label of the reports: ``hqts/classical``, ``ortools``, ..."""
+        return solver_label(self.solver, self.router)
+
+    def key(self) -> tuple[str, str, str, int, str]:
+        """Identity of the run in the CSV (used to resume)."""
+        return run_key(self.name, self.solver, self.router, self.seed, self.time_limit)
+
+
+@dataclass
+class RunRow:
+    """One row of the results CSV (see :data:`CSV_FIELDS`).
+
+    Attributes
+    ----------
+    instance, solver, router, seed, time_limit
+        The run (see :class:`RunSpec`).
+    distance
+        Total distance per the project's checker (``None`` when there is no solution).
+    routes
+        Number of routes (vehicles).
+    feasible
+        The checker's verdict.
+    bks
+        Best-known distance, from the ``.sol`` beside the instance (``None`` when absent).
+    gap_pct
+        ``100 (distance - bks) / bks`` for a feasible answer, else ``None``.
+    runtime_s
+        Seconds the solver took, as measured in the run's process.
+    error
+        Empty on success; else what went wrong (exception, crash, time-out).
+    solution
+        The routes, customers separated by spaces and routes by ``|``.
+    info
+        Solver details, as JSON.
+    """
+
+    instance: str
+    solver: str
+    router: str
+    seed: int
+    time_limit: float
+    distance: float | None = None
+    routes: int | None = None
+    feasible: bool = False
+    bks: float | None = None
+    gap_pct: float | None = None
+    runtime_s: float | None = None
+    error: str = ""
+    solution: str = ""
+    info: str = ""
+
+    @property
+    def label(self) -> str:
+        return solver_label(self.solver, self.router)
+
+    @property
+    def ok(self) -> bool:
+        """The run finished without error."""
+        return not self.error
+
+    def key(self) -> tuple[str, str, str, int, str]:
+        return run_key(self.instance, self.solver, self.router, self.seed, self.time_limit)
+
+    def route_list(self) -> list[list[int]]:
+        """The routes of :attr:`solution` as lists of customers."""
+        return parse_solution(self.solution)
+
+    def to_csv(self) -> dict[str, str]:
+        """The row as CSV strings."""
+        out: dict[str, str] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value is None:
+                out[f.name] = ""
+            elif f.name == "time_limit":
+                out[f.name] = f"{float(value):g}"
+            elif isinstance(value, bool):
+                out[f.name] = "true" if value else "false"
+            elif isinstance(value, float):
+                out[f.name] = f"{value:.4f}".rstrip("0").rstrip(".") if math.isfinite(value) else ""
+            else:
+                out[f.name] = str(value)
+        return out
+
+    @classmethod
+    def from_csv(cls, rec: dict[str, str | None]) -> RunRow:
+        """Parse a CSV record; raises ``ValueError`` on a damaged one (e.g. a cut last line)."""
+        if any(rec.get(k) is None for k in CSV_FIELDS[:12]):
+            raise ValueError("incomplete row")
+
+        def num(key: str) -> float | None:
+            text = rec.get(key) or ""
+            return float(text) if text.strip() else None
+
+        routes = num("routes")
+        return cls(
+            instance=str(rec["instance"]),
+            solver=str(rec["solver"]),
+            router=str(rec["router"] or ""),
+            seed=int(str(rec["seed"])),
+            time_limit=float(str(rec["time_limit"])),
+            distance=num("distance"),
+            routes=None if routes is None else int(routes),
+            feasible=str(rec["feasible"]).strip().lower() in ("true", "1", "yes"),
+            bks=num("bks"),
+            gap_pct=num("gap_pct"),
+            runtime_s=num("runtime_s"),
+            error=str(rec.get("error") or ""),
+            solution=str(rec.get("solution") or ""),
+            info=str(rec.get("info") or ""),
+        )
+
+
+@dataclass(frozen=True)
+class SweepProgress:
+    """Where a sweep stands, passed to the progress callback.
+
+    Attributes
+    ----------
+    total
+        Runs to do in this invocation (those already in the CSV excluded).
+    done
+        Runs finished, failed ones included.
+    running
+        Runs under way (an estimate on a Dask cluster).
+    failed
+        Finished runs with an error.
+    skipped
+        Runs found in the CSV and not run again.
+    last
+        The row that just finished, if any.
+    """
+
+    total: int
+    done: int
+    running: int
+    failed: int
+    skipped: int = 0
+    last: RunRow | None = None
+
+
+ProgressCallback = Callable[[SweepProgress], None]
+
+
+def solver_label(solver: str, router: str = "") -> str:
+    """``hqts/<router>`` for HQTS, the solver's name for a baseline."""
+    return f"{solver}/{router}" if router else solver
+
+
+def run_key(
+    instance: str, solver: str, router: str, seed: int, time_limit: float
+) -> tuple[str, str, str, int, str]:
+    """The identity of a run, normalised so that CSV text and specs compare equal."""
+    return (str(instance), str(solver), str(router or ""), int(seed), f"{float(time_limit):g}")
+
+
+def format_solution(routes: Iterable[Sequence[int]]) -> str:
+    """Routes as text: ``"1 2 3|4 5"``."""
+    return "|".join(" ".join(str(int(c)) for c in r) for r in routes if len(r))
+
+
+def parse_solution(text: str) -> list[list[int]]:
+    """Inverse of :func:`format_solution`."""
+    return [[int(c) for c in part.split()] for part in text.split("|") if part.strip()]
+
+
+def family(name: str) -> str:
+    """Solomon family of an instance name: ``"R101"`` -> ``"R1"``; ``"other"`` if none."""
+    m = re.match(r"^(RC|R|C)([12])", Path(name).stem.upper())
+    return m.group(1) + m.group(2) if m else "other"
+
+
+def check_router(text: str) -> None:
+    """Fail before a sweep on a router that cannot be built, not once per run.
+
+    The combination is checked by :func:`hqts.routing.registry.make_router`; a cloud sampler
+    (``leap``, ``qpu``, ``nl``) also needs a token.
+
+    Raises
+    ------
+    InputError
+        For a malformed or unknown router, formulation or sampler (the message names
+        ``--router`` and the valid choices).
+    SolverUnavailableError
+        For a cloud sampler without a token.
+    """
+    from hqts.routing.registry import RouterSpec
+
+    try:
+        spec = RouterSpec.parse(text)
+        spec.build()
+    except InputError as exc:
+        raise InputError(f"{text!r}: {exc.message}", field="--router") from None
+    if spec.needs_cloud:
+        from hqts.cqm.samplers.cloud import require_token
+
+        require_token()  # the cloud needs a token: fail before the sweep, not in every row
+
+
+#: What a solver returns: routes (``None`` when it found none), seconds, and its ``info``.
+SolverOutput = tuple[list[list[int]] | None, float, dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class BenchSolver:
+    """A solver the harness can run.
+
+    Attributes
+    ----------
+    requires
+        The module it needs (checked before a sweep, so that a missing package fails once).
+    run
+        ``run(spec, instance) -> (routes or None, runtime_s, info)``.
+    """
+
+    requires: str
+    run: Callable[[RunSpec, Any], SolverOutput]
+
+
+def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
+    from hqts.routing.cqm_router import sampler_report
+    from hqts.routing.registry import RouterSpec
+    from hqts.solver import solve
+    from hqts.stop import MaxRuntime
+
+    router = RouterSpec.parse(spec.router or "classical").build()
+    t0 = time.perf_counter()
+    res = solve(instance, MaxRuntime(spec.time_limit), seed=spec.seed, router=router)
+    runtime = time.perf_counter() - t0
+    stats = res.stats
+    info: dict[str, Any] = {
+        "iterations": res.iterations,
+        "router": res.router,
+        "router_calls": stats.router_calls,
+        "cache_hits": stats.cache_hits,
+        "trajectories": stats.trajectories,
+        "repairs": dict(stats.repairs),
+        "solver_distance": res.distance,
+        "interrupted": res.interrupted,
+        # What ran, not what the --router text asked for (a fallback says so).
+        "formulation": getattr(router, "formulation", None),
+        **sampler_report(router, stats.calls),
+    }
+    return [list(r) for r in res.routes], runtime, info
+
+
+def _run_baseline(spec: RunSpec, instance: Any) -> SolverOutput:
+    from hqts.baselines import get_baseline
+
+    out = get_baseline(spec.solver)(instance, spec.time_limit, spec.seed)
+    info = dict(out.info)
+    if "violations" in info:
+        info["violations"] = info["violations"][:5]
+    routes = [list(r) for r in out.routes] if out.info.get("found", True) else None
+    return routes, out.runtime_s, info
+
+
+#: The solvers of ``hqts bench --solvers``, by name.
+BENCH_SOLVERS: dict[str, BenchSolver] = {
+    "hqts": BenchSolver("hqts.solver", _run_hqts),
+    "ortools": BenchSolver("ortools", _run_baseline),
+    "pyvrp": BenchSolver("pyvrp", _run_baseline),
+}
+
+
+def check_solvers(solvers: Iterable[str]) -> None:
+    """Fail early, before a sweep, when a solver cannot run here.
+
+    Raises
+    ------
+    SolverUnavailableError
+        For an unknown solver or a missing package.
+    """
+    import importlib.util
+
+    for s in solvers:
+        if s not in BENCH_SOLVERS:
+            raise SolverUnavailableError(f"unknown solver {s!r}; choose from {list(SOLVERS)}")
+        need = BENCH_SOLVERS[s].requires
+        if importlib.util.find_spec(need) is None:
+            raise SolverUnavailableError(f"solver {s!r} needs {need!r}, which is not installed")
+
+
+def _solve(spec: RunSpec, instance: Any) -> SolverOutput:
+    """Run the solver of ``spec``; returns (routes or None, runtime, info)."""
+    if spec.solver not in BENCH_SOLVERS:
+        raise SolverUnavailableError(f"unknown solver {spec.solver!r}; choose from {list(SOLVERS)}")
+    return BENCH_SOLVERS[spec.solver].run(spec, instance)
+
+
+def _sampler_never_ran(info: dict[str, Any]) -> str:
+    """An error when the requested sampler solved none of the routes, else ``""``.
+
+    Such a run (Leap unreachable: every call fell back or kept its route) would otherwise
+    be summarised under ``hqts/cqm:...:leap`` although Leap never ran; its row keeps the
+    answer, but as a failed run it is left out of the mean gaps.
+    """
+    requested = info.get("requested_sampler")
+    ran = info.get("sampler_calls") or {}
+    not_run = int(info.get("fallback_calls") or 0) + int(info.get("kept_calls") or 0)
+    if not requested or not not_run or ran.get(requested):
+        return ""
+    why = info.get("fallback_reason") or "unknown"
+    text = f"sampler {requested} never ran ({not_run} calls fell back or kept their route: {why})"
+    return text[:500]
+
+
+def execute(spec: RunSpec) -> RunRow:
+    """Do one run in this process and judge it; an exception becomes the row's ``error``.
+
+    Parameters
+    ----------
+    spec
+        The run.
+
+    Returns
+    -------
+    RunRow
+        Distance and feasibility per :func:`hqts.evaluation.check_solution` on the instance
+        read under the DIMACS convention.
+    """
+    from hqts.evaluation import check_solution, round_cost
+    from hqts.io import read_instance
+
+    row = RunRow(spec.name, spec.solver, spec.router, spec.seed, spec.time_limit)
+    try:
+        row.bks = find_bks(spec.instance)
+    except Exception as exc:  # noqa: BLE001 - a bad .sol must not stop the run
+        logger.warning("%s: cannot read the BKS: %s", spec.name, exc)
+    t0 = time.perf_counter()
+    try:
+        instance = read_instance(spec.instance, "dimacs")
+        routes, runtime, info = _solve(spec, instance)
+    except Exception as exc:  # noqa: BLE001 - recorded in the row, the sweep goes on
+        row.runtime_s = time.perf_counter() - t0
+        row.error = f"{type(exc).__name__}: {exc}".replace("\n", " ")[:500]
+        logger.debug("run %s failed:\n%s", spec, traceback.format_exc())
+        return row
+    row.runtime_s = runtime
+    row.info = json.dumps(info, default=str, separators=(",", ":"))
+    if routes is None:
+        row.error = "no solution found"
+        return row
+    report = check_solution(instance, routes)
+    row.distance = round_cost(instance, report.distance)
+    row.routes = report.num_routes
+    row.feasible = report.feasible
+    row.solution = format_solution(routes)
+    row.gap_pct = gap_pct(row.distance, row.bks) if row.feasible else None
+    row.error = _sampler_never_ran(info)
+    return row
+
+
+def run_isolated(spec: RunSpec, timeout_s: float | None = None) -> RunRow:
+    """Do one run in a fresh Python process and return its row.
+
+    A crash (segfault, out of memory, ``sys.exit``) or a run that exceeds ``timeout_s`` is
+    turned into a row whose ``error`` says so; nothing is raised. A plain subprocess is used
+    (not :mod:`multiprocessing`) so that this also works inside daemonic Dask workers.
+
+    Parameters
+    ----------
+    spec
+        The run.
+    timeout_s
+        Seconds after which the process is killed; default ``time_limit + max(time_limit,
+        DEFAULT_GRACE_S)``.
+    """
+    if timeout_s is None:
+        timeout_s = spec.time_limit + max(spec.time_limit, DEFAULT_GRACE_S)
+    payload = json.dumps(asdict(spec))
+    t0 = time.perf_counter()
+    row = RunRow(spec.name, spec.solver, spec.router, spec.seed, spec.time_limit)
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "hqts.experiments.runs", "--child"],
+            input=payload,
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+            check=False,
+        )
+    except subprocess.TimeoutExpired:
+        row.runtime_s = time.perf_counter() - t0
+        row.error = f"timed out: killed after {timeout_s:g} s (limit {spec.time_limit:g} s)"
+        try:
+            row.bks = find_bks(spec.instance)
+        except Exception:  # noqa: BLE001
+            pass
+        return row
+    for line in reversed(proc.stdout.splitlines()):
+        if line.startswith(_ROW_MARK):
+            return RunRow(**json.loads(line[len(_ROW_MARK) :]))
+    tail = " ".join(proc.stderr.strip().splitlines()[-3:])
+    row.runtime_s = time.perf_counter() - t0
+    row.error = f"crashed (exit code {proc.returncode}): {tail}"[:500]
+    return row
+
+
+def _child_main() -> int:
+    """Entry point of the process started by :func:`run_isolated`."""
+    spec = RunSpec(**json.loads(sys.stdin.read()))
+    row = execute(spec)
+    sys.stdout.write("\n" + _ROW_MARK + json.dumps(asdict(row)) + "\n")
+    sys.stdout.flush()
+    return 0
+
+
+def _work(spec: RunSpec, isolate: bool, timeout_s: float | None) -> RunRow:
+    """What a pool or cluster worker does with one spec (module level: picklable)."""
+    return run_isolated(spec, timeout_s) if isolate else execute(spec)
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["--child"]:
+        sys.exit(_child_main())
+    sys.exit("usage: python -m hqts.experiments.runs --child < spec.json")
