@@ -5,8 +5,9 @@ its own process, alternating old and new so that machine load falls on both alik
 R101 (100 customers, from ``../shared``) and on a generated 1000-customer instance
 (``hqts generate --customers 1000 --kind mixed --windows tight --seed 1000``), with a
 fixed number of iterations, and prints the median over ``--repeats`` runs of iterations
-per second of search time (``stats.tabu_s``: the tabu kernel and its restarts, without
-construction or routing).
+per CPU second of the whole solve (``time.process_time``: construction, tabu search and
+routing; the same work in both trees, since the runs repeat exactly). CPU time, unlike
+wall-clock time, does not count the time a run waits for a core while other processes run.
 """
 
 from __future__ import annotations
@@ -32,10 +33,12 @@ if name == "G1000":
                              name="G1000").instance
 else:
     inst = hqts.read_instance(name)
+import time
 hqts.solve(inst, hqts.MaxIterations(5), seed=1)  # load the compiled kernels first
+t0 = time.process_time()
 res = hqts.solve(inst, hqts.MaxIterations(iterations), seed=1)
-print(json.dumps({"iterations": res.iterations, "tabu_s": res.stats.tabu_s,
-                  "distance": res.distance}))
+cpu = time.process_time() - t0
+print(json.dumps({"iterations": res.iterations, "cpu_s": cpu, "distance": res.distance}))
 """
 
 
@@ -55,14 +58,14 @@ def main() -> int:
     p.add_argument("--repeats", type=int, default=5)
     args = p.parse_args()
     cases = [(str(SOLOMON / "R101.vrp"), "R101 (100)", 6000), ("G1000", "G1000 (1000)", 1500)]
-    print("| instance | iterations | old it/s (median) | new it/s (median) | new / old |")
+    print("| instance | iterations | old it/CPU-s (median) | new it/CPU-s (median) | new / old |")
     print("|---|---:|---:|---:|---:|")
     for instance, label, iterations in cases:
         rates: dict[str, list[float]] = {"old": [], "new": []}
         for _ in range(args.repeats):
             for key, tree in (("old", args.old), ("new", args.new)):
                 r = _run(tree, instance, iterations)
-                rates[key].append(r["iterations"] / r["tabu_s"])
+                rates[key].append(r["iterations"] / r["cpu_s"])
         old, new = statistics.median(rates["old"]), statistics.median(rates["new"])
         print(f"| {label} | {iterations} | {old:.0f} | {new:.0f} | {new / old:.3f} |", flush=True)
         for key in ("old", "new"):

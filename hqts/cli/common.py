@@ -55,18 +55,8 @@ def bks_value(text: str) -> str:
     return text
 
 
-def seed_value(text: str) -> int:
-    """``--seed``: an integer >= 0 (numpy's generators take no negative seed)."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
-    return v
-
-
 def nonneg_int(text: str) -> int:
+    """An integer >= 0 (``--iterations``, ``--seed``: numpy's generators take no negative seed)."""
     try:
         v = int(text)
     except ValueError:
@@ -74,6 +64,23 @@ def nonneg_int(text: str) -> int:
     if v < 0:
         raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
     return v
+
+
+seed_value = nonneg_int
+
+
+def parse_customers(text: str) -> list[int]:
+    """``--customers 5,3,7``: the customer numbers, in order.
+
+    Raises
+    ------
+    InputError
+        When a token is not an integer.
+    """
+    try:
+        return [int(t) for t in text.replace(" ", "").split(",") if t]
+    except ValueError:
+        raise InputError(f"--customers {text!r}: expected integers like 5,3,7") from None
 
 
 def write_json(path: str | Path, doc: object) -> None:

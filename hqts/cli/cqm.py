@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from hqts.atomic import atomic_path
-from hqts.cli.common import add_rounding, writable
+from hqts.cli.common import add_rounding, parse_customers, writable
 from hqts.errors import InputError
 
 
@@ -59,12 +59,7 @@ def run_export(args: argparse.Namespace) -> int:
     if args.customers and args.first is not None:
         raise InputError("give --customers or --first, not both")
     if args.customers:
-        try:
-            stops = [int(t) for t in args.customers.replace(" ", "").split(",") if t]
-        except ValueError:
-            raise InputError(
-                f"--customers {args.customers!r}: expected integers like 5,3,7"
-            ) from None
+        stops = parse_customers(args.customers)
     elif args.first is not None:
         if not 1 <= args.first <= n:
             raise InputError(f"--first {args.first}: expected 1..{n}")

@@ -16,6 +16,7 @@ import numpy as np
 
 from hqts.cli.common import (
     add_rounding,
+    parse_customers,
     plan_outputs,
     positive_float,
     seed_value,
@@ -92,12 +93,7 @@ def _load(args: argparse.Namespace) -> tuple[Instance, list[int]]:
     if args.customers and args.from_sol:
         raise InputError("give --customers or --from-sol, not both")
     if args.customers:
-        try:
-            stops = [int(t) for t in args.customers.replace(" ", "").split(",") if t]
-        except ValueError:
-            raise InputError(
-                f"--customers {args.customers!r}: expected integers like 5,3,7"
-            ) from None
+        stops = parse_customers(args.customers)
     elif args.from_sol:
         sol = read_solution(args.from_sol, instance)
         stops = list(_route_of(sol, args.route))

@@ -232,10 +232,7 @@ def plot_gaps(records: Sequence[dict[str, object]], labels: Sequence[str], path:
     ax.axhline(0, color="black", linewidth=0.6)
     ax.legend(fontsize="small", ncols=2)
     fig.tight_layout()
-    try:
-        return save_figure(fig, path, dpi=150)
-    finally:
-        plt.close(fig)
+    return save_figure(fig, path, dpi=150)
 
 
 def best_rows(rows: Sequence[RunRow]) -> dict[str, RunRow]:
@@ -280,10 +277,7 @@ def plot_best_routes(rows: Sequence[RunRow], instance_dir: Path, path: Path) -> 
         )
         plot_routes(inst, row.route_list(), title=title, ax=ax)
     fig.tight_layout()
-    try:
-        return save_figure(fig, path, dpi=130)
-    finally:
-        plt.close(fig)
+    return save_figure(fig, path, dpi=130)
 
 
 def write_cvrptw_report(

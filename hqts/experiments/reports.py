@@ -149,13 +149,19 @@ def write_csv(path: str | Path, records: Sequence[dict[str, object]]) -> Path:
 
 
 def save_figure(fig: Any, path: str | Path, dpi: int = 150) -> Path:
-    """``fig.savefig`` to a temporary file beside ``path``, then moved onto it.
+    """``fig.savefig`` to a temporary file beside ``path``, then moved onto it; the figure
+    is closed either way.
 
     A crash or a full disk while matplotlib writes leaves the previous figure intact.
     """
+    import matplotlib.pyplot as plt
+
     p = Path(path)
-    with atomic_path(p) as tmp:
-        fig.savefig(tmp, dpi=dpi, format=p.suffix.lstrip(".") or "png")
+    try:
+        with atomic_path(p) as tmp:
+            fig.savefig(tmp, dpi=dpi, format=p.suffix.lstrip(".") or "png")
+    finally:
+        plt.close(fig)
     return p
 
 
@@ -179,10 +185,7 @@ def plot_family_gaps(summary: Summary, path: str | Path) -> Path:
     ax.axhline(0, color="black", linewidth=0.6)
     ax.legend(fontsize="small")
     fig.tight_layout()
-    try:
-        return save_figure(fig, path, dpi=150)
-    finally:
-        plt.close(fig)
+    return save_figure(fig, path, dpi=150)
 
 
 @dataclass(frozen=True)

@@ -536,10 +536,7 @@ def plot_violations(props: Sequence[dict[str, object]], path: str | Path) -> Pat
     ax.grid(alpha=0.3)
     ax.legend(fontsize="small")
     fig.tight_layout()
-    try:
-        return save_figure(fig, path, dpi=150)
-    finally:
-        plt.close(fig)
+    return save_figure(fig, path, dpi=150)
 
 
 def determinism_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, object]]:

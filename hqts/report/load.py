@@ -14,23 +14,11 @@ from pathlib import Path
 from typing import Any, Literal
 
 from hqts.errors import InputError
+from hqts.experiments.runs import CSV_FIELDS
 from hqts.instance import Instance, Rounding
 
-#: Columns a bench CSV must have (the first twelve of ``hqts.experiments.CSV_FIELDS``).
-BENCH_COLUMNS = (
-    "instance",
-    "solver",
-    "router",
-    "seed",
-    "time_limit",
-    "distance",
-    "routes",
-    "feasible",
-    "bks",
-    "gap_pct",
-    "runtime_s",
-    "error",
-)
+#: Columns a bench CSV must have: those of ``hqts bench`` up to ``error``.
+BENCH_COLUMNS = CSV_FIELDS[: CSV_FIELDS.index("error") + 1]
 
 NOT_A_REPORT_INPUT = "neither a result JSON (hqts solve --json) nor a bench CSV (hqts bench)"
 

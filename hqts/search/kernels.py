@@ -214,7 +214,7 @@ def _seq_with_middle(problem, sol, r, lo, hi, mid, nmid):  # type: ignore[no-unt
     return cat(s, load(sol.bw, r, hi + 1), problem.dist[prev, sol.routes[r, hi + 1]])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _copy_run(routes, r, lo, hi, out, n):  # type: ignore[no-untyped-def]
     """Append ``routes[r, lo:hi]`` to ``out[n:]``; return the new length."""
     for p in range(lo, hi):
@@ -340,7 +340,7 @@ def _store_move(moves, u, kk, mtype, dc, dex, dtw):  # type: ignore[no-untyped-d
     moves.warp[u, kk, mtype] = dtw
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch):  # type: ignore[no-untyped-def]
     """Deltas of the intra-route moves of ``u`` (at ``i``) towards the stop at ``j``."""
     old = load(sol.fw, a, sol.rlen[a] + 1)
@@ -368,7 +368,7 @@ def _store_inter(problem, moves, u, kk, mtype, old_a, old_b, na, nb):  # type: i
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u):  # type: ignore[no-untyped-def]
     """Re-evaluate the moves of ``u`` that touch a route changed by the last move."""
     a = sol.route_of[u]
