@@ -202,7 +202,7 @@ def totals(problem: Problem, sol: Solution) -> tuple[float, float, float, int, i
 # --- phase 1: evaluate moves -------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _seq_with_middle(problem, sol, r, lo, hi, mid, nmid):  # type: ignore[no-untyped-def]
     """Segment of route ``r`` with positions ``lo..hi`` replaced by ``mid[0:nmid]``."""
     s = load(sol.fw, r, lo - 1)
@@ -223,7 +223,7 @@ def _copy_run(routes, r, lo, hi, out, n):  # type: ignore[no-untyped-def]
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def intra_sequence(mtype, sol, r, i, j, out):  # type: ignore[no-untyped-def]
     """Write the new customer order of route ``r`` after an intra-route move into ``out``.
 
@@ -372,31 +372,29 @@ def _store_inter(problem, moves, u, kk, mtype, old_a, old_b, na, nb):  # type: i
 def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u):  # type: ignore[no-untyped-def]
     """Re-evaluate the moves of ``u`` that touch a route changed by the last move."""
     a = sol.route_of[u]
-    i = sol.pos_of[u]
     K = nbrs.shape[1]
+    i = sol.pos_of[u]
     old_a = load(sol.fw, a, sol.rlen[a] + 1)
     pieces = _removal_pieces(problem, sol, u, a, i)
-    for kk in range(K + 1):
-        if kk < K:
-            v = nbrs[u, kk]
-            b = sol.route_of[v]
-            j = sol.pos_of[v]
-            if not (dirty[a] or dirty[b]):
-                continue
-        else:
-            b = empty
-            j = 0
+    # depot -> u -> depot on the empty route, whose own segment is depot -> depot: the
+    # delta depends on route a only, so it stays exact while a is unchanged.
+    depot = node_segment(problem, 0)
+    alone = cat(cat(depot, pieces[0], problem.dist[0, u]), depot, problem.dist[u, 0])
+    empty_route = cat(depot, depot, problem.dist[0, 0])
+    for mtype in range(NUM_MOVES):
+        moves.valid[u, K, mtype] = False
+    _store_inter(problem, moves, u, K, RELOCATE_EMPTY, old_a, empty_route, pieces[1], alone)
+    # Allowed while a slot is free and u is not alone on its route already.
+    moves.valid[u, K, RELOCATE_EMPTY] = empty >= 0 and sol.rlen[a] != 1
+    for kk in range(K):
+        v = nbrs[u, kk]
+        b = sol.route_of[v]
+        j = sol.pos_of[v]
+        if not (dirty[a] or dirty[b]):
+            continue
         for mtype in range(NUM_MOVES):
             moves.valid[u, kk, mtype] = False
-        if kk == K:
-            if empty < 0 or sol.rlen[a] == 1:
-                continue
-            # u alone on the empty route: depot -> u -> depot.
-            depot = node_segment(problem, 0)
-            alone = cat(cat(depot, pieces[0], problem.dist[0, u]), depot, problem.dist[u, 0])
-            old_b = load(sol.fw, b, sol.rlen[b] + 1)
-            _store_inter(problem, moves, u, kk, RELOCATE_EMPTY, old_a, old_b, pieces[1], alone)
-        elif b == a:
+        if b == a:
             _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch)
         else:
             old_b = load(sol.fw, b, sol.rlen[b] + 1)
@@ -411,10 +409,26 @@ def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch):  # type: i
     """Phase 1: re-evaluate every move that touches a route marked ``dirty``.
 
     The cached deltas of all other moves are still exact; only their weighting changes,
-    which :func:`select_move` applies.
+    which :func:`select_move` applies. A customer whose route and whose neighbours' routes
+    are all unchanged keeps every delta; only whether it may open the empty route changes
+    (with ``empty``), since the empty route's own segment is always depot -> depot.
     """
+    # Arrays are taken out of the records once: entering a helper with the records costs
+    # more than the whole check, and this loop runs for every customer in every iteration.
+    route_of, rlen, valid = sol.route_of, sol.rlen, moves.valid
+    K = nbrs.shape[1]
     for u in range(1, problem.dist.shape[0]):
-        _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u)
+        a = route_of[u]
+        touched = dirty[a]
+        if not touched:
+            for kk in range(K):
+                if dirty[route_of[nbrs[u, kk]]]:
+                    touched = True
+                    break
+        if touched:
+            _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u)
+        else:
+            valid[u, K, RELOCATE_EMPTY] = empty >= 0 and rlen[a] != 1
 
 
 # --- phase 2: select ---------------------------------------------------------------------
