@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from hqts.bks import find_bks, gap_pct
 from hqts.cli.common import (
@@ -23,6 +25,7 @@ from hqts.cli.common import (
 from hqts.evaluation import check_solution, round_cost
 from hqts.io import read_solution, write_solution
 from hqts.result import result_to_dict
+from hqts.routes import Routes
 from hqts.routing.registry import FORMULATIONS as FORMULATION_CHOICES
 from hqts.routing.registry import ROUTERS as ROUTER_CHOICES
 from hqts.routing.registry import SAMPLERS as SAMPLER_CHOICES
@@ -147,13 +150,38 @@ def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
     from hqts.io import read_instance
-    from hqts.solver import Progress, solve
+    from hqts.solver import solve
 
     console = Console(stderr=True)
-    out = Console()
     path = args.instance or str(demo_path())
-    # Every output is checked before the run, so that a long solve is never lost to a
-    # typo in a path (or to two options naming the same file).
+    outputs = _plan_outputs(args, path)
+    started += _warm_up(console)
+    instance = read_instance(path, rounding=args.rounding)
+    bks = find_bks(path, args.bks)
+    stop = _stop(args, started)
+    router = _make_router(args, None)
+    initial = _warm_start(args.initial, instance, console) if args.initial else None
+    live, callback = _live_line(args, console, instance, bks)
+    try:
+        result = solve(
+            instance, stop, seed=args.seed, router=router, initial=initial, progress=callback
+        )
+    finally:
+        if live is not None:
+            live.stop()
+    # The summary comes first: whatever happens to the files, the user sees the result.
+    distance = round_cost(instance, result.distance)
+    gap = gap_pct(distance, bks) if result.feasible else None
+    _print_summary(result, instance.name, distance, gap, bks)
+    writers = _writers(args, path, instance, router, result, distance, gap, bks)
+    if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
+        return 2
+    return 0 if result.feasible else 1
+
+
+def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
+    """Check every output before the run, so that a long solve is never lost to a typo in
+    a path (or to two options naming the same file)."""
     outputs = plan_outputs(
         [("--json", args.json), ("--sol", args.sol), ("--plot", args.plot), ("--html", args.html)],
         inputs=[path],
@@ -165,83 +193,98 @@ def _run(args: argparse.Namespace) -> int:
     if "--html" in outputs:
         from hqts.report.page import require_plotly
 
-        require_plotly()  # fail before the run, not after it
+        require_plotly()
+    return outputs
+
+
+def _warm_up(console: Any) -> float:
+    """Compile or load the kernels; return the seconds not to count against the limit."""
     from hqts.cli.warmup import warmup
 
     compile_s = warmup()
-    if compile_s > 1.0:
-        # A one-time cost after installation; later runs load the kernels from the cache.
-        started += compile_s
+    if compile_s <= 1.0:
+        return 0.0
+    # A one-time cost after installation; later runs load the kernels from the cache.
+    console.print(
+        f"compiled the search kernels in {compile_s:.1f} s (once after installation; "
+        "not counted in the time limit)",
+        highlight=False,
+    )
+    return compile_s
+
+
+def _warm_start(path: str, instance: Any, console: Any) -> Routes:
+    """The routes of ``--initial``, saying whether they are feasible (and why not)."""
+    sol = read_solution(path, instance)
+    report = check_solution(instance, sol.routes)
+    if report.feasible:
         console.print(
-            f"compiled the search kernels in {compile_s:.1f} s (once after installation; "
-            "not counted in the time limit)",
-            highlight=False,
+            f"warm start: feasible, distance {round_cost(instance, report.distance)}, "
+            f"{report.num_routes} routes"
         )
-    instance = read_instance(path, rounding=args.rounding)
-    bks = find_bks(path, args.bks)
-    stop = _stop(args, started)
-    router = _make_router(args, None)
+    else:
+        console.print(f"warm start {path} is infeasible; repairing it:")
+        for v in report.violations:
+            console.print(f"  - {v}")
+    return sol.routes
 
-    initial = None
-    if args.initial:
-        sol = read_solution(args.initial, instance)
-        report = check_solution(instance, sol.routes)
-        if report.feasible:
-            console.print(
-                f"warm start: feasible, distance {round_cost(instance, report.distance)}, "
-                f"{report.num_routes} routes"
+
+def _live_line(
+    args: argparse.Namespace, console: Any, instance: Any, bks: float | None
+) -> tuple[Any, Any]:
+    """On a terminal, a live line (iteration, time, best, gap, routes) and its callback."""
+    if args.quiet or not console.is_terminal:
+        return None, None
+    from rich.live import Live
+    from rich.text import Text
+
+    from hqts.solver import Progress
+
+    live = Live(Text("starting..."), console=console, refresh_per_second=8, transient=True)
+    live.start()
+
+    def callback(p: Progress) -> None:
+        shown = round_cost(instance, p.best_distance) if p.feasible else None
+        best = f"{shown}" if shown is not None else "none feasible yet"
+        gap = gap_pct(shown, bks) if shown is not None else None
+        gtxt = f"  gap {format_gap(gap)}%" if gap is not None else ""
+        live.update(
+            Text(
+                f"iter {p.iteration:>8}  {p.elapsed_s:6.1f}s  best {best}{gtxt}"
+                f"  routes {p.num_routes}"
             )
-        else:
-            console.print(f"warm start {args.initial} is infeasible; repairing it:")
-            for v in report.violations:
-                console.print(f"  - {v}")
-        initial = sol.routes
-
-    live = None
-    callback = None
-    if not args.quiet and console.is_terminal:
-        from rich.live import Live
-        from rich.text import Text
-
-        live = Live(Text("starting..."), console=console, refresh_per_second=8, transient=True)
-        live.start()
-
-        def callback(p: Progress) -> None:
-            shown = round_cost(instance, p.best_distance) if p.feasible else None
-            best = f"{shown}" if shown is not None else "none feasible yet"
-            gap = gap_pct(shown, bks) if shown is not None else None
-            gtxt = f"  gap {format_gap(gap)}%" if gap is not None else ""
-            live.update(
-                Text(
-                    f"iter {p.iteration:>8}  {p.elapsed_s:6.1f}s  best {best}{gtxt}"
-                    f"  routes {p.num_routes}"
-                )
-            )
-
-    try:
-        result = solve(
-            instance, stop, seed=args.seed, router=router, initial=initial, progress=callback
         )
-    finally:
-        if live is not None:
-            live.stop()
 
-    distance = round_cost(instance, result.distance)
-    gap = gap_pct(distance, bks) if result.feasible else None
-    # The summary comes first: whatever happens to the files, the user sees the result.
+    return live, callback
+
+
+def _print_summary(
+    result: Any, name: str, distance: float, gap: float | None, bks: float | None
+) -> None:
+    from rich.console import Console
+
     status = "feasible" if result.feasible else "INFEASIBLE"
     gtxt = f"  gap {format_gap(gap)}% (BKS {bks:g})" if gap is not None and bks else ""
     note = "  (interrupted)" if result.interrupted else ""
-    out.print(
-        f"{instance.name}: distance {distance}  "
+    Console().print(
+        f"{name}: distance {distance}  "
         f"routes {result.num_routes}  {status}{gtxt}  "
         f"{result.runtime_s:.1f}s  {result.iterations} iterations  router {result.router}{note}",
         highlight=False,
     )
 
-    def write_sol(target: Path) -> None:
-        write_solution(target, result.routes, distance)
 
+def _writers(
+    args: argparse.Namespace,
+    path: str,
+    instance: Any,
+    router: Any,
+    result: Any,
+    distance: float,
+    gap: float | None,
+    bks: float | None,
+) -> dict[str, Callable[[Path], None]]:
+    """One writer per output option; each writes its file atomically."""
     from hqts.routing.cqm_router import sampler_report
 
     extra: dict[str, object] = {
@@ -253,6 +296,9 @@ def _run(args: argparse.Namespace) -> int:
         **sampler_report(router, result.stats.calls),
     }
     doc = result_to_dict(result, bks, gap, extra)
+
+    def write_sol(target: Path) -> None:
+        write_solution(target, result.routes, distance)
 
     def write_doc(target: Path) -> None:
         write_json(target, doc)
@@ -272,7 +318,4 @@ def _run(args: argparse.Namespace) -> int:
             title += " (INFEASIBLE)"
         plot_routes(instance, result.routes, target, title)
 
-    writers = {"--sol": write_sol, "--json": write_doc, "--plot": write_plot, "--html": write_html}
-    if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
-        return 2
-    return 0 if result.feasible else 1
+    return {"--sol": write_sol, "--json": write_doc, "--plot": write_plot, "--html": write_html}
