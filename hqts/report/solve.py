@@ -156,6 +156,77 @@ def _gantt_range(sch: RouteSchedule) -> list[float]:
     return [lo - 0.03 * span, max(hi + 0.03 * span, late_end + 0.12 * span)]
 
 
+def _hbar(
+    go: Any, role: str, route: int, y: list[str], base: list[float], x: list[float],
+    width: float, marker: dict[str, Any], name: str, hover: list[str] | None,
+) -> Any:  # fmt: skip
+    """One horizontal bar trace of a timeline, tagged with its role for the browser tests."""
+    extra: dict[str, Any] = {"hoverinfo": "skip"}
+    if hover is not None:
+        extra = {"hovertext": hover, "hovertemplate": f"%{{hovertext}}<extra>{name}</extra>"}
+    return go.Bar(orientation="h", y=y, base=base, x=x, width=width, marker=marker, name=name,
+                  meta={"role": role, "route": route}, **extra)  # fmt: skip
+
+
+def _gantt_bars(go: Any, sch: RouteSchedule, labels: list[str], hover: list[str]) -> list[Any]:
+    """Window, waiting, service and (for late stops) lateness bars."""
+    stops, customers, clabels = sch.stops, sch.customers, labels[:-1]
+    window = {
+        "color": ["rgba(214,39,40,0.18)" if s.late else "rgba(120,144,170,0.22)" for s in stops],
+        "line": {
+            "color": [LATE if s.late else "rgba(90,110,140,0.6)" for s in stops],
+            "width": [2 if s.late else 1 for s in stops],
+        },
+    }
+    bars = [
+        _hbar(go, "window", sch.index, labels, [s.ready for s in stops],
+              [s.due - s.ready for s in stops], 0.7, window, "time window", hover),
+        _hbar(go, "wait", sch.index, clabels, [s.arrival for s in customers],
+              [s.wait for s in customers], 0.22, {"color": "#b0b0b0"}, "waiting", None),
+        _hbar(go, "service", sch.index, clabels, [s.start for s in customers],
+              [s.service for s in customers], 0.4, {"color": route_colour(sch.index)}, "service",
+              hover[:-1]),
+    ]  # fmt: skip
+    late = [(lab, s) for lab, s in zip(labels, stops, strict=True) if s.late]
+    if late:
+        bars.append(
+            _hbar(go, "lateness", sch.index, [lab for lab, _ in late], [s.due for _, s in late],
+                  [s.lateness for _, s in late], 0.4, {"color": LATE}, "lateness", None)
+        )  # fmt: skip
+    return bars
+
+
+def _gantt_marks(go: Any, sch: RouteSchedule, labels: list[str], hover: list[str]) -> list[Any]:
+    """Arrival diamonds, the return to the depot, and a red × on every late stop."""
+    customers, ret = sch.customers, sch.stops[-1]
+    marks = [
+        go.Scatter(
+            y=labels[:-1], x=[s.arrival for s in customers], mode="markers",
+            marker={"symbol": "diamond", "size": 9, "color": "#222"}, name="arrival",
+            hovertext=hover[:-1], hovertemplate="%{hovertext}<extra>arrival</extra>",
+            meta={"role": "arrival", "route": sch.index, "nodes": [s.node for s in customers]},
+        ),
+        go.Scatter(
+            y=labels[-1:], x=[ret.arrival], mode="markers",
+            marker={"symbol": "square", "size": 9, "color": "black"}, name="back at depot",
+            hovertext=hover[-1:], hovertemplate="%{hovertext}<extra></extra>",
+            meta={"role": "depot", "route": sch.index},
+        ),
+    ]  # fmt: skip
+    late = [(lab, s) for lab, s in zip(labels, sch.stops, strict=True) if s.late]
+    if late:
+        marks.append(
+            go.Scatter(
+                y=[lab for lab, _ in late], x=[s.start for _, s in late], mode="markers",
+                marker={"symbol": "x", "size": 13, "color": LATE}, name="late",
+                hovertext=[stop_hover(s, sch.capacity) for _, s in late],
+                hovertemplate="%{hovertext}<extra>late</extra>",
+                meta={"role": "late", "route": sch.index, "nodes": [s.node for _, s in late]},
+            )
+        )  # fmt: skip
+    return marks
+
+
 def gantt_figure(sch: RouteSchedule) -> Any:
     """The timeline of one route: per stop its window, arrival, waiting and service.
 
@@ -163,127 +234,20 @@ def gantt_figure(sch: RouteSchedule) -> Any:
     red window, a red bar from its due date to its start of service and a red ×.
     """
     go = require_plotly()
-    colour = route_colour(sch.index)
     stops = sch.stops
     labels = [
         f"{k}: cust {s.node}" if s.node else "return to depot" for k, s in enumerate(stops, 1)
     ]
     hover = [stop_hover(s, sch.capacity) for s in stops]
-    customers = sch.customers
-    clabels = labels[:-1]
-    late = [(lab, s) for lab, s in zip(labels, stops, strict=True) if s.late]
     fig = go.Figure()
-    fig.add_trace(
-        go.Bar(
-            orientation="h",
-            y=labels,
-            base=[s.ready for s in stops],
-            x=[s.due - s.ready for s in stops],
-            width=0.7,
-            marker={
-                "color": [
-                    "rgba(214,39,40,0.18)" if s.late else "rgba(120,144,170,0.22)" for s in stops
-                ],
-                "line": {
-                    "color": [LATE if s.late else "rgba(90,110,140,0.6)" for s in stops],
-                    "width": [2 if s.late else 1 for s in stops],
-                },
-            },
-            name="time window",
-            hovertext=hover,
-            hovertemplate="%{hovertext}<extra>window</extra>",
-            meta={"role": "window", "route": sch.index},
-        )
-    )
-    fig.add_trace(
-        go.Bar(
-            orientation="h",
-            y=clabels,
-            base=[s.arrival for s in customers],
-            x=[s.wait for s in customers],
-            width=0.22,
-            marker={"color": "#b0b0b0"},
-            name="waiting",
-            hoverinfo="skip",
-            meta={"role": "wait", "route": sch.index},
-        )
-    )
-    fig.add_trace(
-        go.Bar(
-            orientation="h",
-            y=clabels,
-            base=[s.start for s in customers],
-            x=[s.service for s in customers],
-            width=0.4,
-            marker={"color": colour},
-            name="service",
-            hovertext=hover[:-1],
-            hovertemplate="%{hovertext}<extra>service</extra>",
-            meta={"role": "service", "route": sch.index},
-        )
-    )
-    if late:
-        fig.add_trace(
-            go.Bar(
-                orientation="h",
-                y=[lab for lab, _ in late],
-                base=[s.due for _, s in late],
-                x=[s.lateness for _, s in late],
-                width=0.4,
-                marker={"color": LATE},
-                name="lateness",
-                hoverinfo="skip",
-                meta={"role": "lateness", "route": sch.index},
-            )
-        )
-    fig.add_trace(
-        go.Scatter(
-            y=clabels,
-            x=[s.arrival for s in customers],
-            mode="markers",
-            marker={"symbol": "diamond", "size": 9, "color": "#222"},
-            name="arrival",
-            hovertext=hover[:-1],
-            hovertemplate="%{hovertext}<extra>arrival</extra>",
-            meta={"role": "arrival", "route": sch.index, "nodes": [s.node for s in customers]},
-        )
-    )
-    ret = stops[-1]
-    fig.add_trace(
-        go.Scatter(
-            y=labels[-1:],
-            x=[ret.arrival],
-            mode="markers",
-            marker={"symbol": "square", "size": 9, "color": "black"},
-            name="back at depot",
-            hovertext=hover[-1:],
-            hovertemplate="%{hovertext}<extra></extra>",
-            meta={"role": "depot", "route": sch.index},
-        )
-    )
-    if late:
-        fig.add_trace(
-            go.Scatter(
-                y=[lab for lab, _ in late],
-                x=[s.start for _, s in late],
-                mode="markers",
-                marker={"symbol": "x", "size": 13, "color": LATE},
-                name="late",
-                hovertext=[stop_hover(s, sch.capacity) for _, s in late],
-                hovertemplate="%{hovertext}<extra>late</extra>",
-                meta={"role": "late", "route": sch.index, "nodes": [s.node for _, s in late]},
-            )
-        )
-        for lab, s in late:
+    for trace in (*_gantt_bars(go, sch, labels, hover), *_gantt_marks(go, sch, labels, hover)):
+        fig.add_trace(trace)
+    for lab, s in zip(labels, stops, strict=True):
+        if s.late:
             fig.add_annotation(
-                x=s.departure,
-                y=lab,
-                text=f"<b>LATE +{s.lateness:.1f}</b>",
-                showarrow=False,
-                xanchor="left",
-                xshift=6,
-                font={"color": LATE, "size": 11},
-            )
+                x=s.departure, y=lab, text=f"<b>LATE +{s.lateness:.1f}</b>", showarrow=False,
+                xanchor="left", xshift=6, font={"color": LATE, "size": 11},
+            )  # fmt: skip
     ticks = [
         f'<span style="color:{LATE}"><b>{lab}</b></span>' if s.late else lab
         for lab, s in zip(labels, stops, strict=True)
