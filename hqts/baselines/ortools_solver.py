@@ -83,6 +83,35 @@ def solve_ortools(
         ) from exc
 
     t0 = time.perf_counter()
+    manager, routing, num_vehicles = _build_model(instance, pywrapcp)
+
+    def search_params(strategy: str, seconds: float) -> Any:
+        params = pywrapcp.DefaultRoutingSearchParameters()
+        params.first_solution_strategy = getattr(routing_enums_pb2.FirstSolutionStrategy, strategy)
+        params.local_search_metaheuristic = (
+            routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
+        )
+        params.time_limit.FromMilliseconds(max(1, int(round(seconds * 1000))))
+        params.log_search = False
+        return params
+
+    solution, used, attempts = _search(routing, strategies, search_params, time_limit_s, t0)
+    routes: list[list[int]] | None = None
+    info: dict[str, Any] = {
+        "strategy": used,
+        "attempts": attempts,
+        "status": attempts[-1]["status"] if attempts else None,
+        "seed_used": False,
+        "num_vehicles": num_vehicles,
+    }
+    if solution is not None:
+        routes = _read_routes(solution, manager, routing, num_vehicles)
+        info["objective"] = solution.ObjectiveValue() / 10.0
+    return judged("ortools", instance, routes, time.perf_counter() - t0, info)
+
+
+def _build_model(instance: Instance, pywrapcp: Any) -> tuple[Any, Any, int]:
+    """The routing model: distance arc costs, a Time and a Capacity dimension (×10 ints)."""
     n1 = instance.num_nodes
     num_vehicles = max(1, min(instance.num_vehicles, instance.num_customers))
     dist = scaled(instance.distance)
@@ -117,20 +146,18 @@ def solve_ortools(
     routing.AddDimensionWithVehicleCapacity(
         demand_cb, 0, [capacity] * num_vehicles, True, "Capacity"
     )
+    return manager, routing, num_vehicles
 
-    def search_params(strategy: str, seconds: float) -> Any:
-        params = pywrapcp.DefaultRoutingSearchParameters()
-        params.first_solution_strategy = getattr(routing_enums_pb2.FirstSolutionStrategy, strategy)
-        params.local_search_metaheuristic = (
-            routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
-        )
-        params.time_limit.FromMilliseconds(max(1, int(round(seconds * 1000))))
-        params.log_search = False
-        return params
 
+def _search(
+    routing: Any,
+    strategies: tuple[str, ...],
+    search_params: Any,
+    time_limit_s: float,
+    t0: float,
+) -> tuple[Any, str | None, list[dict[str, Any]]]:
+    """Try the first-solution strategies in turn; continue from the first that works."""
     attempts: list[dict[str, Any]] = []
-    solution = None
-    used = None
     for k, strategy in enumerate(strategies):
         left = time_limit_s - (time.perf_counter() - t0)
         last = k == len(strategies) - 1
@@ -141,17 +168,11 @@ def solve_ortools(
             budget = max(MIN_RETRY_S, budget)
         ts = time.perf_counter()
         solution = routing.SolveWithParameters(search_params(strategy, budget))
-        attempt: dict[str, Any] = {
-            "strategy": strategy,
-            "status": _status_name(routing),
-            "found": solution is not None,
-            "seconds": round(time.perf_counter() - ts, 3),
-        }
-        attempts.append(attempt)
+        attempts.append(_attempt(routing, strategy, solution, ts))
         if solution is None:
-            logger.info("OR-Tools: %s found no first solution (%s)", strategy, attempt["status"])
+            logger.info("OR-Tools: %s found no first solution (%s)", strategy,
+                        attempts[-1]["status"])  # fmt: skip
             continue
-        used = strategy
         left = time_limit_s - (time.perf_counter() - t0)
         if not last and left > 0.05:
             # The probe found a first solution: carry on from it for the rest of the limit.
@@ -159,38 +180,33 @@ def solve_ortools(
             more = routing.SolveFromAssignmentWithParameters(
                 solution, search_params(strategy, left)
             )
-            attempts.append(
-                {
-                    "strategy": f"{strategy} (continued)",
-                    "status": _status_name(routing),
-                    "found": more is not None,
-                    "seconds": round(time.perf_counter() - ts, 3),
-                }
-            )
+            attempts.append(_attempt(routing, f"{strategy} (continued)", more, ts))
             if more is not None and more.ObjectiveValue() <= solution.ObjectiveValue():
                 solution = more
-        break
+        return solution, strategy, attempts
+    return None, None, attempts
 
-    routes: list[list[int]] | None = None
-    info: dict[str, Any] = {
-        "strategy": used,
-        "attempts": attempts,
-        "status": attempts[-1]["status"] if attempts else None,
-        "seed_used": False,
-        "num_vehicles": num_vehicles,
+
+def _attempt(routing: Any, strategy: str, solution: Any, started: float) -> dict[str, Any]:
+    return {
+        "strategy": strategy,
+        "status": _status_name(routing),
+        "found": solution is not None,
+        "seconds": round(time.perf_counter() - started, 3),
     }
-    if solution is not None:
-        routes = []
-        for v in range(num_vehicles):
-            index = solution.Value(routing.NextVar(routing.Start(v)))
-            route: list[int] = []
-            while not routing.IsEnd(index):
-                route.append(int(manager.IndexToNode(index)))
-                index = solution.Value(routing.NextVar(index))
-            if route:
-                routes.append(route)
-        info["objective"] = solution.ObjectiveValue() / 10.0
-    return judged("ortools", instance, routes, time.perf_counter() - t0, info)
+
+
+def _read_routes(solution: Any, manager: Any, routing: Any, num_vehicles: int) -> list[list[int]]:
+    routes = []
+    for v in range(num_vehicles):
+        index = solution.Value(routing.NextVar(routing.Start(v)))
+        route: list[int] = []
+        while not routing.IsEnd(index):
+            route.append(int(manager.IndexToNode(index)))
+            index = solution.Value(routing.NextVar(index))
+        if route:
+            routes.append(route)
+    return routes
 
 
 def _status_name(routing: Any) -> str:
