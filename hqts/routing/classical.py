@@ -93,10 +93,19 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
                     par_last[nm, b, slot] = a
                     par_lab[nm, b, slot] = lab
                     cnt[nm, b] = w
+    best, ba, bl = _best_final(nodes, dist, due, cost, dep, cnt, full)
+    if ba < 0:
+        return np.empty(0, dtype=np.int64), best, exact
+    return _backtrack(nodes, par_last, par_lab, full, ba, bl), best, exact
+
+
+@njit(cache=True)
+def _best_final(nodes, dist, due, cost, dep, cnt, full):  # type: ignore[no-untyped-def]
+    """(distance, last stop, label) of the shortest full label back by the depot's due date."""
     best = np.inf
     ba = -1
     bl = -1
-    for a in range(k):
+    for a in range(nodes.shape[0]):
         ca = nodes[a]
         for lab in range(cnt[full, a]):
             if dep[full, a, lab] + dist[ca, 0] <= due[0] + TOL:
@@ -105,13 +114,15 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
                     best = tot
                     ba = a
                     bl = lab
-    order = np.empty(0, dtype=np.int64)
-    if ba < 0:
-        return order, best, exact
+    return best, ba, bl
+
+
+@njit(cache=True)
+def _backtrack(nodes, par_last, par_lab, full, a, lab):  # type: ignore[no-untyped-def]
+    """The visiting order that ends with label ``lab`` of stop ``a`` in the full set."""
+    k = nodes.shape[0]
     order = np.empty(k, dtype=np.int64)
     mask = full
-    a = ba
-    lab = bl
     for p in range(k - 1, -1, -1):
         order[p] = nodes[a]
         pa = par_last[mask, a, lab]
@@ -119,7 +130,7 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
         mask = mask & ~(1 << a)
         a = pa
         lab = pl
-    return order, best, exact
+    return order
 
 
 @njit(cache=True)
