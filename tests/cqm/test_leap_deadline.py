@@ -34,7 +34,7 @@ from hqts.instance import Instance
 from hqts.routing.cqm_router import CQMRouter
 
 SECRET = "DEV-fedcba9876543210-not-a-real-token"
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def small_instance() -> Instance:

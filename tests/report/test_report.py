@@ -44,7 +44,7 @@ INFEASIBLE = [FEASIBLE[0], [21, 34, 18, 9, 20, 36, 32, 25, 31], *FEASIBLE[2:]]
 LATE_ROUTE, LATE_NODE = 2, 25
 
 #: A real benchmark CSV of the project (Solomon, 60 s per run; see benchmarks/README.md).
-BENCH_CSV = Path(__file__).resolve().parents[1] / "benchmarks/results/solomon-60s/results.csv"
+BENCH_CSV = Path(__file__).resolve().parents[2] / "benchmarks/results/solomon-60s/results.csv"
 
 CHROMIUM_ARGS = [
     "--no-sandbox",

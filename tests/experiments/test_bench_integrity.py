@@ -203,7 +203,7 @@ def test_cli_says_on_stderr_how_many_lines_it_dropped(solomon_dir: Path, tmp_pat
     out.write_text(HEADER + cut[: cut.index("|4")])  # the crash came inside `solution`
     argv = [sys.executable, "-m", "hqts", "bench", str(solomon_dir / "C101.vrp")]
     argv += ["--solvers", "pyvrp", "--time-limit", "0.3", "--seeds", "1", "--out", str(out)]
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
     proc = subprocess.run(
         [*argv, "--quiet"], env=env, capture_output=True, text=True, timeout=120, check=False
     )

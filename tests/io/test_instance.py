@@ -18,8 +18,9 @@ from hqts.io import detect_format, read_instance, write_instance
 from hqts.validation import find_problem
 from tests._layouts import Plain, solomon_text, vrplib_text
 from tests._paths import SOLOMON as SOLOMON_DIR
+from tests.conftest import DATA
 
-BAD_DIR = Path(__file__).resolve().parent / "data" / "bad"
+BAD_DIR = DATA / "bad"
 SOLOMON_NAMES = sorted(p.stem for p in SOLOMON_DIR.glob("*.vrp"))
 
 #: The tiny instance of conftest in VRPLIB layout (line numbers matter for the corpus).
