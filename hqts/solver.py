@@ -215,20 +215,14 @@ def solve(
     if engine is not None:
         stats.trajectories = engine.trajectories
     routes = _final_routes(engine, start_routes)
-    report = check_solution(instance, routes)
+    report = check_solution(instance, routes)  # the independent checker has the last word
     return Result(
-        instance=instance.name,
-        routes=routes,
-        distance=report.distance,
-        feasible=report.feasible,
+        instance.name, routes, report.distance, report.feasible,
         runtime_s=time.perf_counter() - t_run,
-        iterations=0 if engine is None else engine.iteration,
-        seed=seed,
-        router=getattr(router, "name", type(router).__name__),
-        stats=stats,
-        history=history,
+        iterations=0 if engine is None else engine.iteration, seed=seed,
+        router=getattr(router, "name", type(router).__name__), stats=stats, history=history,
         interrupted=interrupted,
-    )
+    )  # fmt: skip
 
 
 def _start_routes(

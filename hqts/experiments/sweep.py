@@ -168,14 +168,7 @@ def run_sweep(
     # A row cut by a crash of the last sweep is cut off now, before anything is appended,
     # and its run is done again.
     store.repair()
-    done = store.done_keys(retry_errors)
-    todo: list[RunSpec] = []
-    seen: set[tuple[str, str, str, int, str]] = set()
-    for s in specs:
-        if s.key() in done or s.key() in seen:
-            continue
-        seen.add(s.key())
-        todo.append(s)
+    todo = _still_to_do(specs, store.done_keys(retry_errors))
     skipped = len(specs) - len(todo)
     if skipped:
         logger.info("%d runs already in %s: skipped", skipped, store.path)
@@ -207,6 +200,18 @@ def run_sweep(
     else:
         _sweep_pool(todo, jobs, isolate, timeout_s, finish, report)
     return rows
+
+
+def _still_to_do(specs: Sequence[RunSpec], done: set[Any]) -> list[RunSpec]:
+    """The specs not yet in the CSV, each once, in their order."""
+    todo: list[RunSpec] = []
+    seen: set[tuple[str, str, str, int, str]] = set()
+    for s in specs:
+        if s.key() in done or s.key() in seen:
+            continue
+        seen.add(s.key())
+        todo.append(s)
+    return todo
 
 
 def _error_row(spec: RunSpec, exc: BaseException) -> RunRow:

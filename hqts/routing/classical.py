@@ -26,20 +26,8 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
     k = nodes.shape[0]
     full = (1 << k) - 1
     nstates = 1 << k
-    cost = np.full((nstates, k, max_labels), np.inf)
-    dep = np.full((nstates, k, max_labels), np.inf)
-    par_last = np.full((nstates, k, max_labels), -1, dtype=np.int64)
-    par_lab = np.full((nstates, k, max_labels), -1, dtype=np.int64)
-    cnt = np.zeros((nstates, k), dtype=np.int64)
+    cost, dep, par_last, par_lab, cnt = _first_labels(nodes, dist, ready, due, service, max_labels)
     exact = True
-    t0 = ready[0]
-    for a in range(k):
-        c = nodes[a]
-        start = max(t0 + dist[0, c], ready[c])
-        if start <= due[c] + TOL:
-            cost[1 << a, a, 0] = dist[0, c]
-            dep[1 << a, a, 0] = start + service[c]
-            cnt[1 << a, a] = 1
     for mask in range(1, nstates):
         for a in range(k):
             if cnt[mask, a] == 0:
@@ -97,6 +85,26 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
     if ba < 0:
         return np.empty(0, dtype=np.int64), best, exact
     return _backtrack(nodes, par_last, par_lab, full, ba, bl), best, exact
+
+
+@njit(cache=True)
+def _first_labels(nodes, dist, ready, due, service, max_labels):  # type: ignore[no-untyped-def]
+    """The label tables, with one label per stop that the depot reaches in time."""
+    k = nodes.shape[0]
+    nstates = 1 << k
+    cost = np.full((nstates, k, max_labels), np.inf)
+    dep = np.full((nstates, k, max_labels), np.inf)
+    par_last = np.full((nstates, k, max_labels), -1, dtype=np.int64)
+    par_lab = np.full((nstates, k, max_labels), -1, dtype=np.int64)
+    cnt = np.zeros((nstates, k), dtype=np.int64)
+    for a in range(k):
+        c = nodes[a]
+        start = max(ready[0] + dist[0, c], ready[c])
+        if start <= due[c] + TOL:
+            cost[1 << a, a, 0] = dist[0, c]
+            dep[1 << a, a, 0] = start + service[c]
+            cnt[1 << a, a] = 1
+    return cost, dep, par_last, par_lab, cnt
 
 
 @njit(cache=True)

@@ -133,6 +133,41 @@ def make_router(
         For an unknown name or a combination that does not exist (a formulation for the
         classical router, ``anneal`` for ``cqm``, ...), with the valid choices in the message.
     """
+    _check_combination(router, formulation, sampler, fallback, time_limit_s)
+    if router == "classical":
+        # The classical router belongs to another module (and pulls in numba); import lazily.
+        from hqts.routing.classical import ClassicalRouter
+
+        return ClassicalRouter()
+    if router == "cqm":
+        from hqts.routing.cqm_router import CQMRouter
+
+        form = formulation or "tsptw-arrival"
+        if form not in FORMULATIONS:
+            raise InputError(f"unknown formulation {form!r}; choose from {', '.join(FORMULATIONS)}")
+        return CQMRouter(
+            formulation=form,  # type: ignore[arg-type]
+            sampler=sampler or "highs",
+            time_limit_s=time_limit_s,
+            fallback=fallback,
+        )
+    if router == "nl":
+        from hqts.routing.nl_router import NLRouter
+
+        return NLRouter(time_limit_s=time_limit_s, fallback=fallback)
+    from hqts.routing.cqm_router import QUBORouter
+
+    return QUBORouter(sampler=sampler or "anneal")
+
+
+def _check_combination(
+    router: str,
+    formulation: str | None,
+    sampler: str | None,
+    fallback: str | None,
+    time_limit_s: float | None,
+) -> None:
+    """Raise :class:`InputError` unless the names go together (see :func:`make_router`)."""
     if router not in ROUTERS:
         raise InputError(f"unknown router {router!r}; choose from {', '.join(ROUTERS)}")
     if time_limit_s is not None and not time_limit_s > 0:
@@ -160,28 +195,3 @@ def make_router(
             raise InputError(f"fallback {fallback!r} unknown; choose from {', '.join(FALLBACKS)}")
         if (sampler or allowed[0]) == fallback:
             raise InputError(f"fallback {fallback!r} is already the sampler")
-
-    if router == "classical":
-        # The classical router belongs to another module (and pulls in numba); import lazily.
-        from hqts.routing.classical import ClassicalRouter
-
-        return ClassicalRouter()
-    if router == "cqm":
-        from hqts.routing.cqm_router import CQMRouter
-
-        form = formulation or "tsptw-arrival"
-        if form not in FORMULATIONS:
-            raise InputError(f"unknown formulation {form!r}; choose from {', '.join(FORMULATIONS)}")
-        return CQMRouter(
-            formulation=form,  # type: ignore[arg-type]
-            sampler=sampler or "highs",
-            time_limit_s=time_limit_s,
-            fallback=fallback,
-        )
-    if router == "nl":
-        from hqts.routing.nl_router import NLRouter
-
-        return NLRouter(time_limit_s=time_limit_s, fallback=fallback)
-    from hqts.routing.cqm_router import QUBORouter
-
-    return QUBORouter(sampler=sampler or "anneal")
