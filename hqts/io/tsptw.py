@@ -110,61 +110,11 @@ def read_tsptw(path: str | Path, name: str | None = None) -> Instance:
     """
     p = Path(path)
     lines = _lines(p)
-    if not lines:
-        raise InstanceError("empty file", p)
-    lineno, first = lines[0]
-    if len(first) != 1:
-        raise InstanceError(
-            f"expected the number of nodes alone, got {len(first)} values", p, lineno, "N"
-        )
-    try:
-        n = int(first[0])
-    except ValueError:
-        raise InstanceError(f"{first[0]!r} is not an integer", p, lineno, "N") from None
-    if n < 2:
-        raise InstanceError(
-            f"need the depot and at least one customer, got N = {n}", p, lineno, "N"
-        )
-    expected = 1 + 2 * n
-    if len(lines) < expected:
-        last = lines[-1][0]
-        part = "matrix" if len(lines) < 1 + n else "time window"
-        raise InstanceError(
-            f"file ends early: expected {n} matrix rows and {n} time windows after N",
-            p,
-            last,
-            part,
-        )
-    dist = np.empty((n, n))
-    for r in range(n):
-        lineno, toks = lines[1 + r]
-        if len(toks) != n:
-            raise InstanceError(
-                f"row {r} has {len(toks)} values, expected {n}", p, lineno, "matrix"
-            )
-        for c, tok in enumerate(toks):
-            v = _number(tok, p, lineno, "matrix")
-            if v < 0:
-                raise InstanceError(
-                    f"travel time {r}->{c} is negative ({tok})", p, lineno, "matrix"
-                )
-            dist[r, c] = v
-    ready = np.empty(n)
-    due = np.empty(n)
-    for r in range(n):
-        lineno, toks = lines[1 + n + r]
-        if len(toks) != 2:
-            raise InstanceError(
-                f"node {r}: expected 'ready due', got {len(toks)} values", p, lineno, "time window"
-            )
-        ready[r] = _number(toks[0], p, lineno, "time window")
-        due[r] = _number(toks[1], p, lineno, "time window")
-        if ready[r] > due[r]:
-            raise InstanceError(
-                f"node {r}: ready {toks[0]} is after due {toks[1]}", p, lineno, "time window"
-            )
-    if len(lines) > expected:
-        lineno, toks = lines[expected]
+    n = _node_count(lines, p)
+    dist = _matrix(lines[1 : 1 + n], n, p)
+    ready, due = _windows(lines[1 + n : 1 + 2 * n], p)
+    if len(lines) > 1 + 2 * n:
+        lineno, toks = lines[1 + 2 * n]
         raise InstanceError(
             f"unexpected content after the {n} time windows: {' '.join(toks[:4])!r}",
             p,
@@ -183,3 +133,67 @@ def read_tsptw(path: str | Path, name: str | None = None) -> Instance:
         distance=dist,
         source=p,
     )
+
+
+def _node_count(lines: list[tuple[int, list[str]]], p: Path) -> int:
+    """N from the first line; the file must then hold N matrix rows and N windows."""
+    if not lines:
+        raise InstanceError("empty file", p)
+    lineno, first = lines[0]
+    if len(first) != 1:
+        raise InstanceError(
+            f"expected the number of nodes alone, got {len(first)} values", p, lineno, "N"
+        )
+    try:
+        n = int(first[0])
+    except ValueError:
+        raise InstanceError(f"{first[0]!r} is not an integer", p, lineno, "N") from None
+    if n < 2:
+        raise InstanceError(
+            f"need the depot and at least one customer, got N = {n}", p, lineno, "N"
+        )
+    if len(lines) < 1 + 2 * n:
+        part = "matrix" if len(lines) < 1 + n else "time window"
+        raise InstanceError(
+            f"file ends early: expected {n} matrix rows and {n} time windows after N",
+            p,
+            lines[-1][0],
+            part,
+        )
+    return n
+
+
+def _matrix(rows: list[tuple[int, list[str]]], n: int, p: Path) -> np.ndarray:
+    """The ``n x n`` travel-time matrix, as given (non-negative finite numbers)."""
+    dist = np.empty((n, n))
+    for r, (lineno, toks) in enumerate(rows):
+        if len(toks) != n:
+            raise InstanceError(
+                f"row {r} has {len(toks)} values, expected {n}", p, lineno, "matrix"
+            )
+        for c, tok in enumerate(toks):
+            v = _number(tok, p, lineno, "matrix")
+            if v < 0:
+                raise InstanceError(
+                    f"travel time {r}->{c} is negative ({tok})", p, lineno, "matrix"
+                )
+            dist[r, c] = v
+    return dist
+
+
+def _windows(rows: list[tuple[int, list[str]]], p: Path) -> tuple[np.ndarray, np.ndarray]:
+    """``(ready, due)`` of every node, with ``ready <= due``."""
+    ready = np.empty(len(rows))
+    due = np.empty(len(rows))
+    for r, (lineno, toks) in enumerate(rows):
+        if len(toks) != 2:
+            raise InstanceError(
+                f"node {r}: expected 'ready due', got {len(toks)} values", p, lineno, "time window"
+            )
+        ready[r] = _number(toks[0], p, lineno, "time window")
+        due[r] = _number(toks[1], p, lineno, "time window")
+        if ready[r] > due[r]:
+            raise InstanceError(
+                f"node {r}: ready {toks[0]} is after due {toks[1]}", p, lineno, "time window"
+            )
+    return ready, due
