@@ -142,6 +142,49 @@ def _route_times(
     return starts, t + float(dist[prev, 0])
 
 
+def _check_arguments(num_customers: int, kind: str, windows: str, capacity: float) -> None:
+    if kind not in KINDS:
+        raise ValueError(f"unknown kind {kind!r}; choose from {KINDS}")
+    if windows not in WINDOWS:
+        raise ValueError(f"unknown windows {windows!r}; choose from {WINDOWS}")
+    if num_customers < 1:
+        raise ValueError(f"num_customers must be at least 1, got {num_customers}")
+    if capacity < 1:
+        raise ValueError(f"capacity must be at least 1, got {capacity}")
+
+
+def _plan_windows(
+    plan: list[list[int]],
+    durations: list[float],
+    exact: NDArray[np.float64],
+    service: NDArray[np.float64],
+    horizon: float,
+    width: tuple[float, float],
+    rng: np.random.Generator,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    """Windows around the plan's service starts: ``(ready, due, latest return)``.
+
+    Each route departs at a random time, so that windows do not all sit near time 0; each
+    window has a random width (a share ``width`` of the horizon, at least
+    :data:`MIN_WIDTH`) and contains the planned start at a random place.
+    """
+    n1 = len(service)
+    ready = np.zeros(n1)
+    due = np.zeros(n1)
+    latest_return = 0.0
+    lo, hi = width
+    for route, duration in zip(plan, durations, strict=True):
+        depart = float(rng.integers(0, int(horizon - duration) + 1))
+        starts, back = _route_times(route, exact, service, depart)
+        latest_return = max(latest_return, back)
+        for c, t in zip(route, starts, strict=True):
+            w = max(float(MIN_WIDTH), rng.uniform(lo, hi) * horizon)
+            offset = rng.uniform(0.0, 1.0) * w
+            ready[c] = max(0.0, math.floor(t - offset))
+            due[c] = min(horizon, max(math.ceil(t), math.ceil(ready[c] + w)))
+    return ready, due, latest_return
+
+
 def generate_instance(
     num_customers: int,
     kind: Kind = "mixed",
@@ -183,14 +226,7 @@ def generate_instance(
     ValueError
         For an unknown ``kind`` or ``windows``, ``num_customers < 1`` or ``capacity < 1``.
     """
-    if kind not in KINDS:
-        raise ValueError(f"unknown kind {kind!r}; choose from {KINDS}")
-    if windows not in WINDOWS:
-        raise ValueError(f"unknown windows {windows!r}; choose from {WINDOWS}")
-    if num_customers < 1:
-        raise ValueError(f"num_customers must be at least 1, got {num_customers}")
-    if capacity < 1:
-        raise ValueError(f"capacity must be at least 1, got {capacity}")
+    _check_arguments(num_customers, kind, windows, capacity)
     n = int(num_customers)
     coords = np.vstack([np.asarray([DEPOT], dtype=np.float64), _coordinates(n, kind, rng)])
     max_demand = min(MAX_DEMAND, int(capacity))
@@ -204,20 +240,9 @@ def generate_instance(
     durations = [_route_times(r, exact, service, 0.0)[1] for r in plan]
     horizon = float(math.ceil(HORIZON_FACTOR * max(durations)))
 
-    ready = np.zeros(n + 1)
-    due = np.zeros(n + 1)
-    latest_return = 0.0
-    lo, hi = WIDTH_FRACTION[windows]
-    for route, duration in zip(plan, durations, strict=True):
-        # Spread the routes over the horizon, so that windows do not all sit near time 0.
-        depart = float(rng.integers(0, int(horizon - duration) + 1))
-        starts, back = _route_times(route, exact, service, depart)
-        latest_return = max(latest_return, back)
-        for c, t in zip(route, starts, strict=True):
-            width = max(float(MIN_WIDTH), rng.uniform(lo, hi) * horizon)
-            offset = rng.uniform(0.0, 1.0) * width
-            ready[c] = max(0.0, math.floor(t - offset))
-            due[c] = min(horizon, max(math.ceil(t), math.ceil(ready[c] + width)))
+    ready, due, latest_return = _plan_windows(
+        plan, durations, exact, service, horizon, WIDTH_FRACTION[windows], rng
+    )
     # Serving a customer alone may end later than on its planned route only when the
     # triangle inequality fails, which it cannot for exact distances; the max is a guard.
     alone = np.maximum(exact[0], ready) + service + exact[:, 0]
@@ -226,26 +251,12 @@ def generate_instance(
     letter = {"random": "R", "clustered": "C", "mixed": "M"}[kind]
     num_vehicles = len(plan) + max(1, math.ceil(0.25 * len(plan)))
     instance = Instance(
-        name=name or f"HQTS-{letter}{n}",
-        coords=coords,
-        demand=demand,
-        ready=ready,
-        due=due,
-        service=service,
-        capacity=float(capacity),
-        num_vehicles=num_vehicles,
-        rounding=rounding,
-    )
+        name=name or f"HQTS-{letter}{n}", coords=coords, demand=demand, ready=ready, due=due,
+        service=service, capacity=float(capacity), num_vehicles=num_vehicles, rounding=rounding,
+    )  # fmt: skip
     problem = find_problem(instance)
     if problem is not None:  # pragma: no cover - would be a bug in the construction above
         raise RuntimeError(f"generated an infeasible instance: {problem.message}")
-    logger.info(
-        "generated %s: %d customers (%s, %s windows), plan of %d routes, horizon %g",
-        instance.name,
-        n,
-        kind,
-        windows,
-        len(plan),
-        due[0],
-    )
+    logger.info("generated %s: %d customers (%s, %s windows), plan of %d routes, horizon %g",
+                instance.name, n, kind, windows, len(plan), due[0])  # fmt: skip
     return GeneratedInstance(instance, tuple(tuple(r) for r in plan))
