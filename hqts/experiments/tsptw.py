@@ -354,7 +354,6 @@ def run_tsptw(
     -------
     TSPTWOutputs
     """
-    from hqts.io import read_instance, read_solution
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -365,13 +364,7 @@ def run_tsptw(
 
     nl_validation = config.nl_validation and _has_dwave_optimization()
     rng = np.random.default_rng(config.seed)
-    tests: list[TestRoute] = []
-    instances: dict[str, Instance] = {}
-    for name in config.instances:
-        inst = read_instance(Path(config.instance_dir) / f"{name}.vrp", "dimacs")
-        sol = read_solution(Path(config.instance_dir) / f"{name}.sol", inst)
-        instances[name] = inst
-        tests.extend(select_routes(inst, sol.routes, config.sizes, config.max_stops))
+    tests, instances = _test_routes(config)
     write_csv(
         out / "tsptw_routes.csv",
         [
@@ -386,26 +379,7 @@ def run_tsptw(
         ],
     )
 
-    # Every task and its random stream are drawn up front in a fixed order, so that a rerun
-    # (resume) gives each task the very same inputs whatever was done before.
-    tasks: list[tuple[dict[str, Any], tuple[int, ...], Any, np.random.Generator]] = []
-    nl_rows: list[dict[str, object]] = []
-    for t in tests:
-        orders = starting_orders(t.route, config.orders, rng)
-        if nl_validation:
-            nl_rows += nl_validation_rows(instances[t.instance], t.stops, t.source, orders)
-        for k, order in enumerate(orders):
-            for cfg, router in usable:
-                base = _base(t, "orders", k, 0, cfg)
-                tasks.append((base, order, router, rng.spawn(1)[0]))
-    if config.repeats:
-        for t in tests:
-            if t.instance != REPEAT_INSTANCE or t.stops > REPEAT_MAX_STOPS:
-                continue
-            for cfg, router in usable:
-                for rep in range(config.repeats):
-                    base = _base(t, "repeat", 0, rep, cfg)
-                    tasks.append((base, t.route, router, rng.spawn(1)[0]))
+    tasks, nl_rows = _plan_tasks(config, tests, instances, usable, rng, nl_validation)
 
     done = {_row_key(r) for r in read_records(results) if r.get("model")}
     total = len(tasks)
@@ -424,6 +398,54 @@ def run_tsptw(
     outputs.nl_csv = nl_csv
     outputs.unavailable = [(c.label, why) for c, why in missing]
     return outputs
+
+
+_Task = tuple[dict[str, Any], tuple[int, ...], Any, np.random.Generator]
+
+
+def _test_routes(config: TSPTWConfig) -> tuple[list[TestRoute], dict[str, Instance]]:
+    """The test routes cut from each instance's best-known solution, and the instances."""
+    from hqts.io import read_instance, read_solution
+
+    tests: list[TestRoute] = []
+    instances: dict[str, Instance] = {}
+    for name in config.instances:
+        inst = read_instance(Path(config.instance_dir) / f"{name}.vrp", "dimacs")
+        sol = read_solution(Path(config.instance_dir) / f"{name}.sol", inst)
+        instances[name] = inst
+        tests.extend(select_routes(inst, sol.routes, config.sizes, config.max_stops))
+    return tests, instances
+
+
+def _plan_tasks(
+    config: TSPTWConfig,
+    tests: list[TestRoute],
+    instances: dict[str, Instance],
+    usable: list[tuple[RouterSpec, Any]],
+    rng: np.random.Generator,
+    nl_validation: bool,
+) -> tuple[list[_Task], list[dict[str, object]]]:
+    """Every (route, starting order, router) task with its own random stream.
+
+    They are drawn up front in a fixed order, so that a rerun (resume) gives each task the
+    very same inputs whatever was done before.
+    """
+    tasks: list[_Task] = []
+    nl_rows: list[dict[str, object]] = []
+    for t in tests:
+        orders = starting_orders(t.route, config.orders, rng)
+        if nl_validation:
+            nl_rows += nl_validation_rows(instances[t.instance], t.stops, t.source, orders)
+        for k, order in enumerate(orders):
+            for cfg, router in usable:
+                tasks.append((_base(t, "orders", k, 0, cfg), order, router, rng.spawn(1)[0]))
+    for t in tests if config.repeats else []:
+        if t.instance != REPEAT_INSTANCE or t.stops > REPEAT_MAX_STOPS:
+            continue
+        for cfg, router in usable:
+            for rep in range(config.repeats):
+                tasks.append((_base(t, "repeat", 0, rep, cfg), t.route, router, rng.spawn(1)[0]))
+    return tasks, nl_rows
 
 
 def _has_dwave_optimization() -> bool:
