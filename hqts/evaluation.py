@@ -264,3 +264,35 @@ def check_solution(instance: Instance, routes: Sequence[Sequence[int]]) -> Check
 def round_cost(instance: Instance, value: float) -> float:
     """Round a total the way it is reported: one decimal under DIMACS, else 4 decimals."""
     return round(value, 1) if instance.rounding == "dimacs" else round(value, 4)
+
+
+def schedules(instance: Instance, routes: Sequence[Sequence[int]]) -> list[list[dict[str, float]]]:
+    """Per route, per stop: when the vehicle arrives, waits, serves and leaves, and its load.
+
+    One record per customer and a last one for the return to the depot (``customer`` 0),
+    from the same simulation as :func:`check_solution`: ``arrival``, ``wait`` (before the
+    window opens), ``start`` (of service), ``departure``, ``lateness`` (start after the due
+    date; 0 on a feasible route), ``delivered`` (the route's demand served so far, this stop
+    included) and ``on_board`` (what the vehicle still carries when it leaves).
+    """
+    out = []
+    for route in routes:
+        if not len(route):
+            continue
+        rep = evaluate_route(instance, route)
+        out.append(
+            [
+                {
+                    "customer": s.customer,
+                    "arrival": s.arrival,
+                    "wait": s.wait,
+                    "start": s.start,
+                    "departure": s.departure,
+                    "lateness": s.lateness,
+                    "delivered": s.load,
+                    "on_board": rep.load - s.load,
+                }
+                for s in rep.stops
+            ]
+        )
+    return out

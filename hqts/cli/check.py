@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from hqts.cli.common import add_rounding
+from hqts.errors import InputError
 from hqts.tolerances import FEASIBILITY_TOL
 
 
@@ -17,6 +18,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("instance", help="instance file")
     p.add_argument("solution", help="VRPLIB .sol file")
     p.add_argument("--summary", action="store_true", help="one line per route, no schedules")
+    p.add_argument(
+        "--route",
+        type=int,
+        metavar="K",
+        help="print the schedule of the route labelled Route #K only (its position if unlabelled)",
+    )
     add_rounding(p)
     p.set_defaults(func=run)
 
@@ -35,7 +42,25 @@ def run(args: argparse.Namespace) -> int:
     sol = read_solution(args.solution, instance)
     report = check_solution(instance, sol.routes)
     cap = instance.capacity
-    for k, rep in enumerate(report.routes, start=1):
+    # Routes are named by their "Route #K" label (their position when unlabelled), as in
+    # the file; check_solution skips empty routes, so their labels are skipped too.
+    labels = [
+        lab if lab is not None else pos
+        for pos, (lab, route) in enumerate(zip(_labels(sol), sol.routes, strict=True), start=1)
+        if len(route)
+    ]
+    if args.route is not None and args.route not in labels:
+        raise InputError(
+            f"no Route #{args.route} in the file (routes {labels[0]}..{labels[-1]})"
+            if labels
+            else "the file has no routes",
+            args.solution,
+            None,
+            "--route",
+        )
+    for k, rep in zip(labels, report.routes, strict=True):
+        if args.route is not None and k != args.route:
+            continue
         flag = "ok" if rep.feasible else "INFEASIBLE"
         out.print(
             f"Route #{k}: {len(rep.customers)} stops  distance {rep.distance:.1f}  "
@@ -66,3 +91,9 @@ def run(args: argparse.Namespace) -> int:
     for v in report.violations:
         out.print(f"  - {v}")
     return 1
+
+
+def _labels(sol: object) -> list[int | None]:
+    routes = getattr(sol, "routes", ())
+    labels = list(getattr(sol, "labels", ()))
+    return labels if len(labels) == len(routes) else [None] * len(routes)

@@ -295,6 +295,9 @@ def _writers(
         # What ran, not what was asked for: a fallback is counted and explained.
         **sampler_report(router, result.stats.calls),
     }
+    from hqts.evaluation import schedules
+
+    extra["schedules"] = schedules(instance, result.routes)
     doc = result_to_dict(result, bks, gap, extra)
 
     def write_sol(target: Path) -> None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import re
 from pathlib import Path
 
@@ -77,3 +79,25 @@ def test_check_agrees_with_a_plain_resimulation(
     m = _TOTAL.search(out)
     assert m is not None, out
     assert float(m.group(1)) == want.tenths / 10
+
+
+def test_route_option_prints_the_route_labelled_k_only(tmp_path: Path) -> None:
+    from hqts.generator import demo_instance_path
+    from hqts.io import read_instance
+    from hqts.solver import solve
+    from hqts.stop import MaxIterations
+
+    inst = read_instance(demo_instance_path())
+    routes = solve(inst, MaxIterations(200), seed=1).routes
+    # Labels in another order than the lines: "Route #K" names the route, not its line.
+    sol = tmp_path / "demo.sol"
+    lines = [f"Route #{len(routes) - k}: {' '.join(map(str, r))}\n" for k, r in enumerate(routes)]
+    sol.write_text("".join(lines))
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        rc = main(["check", str(demo_instance_path()), str(sol), "--route", "1"])
+    text = buf.getvalue()
+    assert rc == 0
+    last = routes[-1]  # labelled Route #1
+    assert text.count("Route #") == 1 and f"Route #1: {len(last)} stops" in text
+    assert main(["check", str(demo_instance_path()), str(sol), "--route", "99"]) == 2

@@ -361,3 +361,35 @@ def test_an_output_onto_the_instance_file_exits_2(
     assert main(["solve", str(inst), "--iterations", "10", "--quiet", "--sol", str(inst)]) == 2
     assert "is an input of this command" in capsys.readouterr().err
     assert inst.read_bytes() == demo_path().read_bytes()
+
+
+def test_json_gives_each_stops_schedule_as_a_plain_simulation_does(tmp_path: Path) -> None:
+    """arrival, wait, start, departure and load per stop, re-simulated here in tenths."""
+    from hqts.generator import demo_instance_path
+    from tests._layouts import dimacs_tenths
+
+    out = tmp_path / "r.json"
+    assert main(["solve", "--iterations", "300", "--seed", "2", "--quiet", "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    inst = read_instance(demo_instance_path())
+    xy = [tuple(map(float, c)) for c in inst.coords]
+    assert len(doc["schedules"]) == len(doc["routes"])
+    for route, stops in zip(doc["routes"], doc["schedules"], strict=True):
+        assert [s["customer"] for s in stops] == [*route, 0]
+        load = float(sum(inst.demand[c] for c in route))
+        t10, prev, delivered = 10 * float(inst.ready[0]), 0, 0.0
+        for s in stops:
+            c = s["customer"]
+            arrival10 = t10 + dimacs_tenths(xy[prev], xy[c])
+            start10 = max(arrival10, 10 * float(inst.ready[c]))
+            delivered += float(inst.demand[c])
+            assert s["arrival"] == pytest.approx(arrival10 / 10)
+            assert s["start"] == pytest.approx(start10 / 10)
+            assert s["wait"] == pytest.approx((start10 - arrival10) / 10)
+            assert s["lateness"] == 0.0  # a feasible solution
+            assert s["delivered"] == pytest.approx(delivered)
+            assert s["on_board"] == pytest.approx(load - delivered)
+            service = float(inst.service[c]) if c else 0.0
+            assert s["departure"] == pytest.approx(s["start"] + service)
+            t10, prev = start10 + 10 * service, c
+        assert stops[-1]["on_board"] == pytest.approx(0.0)
