@@ -75,6 +75,8 @@ class _Tokens:
     sections: dict[str, list[_Row]] = field(default_factory=dict)
     section_line: dict[str, int] = field(default_factory=dict)
     depots: list[tuple[int, int]] = field(default_factory=list)
+    #: section -> node -> line of its row, so that a duplicate is found in constant time.
+    seen: dict[str, dict[int, int]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -150,13 +152,12 @@ def _data_row(tok: _Tokens, section: str, ln: Line, path: Path) -> None:
         )
     node = to_int(tokens[0], path, ln.number, section)
     values = tuple(to_float(t, path, ln.number, section) for t in tokens[1:])
-    rows = tok.sections[section]
-    for row in rows:
-        if row.node == node:
-            raise InstanceError(
-                f"node {node} appears twice (first on line {row.line})", path, ln.number, section
-            )
-    rows.append(_Row(node, values, ln.number))
+    first_line = tok.seen.setdefault(section, {}).setdefault(node, ln.number)
+    if first_line != ln.number:
+        raise InstanceError(
+            f"node {node} appears twice (first on line {first_line})", path, ln.number, section
+        )
+    tok.sections[section].append(_Row(node, values, ln.number))
 
 
 # --- check ---------------------------------------------------------------------------------
