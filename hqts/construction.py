@@ -9,13 +9,14 @@ routes, for the fleet fitting of a start and for the tabu search's route dissolu
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from hqts.instance import Instance
+from hqts.nearest import nearest_by_distance
 from hqts.segments import (
     NFIELDS,
     TW,
@@ -34,7 +35,11 @@ from hqts.tolerances import FEASIBILITY_TOL
 
 @njit(cache=True)
 def _savings_kernel(problem, order_i, order_j):  # type: ignore[no-untyped-def]
-    """Merge routes in savings order; return the route id, first, successor and last arrays."""
+    """Merge routes in savings order; return the route id, first, successor and last arrays.
+
+    Entry ``k`` tries to append the route that starts at ``order_j[k]`` to the route that
+    ends at ``order_i[k]``.
+    """
     n1 = problem.dist.shape[0]
     rid = np.arange(n1)
     first = np.arange(n1)
@@ -45,39 +50,94 @@ def _savings_kernel(problem, order_i, order_j):  # type: ignore[no-untyped-def]
         store(seg, 0, c, node_segment(problem, c))
     dep = node_segment(problem, 0)
     for k in range(order_i.shape[0]):
-        for flip in range(2):
-            i, j = (order_i[k], order_j[k]) if flip == 0 else (order_j[k], order_i[k])
-            ri = rid[i]
-            rj = rid[j]
-            if ri == rj or last[ri] != i or first[rj] != j:
-                continue
-            if seg[0, ri, Q] + seg[0, rj, Q] > problem.capacity + 1e-9:
-                continue
-            s = cat(load(seg, 0, ri), load(seg, 0, rj), problem.dist[i, j])
-            full = cat(cat(dep, s, problem.dist[0, first[ri]]), dep, problem.dist[last[rj], 0])
-            if full[TW] > FEASIBILITY_TOL:
-                continue
-            # Merge rj into ri.
-            succ[i] = j
-            last[ri] = last[rj]
-            c = j
-            while True:
-                rid[c] = ri
-                if c == last[rj]:
-                    break
-                c = succ[c]
-            store(seg, 0, ri, s)
-            break
+        i = order_i[k]
+        j = order_j[k]
+        ri = rid[i]
+        rj = rid[j]
+        if ri == rj or last[ri] != i or first[rj] != j:
+            continue
+        if seg[0, ri, Q] + seg[0, rj, Q] > problem.capacity + 1e-9:
+            continue
+        s = cat(load(seg, 0, ri), load(seg, 0, rj), problem.dist[i, j])
+        full = cat(cat(dep, s, problem.dist[0, first[ri]]), dep, problem.dist[last[rj], 0])
+        if full[TW] > FEASIBILITY_TOL:
+            continue
+        # Merge rj into ri.
+        succ[i] = j
+        last[ri] = last[rj]
+        c = j
+        while True:
+            rid[c] = ri
+            if c == last[rj]:
+                break
+            c = succ[c]
+        store(seg, 0, ri, s)
     return rid, first, succ, last
 
 
-def clarke_wright(instance: Instance) -> Routes:
+def savings_pairs(
+    instance: Instance, neighbours: int | None = None
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+    """The directed savings ``i -> j`` in the order Clarke–Wright tries them.
+
+    ``s(i -> j) = d(i, 0) + d(0, j) - d(i, j)``, the distance saved by serving ``j`` right
+    after ``i`` instead of on two routes (directed, so also right for asymmetric
+    distances). Only positive savings are kept, sorted by decreasing saving, then by the
+    unordered pair ``(min, max)``, then ``i < j`` first.
+
+    Parameters
+    ----------
+    neighbours
+        ``None``: every pair of customers (``O(n^2)`` time and memory). Otherwise only the
+        pairs where one is among the other's ``neighbours`` nearest customers
+        (:func:`hqts.nearest.nearest_by_distance`, no ``n x n`` temporary): ``O(n k)`` pairs. With
+        ``neighbours >= n - 1`` the two are the same.
+
+    Returns
+    -------
+    (i, j, saving)
+        Three arrays of the same length.
+    """
+    d = instance.distance
+    n = instance.num_customers
+    if neighbours is None or neighbours >= n - 1:
+        a, b = np.triu_indices(n, k=1)
+        a, b = a.astype(np.int64) + 1, b.astype(np.int64) + 1
+    else:
+        near = nearest_by_distance(d, max(0, neighbours), 1, n + 1, 1)
+        i = np.repeat(np.arange(1, n + 1, dtype=np.int64), near.shape[1])
+        j = near.ravel()
+        key = np.unique(np.minimum(i, j) * (n + 1) + np.maximum(i, j))
+        a, b = key // (n + 1), key % (n + 1)
+    src = np.concatenate([a, b])
+    dst = np.concatenate([b, a])
+    sav = d[src, 0] + d[0, dst] - d[src, dst]
+    pos = sav > 0
+    src, dst, sav = src[pos], dst[pos], sav[pos]
+    lo, hi = np.minimum(src, dst), np.maximum(src, dst)
+    # Stable sort on (-saving, pair, direction) keeps the construction deterministic.
+    order = np.lexsort((src > dst, hi, lo, -sav))
+    return src[order], dst[order], sav[order]
+
+
+#: Customers above which :func:`clarke_wright` considers only near pairs by default.
+DENSE_SAVINGS_UP_TO = 1000
+#: Nearest customers per customer whose savings sparse Clarke–Wright considers.
+SAVINGS_NEIGHBOURS = 40
+
+
+def clarke_wright(instance: Instance, neighbours: int | None = -1) -> Routes:
     """Parallel Clarke–Wright savings with capacity and time-window checks.
 
     Parameters
     ----------
     instance
         Problem data.
+    neighbours
+        Which savings to consider (:func:`savings_pairs`): ``None`` all pairs; an integer
+        ``k`` the pairs among each customer's ``k`` nearest; the default ``-1`` means all
+        pairs up to :data:`DENSE_SAVINGS_UP_TO` customers and :data:`SAVINGS_NEIGHBOURS`
+        nearest above, so that construction is not quadratic on large instances.
 
     Returns
     -------
@@ -92,18 +152,11 @@ def clarke_wright(instance: Instance) -> Routes:
     number of delivery points", Operations Research 12(4), 1964.
     """
     n1 = instance.num_nodes
-    d = instance.distance
-    iu, ju = np.triu_indices(n1, k=1)
-    keep = iu > 0
-    iu, ju = iu[keep], ju[keep]
-    sav = d[0, iu] + d[ju, 0] - d[iu, ju]
-    pos = sav > 0
-    iu, ju, sav = iu[pos], ju[pos], sav[pos]
-    # Stable sort on (-saving, i, j) keeps the construction deterministic.
-    order = np.lexsort((ju, iu, -sav))
-    rid, first, succ, last = _savings_kernel(
-        problem_of(instance), iu[order].astype(np.int64), ju[order].astype(np.int64)
-    )
+    if neighbours is not None and neighbours < 0:
+        dense = instance.num_customers <= DENSE_SAVINGS_UP_TO
+        neighbours = None if dense else SAVINGS_NEIGHBOURS
+    src, dst, _ = savings_pairs(instance, neighbours)
+    rid, first, succ, last = _savings_kernel(problem_of(instance), src, dst)
     routes: list[tuple[int, ...]] = []
     for r in range(1, n1):
         if rid[r] != r or first[r] != r:
@@ -130,6 +183,64 @@ def relaxed_cost(instance: Instance, route: Sequence[int]) -> float:
     return seg[C] + seg[TW] + max(0.0, seg[Q] - instance.capacity)
 
 
+@njit(cache=True)
+def _relaxed(problem, seq, n, c, pos):  # type: ignore[no-untyped-def]
+    """:func:`relaxed_cost` of depot → ``seq[0:n]`` with ``c`` put at ``pos`` (``c < 0``:
+    nothing put) → depot, accumulated left to right as :func:`relaxed_cost` does."""
+    s = node_segment(problem, 0)
+    prev = 0
+    m = n if c < 0 else n + 1
+    for p in range(m + 1):
+        if p == m:
+            b = 0
+        elif c >= 0 and p == pos:
+            b = c
+        else:
+            b = seq[p if c < 0 or p < pos else p - 1]
+        s = cat(s, node_segment(problem, b), problem.dist[prev, b])
+        prev = b
+    return s[C] + s[TW] + max(0.0, s[Q] - problem.capacity)
+
+
+@njit(cache=True)
+def _insert_cheapest(problem, routes, lens, nroutes, customers, max_routes, max_len):  # type: ignore[no-untyped-def]
+    """Compiled :func:`cheapest_insertion` on padded ``routes`` rows; returns the route count.
+
+    ``max_routes < 0``: never open a route. Returns -1 when a customer finds no place.
+    """
+    for t in range(customers.shape[0]):
+        c = customers[t]
+        best = np.inf
+        bk = -1
+        bp = 0
+        if max_routes >= 0 and nroutes < max_routes:
+            best = _relaxed(problem, routes[0], 0, c, 0)
+        for k in range(nroutes):
+            n = lens[k]
+            if n >= max_len:
+                continue
+            base = 0.0 if n == 0 else _relaxed(problem, routes[k], n, -1, 0)
+            for pos in range(n + 1):
+                cost = _relaxed(problem, routes[k], n, c, pos) - base
+                if cost < best:
+                    best = cost
+                    bk = k
+                    bp = pos
+        if bk < 0:
+            if max_routes < 0 or nroutes >= max_routes:
+                return -1
+            routes[nroutes, 0] = c
+            lens[nroutes] = 1
+            nroutes += 1
+        else:
+            n = lens[bk]
+            for p in range(n, bp, -1):
+                routes[bk, p] = routes[bk, p - 1]
+            routes[bk, bp] = c
+            lens[bk] = n + 1
+    return nroutes
+
+
 def cheapest_insertion(
     instance: Instance,
     routes: list[list[int]],
@@ -149,21 +260,62 @@ def cheapest_insertion(
     max_routes
         When given, a customer may also open a route of its own while there are fewer
         routes than this (that option is considered first); ``None``: never.
+
+    Notes
+    -----
+    Compiled; the costs are the same numbers :func:`relaxed_cost` computes, so the choices
+    are those of trying every position with it. Routes that already hold
+    :func:`max_route_length` customers take no more.
     """
-    for c in customers:
-        best: tuple[float, int, int] = (math.inf, -1, -1)
-        if max_routes is not None and len(routes) < max_routes:
-            best = (relaxed_cost(instance, [c]), -1, 0)
-        for k, seq in enumerate(routes):
-            base = relaxed_cost(instance, seq)
-            for pos in range(len(seq) + 1):
-                cost = relaxed_cost(instance, seq[:pos] + [c] + seq[pos:]) - base
-                if cost < best[0]:
-                    best = (cost, k, pos)
-        _, k, pos = best
-        if k < 0:
-            if max_routes is None:
-                raise ValueError("no route to insert into")
-            routes.append([c])
+    customers = [int(c) for c in customers]
+    if not customers:
+        return
+    opened = len(customers) if max_routes is not None else 0
+    nrows = len(routes) + opened
+    width = max([len(r) for r in routes] + [0]) + len(customers) + 1
+    arr = np.zeros((max(nrows, 1), width), dtype=np.int64)
+    lens = np.zeros(max(nrows, 1), dtype=np.int64)
+    for k, seq in enumerate(routes):
+        arr[k, : len(seq)] = seq
+        lens[k] = len(seq)
+    n_after = _insert_cheapest(
+        problem_of(instance),
+        arr,
+        lens,
+        len(routes),
+        np.array(customers, dtype=np.int64),
+        -1 if max_routes is None else int(max_routes),
+        max_route_length(instance),
+    )
+    if n_after < 0:
+        raise ValueError("no route to insert into")
+    for k in range(n_after):
+        seq = [int(x) for x in arr[k, : lens[k]]]
+        if k < len(routes):
+            routes[k][:] = seq
         else:
-            routes[k].insert(pos, c)
+            routes.append(seq)
+
+
+#: Customers up to which a route slot of the search may hold every customer.
+FULL_ROUTE_SLOTS_UP_TO = 1000
+
+
+def max_route_length(instance: Instance) -> int:
+    """The most customers one route may hold during the search (the route slots' width).
+
+    Up to :data:`FULL_ROUTE_SLOTS_UP_TO` customers: all of them (no limit). Above, twice the
+    most customers a feasible route can hold by capacity (the smallest demands) and by the
+    depot's horizon (the shortest service times), at least 64: a route slot of the search
+    then costs ``O(that)`` memory instead of ``O(n)``, about 300 MB less per solution copy
+    at 5,000 customers. Moves that would make a route longer are not considered.
+    """
+    n = instance.num_customers
+    if n <= FULL_ROUTE_SLOTS_UP_TO:
+        return n
+    demand = np.sort(instance.demand[1:])
+    by_load = int(np.searchsorted(np.cumsum(demand), instance.capacity, side="right"))
+    service = np.sort(instance.service[1:])
+    horizon = float(instance.due[0] - instance.ready[0])
+    by_time = int(np.searchsorted(np.cumsum(service), horizon, side="right"))
+    return int(min(n, max(64, 2 * min(by_load, by_time))))

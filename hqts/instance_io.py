@@ -214,6 +214,7 @@ def _parse_vrplib(lines: list[_Line], path: Path) -> _Parsed:
     depots: list[tuple[int, int]] = []
     current: str | None = None
     depot_closed = False
+    seen: dict[str, dict[int, int]] = {}  # section -> node -> line (linear, not quadratic)
 
     for ln in lines:
         text = ln.text
@@ -264,16 +265,15 @@ def _parse_vrplib(lines: list[_Line], path: Path) -> _Parsed:
             )
         node = _to_int(tokens[0], path, ln.number, current)
         values = tuple(_to_float(t, path, ln.number, current) for t in tokens[1:])
-        rows = sections[current]
-        for row in rows:
-            if row.node == node:
-                raise InstanceError(
-                    f"node {node} appears twice (first on line {row.line})",
-                    path,
-                    ln.number,
-                    current,
-                )
-        rows.append(_Row(node, values, ln.number))
+        first_line = seen.setdefault(current, {}).setdefault(node, ln.number)
+        if first_line != ln.number:
+            raise InstanceError(
+                f"node {node} appears twice (first on line {first_line})",
+                path,
+                ln.number,
+                current,
+            )
+        sections[current].append(_Row(node, values, ln.number))
 
     # Header fields.
     if "TYPE" in specs:

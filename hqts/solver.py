@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hqts.cache import CachedRoute, RouteCache
-from hqts.construction import cheapest_insertion, clarke_wright
+from hqts.construction import cheapest_insertion, clarke_wright, max_route_length
 from hqts.evaluation import check_solution, route_distance
 from hqts.instance import Instance
 from hqts.repair import fix_route, route_lateness
@@ -65,8 +65,10 @@ def fit_to_fleet(instance: Instance, routes: Sequence[Sequence[int]]) -> list[li
     """
     seen: set[int] = set()
     out: list[list[int]] = []
+    room = max_route_length(instance)
     for r in routes:
         kept = [int(c) for c in r if 1 <= int(c) <= instance.num_customers and int(c) not in seen]
+        kept = kept[:room]  # what a route slot holds (every customer up to 1,000)
         seen.update(kept)
         if kept:
             out.append(kept)

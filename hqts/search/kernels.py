@@ -368,6 +368,23 @@ def _store_inter(problem, moves, u, kk, mtype, old_a, old_b, na, nb):  # type: i
     )  # fmt: skip
 
 
+@njit(cache=True, inline="always")
+def _fits(sol, mtype, a, i, b, j):  # type: ignore[no-untyped-def]
+    """Whether both routes of an inter-route move still fit in a route slot.
+
+    A slot holds ``routes.shape[1] - 2`` customers (all of them up to 1,000 customers, see
+    :func:`hqts.construction.max_route_length`, where this never refuses a move).
+    """
+    room = sol.routes.shape[1] - 2
+    if mtype == RELOCATE_AFTER or mtype == RELOCATE_BEFORE:
+        return sol.rlen[b] + 1 <= room
+    if mtype == OR_OPT:
+        return sol.rlen[b] + 2 <= room
+    if mtype == TWO_OPT:  # A[..i] + B[j..] and B[..j-1] + A[i+1..]
+        return i + sol.rlen[b] - j + 1 <= room and j - 1 + sol.rlen[a] - i <= room
+    return True
+
+
 @njit(cache=True)
 def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u):  # type: ignore[no-untyped-def]
     """Re-evaluate the moves of ``u`` that touch a route changed by the last move."""
@@ -401,6 +418,8 @@ def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u):  # 
         else:
             old_b = load(sol.fw, b, sol.rlen[b] + 1)
             for mtype in range(INTRA_MOVES):
+                if not _fits(sol, mtype, a, i, b, j):
+                    continue
                 ok, na, nb = _inter_segments(problem, sol, mtype, a, i, b, j, u, pieces)
                 if ok:
                     _store_inter(problem, moves, u, kk, mtype, old_a, old_b, na, nb)

@@ -12,12 +12,14 @@ keeps the tabu memories and the routing phase as they are.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
 from hqts.instance import Instance
+from hqts.nearest import nearest_by_distance
 from hqts.search.kernels import update_route
 from hqts.search.state import SearchState
 from hqts.segments import TW, C, Q, cat, load, node_segment, problem_of
@@ -50,6 +52,7 @@ def _insert_all(problem, sol, order, blinks, blink):  # type: ignore[no-untyped-
     """Insert the customers of ``order`` one by one at their cheapest penalized position."""
     routes, rlen = sol.routes, sol.rlen
     R = routes.shape[0]
+    room = routes.shape[1] - 2  # customers a route slot holds
     draw = 0
     for c in order:
         used = 0
@@ -66,6 +69,8 @@ def _insert_all(problem, sol, order, blinks, blink):  # type: ignore[no-untyped-
             m = rlen[r]
             if m == 0 and (r != empty or used >= problem.max_routes):
                 continue
+            if m >= room:
+                continue
             old = load(sol.fw, r, m + 1)
             for p in range(m + 1):
                 if blinks[draw % blinks.shape[0]] < blink:
@@ -79,7 +84,7 @@ def _insert_all(problem, sol, order, blinks, blink):  # type: ignore[no-untyped-
                     bp = p
         if br < 0:  # every position blinked: take the first route's front
             for r in range(R):
-                if rlen[r] > 0 or r == empty:
+                if (rlen[r] > 0 or r == empty) and rlen[r] < room:
                     br = r
                     bp = 0
                     break
@@ -105,7 +110,8 @@ def string_removal(
     Parameters
     ----------
     close
-        ``(N, N-2)``: the other customers of each node by increasing distance.
+        ``(N, k)``: the nearest customers of each node (:func:`closest_customers`); when a
+        ruin needs more than ``k``, the seed's full list is computed.
     mean_removed
         The average number of customers removed (``c-bar`` of Christiaens & Vanden Berghe).
 
@@ -124,10 +130,9 @@ def string_removal(
     seed = int(rng.integers(1, instance.num_nodes))
     removed: list[int] = []
     ruined: set[int] = set()
-    for c in (seed, *close[seed]):
+    for c in _adjacency(instance, close, seed):
         if len(ruined) >= n_strings:
             break
-        c = int(c)
         if c == 0:  # the depot: closest_customers pads short lists with it
             continue
         r = int(state.route_of[c])
@@ -144,6 +149,15 @@ def string_removal(
         state.set_route(instance, r, seq[:start] + seq[start + size :])
         ruined.add(r)
     return removed
+
+
+def _adjacency(instance: Instance, close: NDArray[np.int64], seed: int) -> Iterator[int]:
+    """``seed``, then its customers by increasing distance: ``close[seed]``, then the rest."""
+    yield seed
+    yield from (int(c) for c in close[seed])
+    k = close.shape[1]
+    if k < instance.num_nodes - 2:
+        yield from (int(c) for c in closest_row(instance, seed)[k:])
 
 
 def recreate(
@@ -176,10 +190,37 @@ def recreate(
     _insert_all(problem_of(instance), state.arrays(), arr, blinks, blink)
 
 
-def closest_customers(instance: Instance) -> NDArray[np.int64]:
-    """Every node's customers by increasing distance (the SISR adjacency lists)."""
-    d = instance.distance.copy()
+#: Length of the stored SISR adjacency lists; a ruin that needs more of a seed's list
+#: computes that row in full (:func:`closest_row`), so the ruin is the same either way.
+CLOSE_NEIGHBOURS = 64
+
+
+def _close_rows(instance: Instance, lo: int, hi: int) -> NDArray[np.float64]:
+    d = np.array(instance.distance[lo:hi], dtype=np.float64)
     d[:, 0] = math.inf
-    np.fill_diagonal(d, math.inf)
+    d[np.arange(hi - lo), np.arange(lo, hi)] = math.inf
+    return d
+
+
+def closest_row(instance: Instance, node: int) -> NDArray[np.int64]:
+    """All of ``node``'s customers by increasing distance (ties: lower node first).
+
+    The full row of which :func:`closest_customers` keeps the first columns; ``N - 2``
+    entries (a lone customer's list is the depot, which :func:`string_removal` skips).
+    """
     k = max(1, instance.num_nodes - 2)
-    return np.argsort(d, axis=1, kind="stable")[:, :k].astype(np.int64)
+    row = _close_rows(instance, node, node + 1)[0]
+    return np.argsort(row, kind="stable")[:k].astype(np.int64)
+
+
+def closest_customers(instance: Instance, k: int = CLOSE_NEIGHBOURS) -> NDArray[np.int64]:
+    """Every node's ``k`` nearest customers by increasing distance (SISR adjacency lists).
+
+    Shape ``(N, min(k, N - 2))`` (at least one column); row ``i`` is the start of
+    :func:`closest_row` of ``i``. Compiled, without ``N x N`` temporaries or a sort.
+    """
+    n1 = instance.num_nodes
+    k = max(1, min(k, n1 - 2))
+    # Customers only (from node 1), never the node itself; a lone customer's list is the
+    # depot (zero padding), as in closest_row.
+    return nearest_by_distance(instance.distance, k, 0, n1, 1)  # type: ignore[no-any-return]

@@ -6,38 +6,59 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
+from hqts.construction import max_route_length
 from hqts.instance import Instance
+from hqts.nearest import push_top
 from hqts.search.kernels import Solution, update_route
 from hqts.segments import NFIELDS, TW, C, Q, problem_of
 
 
+@njit(cache=True, inline="always")
+def _transition_cost(problem, u, v):  # type: ignore[no-untyped-def]
+    """Distance of ``u -> v`` plus 0.2 x the waiting and 1 x the warp at ``v``."""
+    d = problem.dist[u, v]
+    # u -> v: waiting if we arrive before v opens, warp if we arrive after it closes.
+    arr = problem.ready[u] + problem.service[u] + d
+    wait = max(problem.ready[v] - (problem.due[u] + problem.service[u] + d), 0.0)
+    warp = max(arr - problem.due[v], 0.0)
+    return d + 0.2 * wait + 1.0 * warp
+
+
+@njit(cache=True)
+def _related(problem, k):  # type: ignore[no-untyped-def]
+    """:func:`granular_neighbours` (``k >= 1``), one row at a time with a sorted top list."""
+    n1 = problem.dist.shape[0]
+    out = np.zeros((n1, k), dtype=np.int64)
+    best_v = np.empty(k)
+    best_i = np.empty(k, dtype=np.int64)
+    for u in range(1, n1):
+        m = 0
+        for v in range(1, n1):
+            if v != u:
+                rel = min(_transition_cost(problem, u, v), _transition_cost(problem, v, u))
+                m = push_top(best_v, best_i, m, k, rel, v)
+        out[u, :m] = best_i[:m]
+    return out
+
+
 def granular_neighbours(instance: Instance, k: int) -> NDArray[np.int64]:
-    """The ``k`` customers most related to each customer (row 0 unused).
+    """The ``k`` customers most related to each customer (row 0 unused), shape ``(N, k)``.
 
     Relatedness is distance plus the time the vehicle would wait or warp when the two are
     visited one after the other in their better direction (Vidal et al. 2013, §4.3), so that
-    customers far apart in time are not treated as neighbours.
+    customers far apart in time are not treated as neighbours. Ties go to the lower node
+    (the order of a stable sort). Compiled, row by row: ``O(N^2)`` arithmetic but no
+    ``N x N`` temporary and no sort.
     """
-    d = instance.distance
-    n1 = instance.num_nodes
-    ready, due, service = instance.ready, instance.due, instance.service
-    # u -> v: waiting if we arrive before v opens, warp if we arrive after it closes.
-    arr = ready[:, None] + service[:, None] + d
-    wait = np.maximum(ready[None, :] - (due[:, None] + service[:, None] + d), 0.0)
-    warp = np.maximum(arr - due[None, :], 0.0)
-    cost_uv = d + 0.2 * wait + 1.0 * warp
-    rel = np.minimum(cost_uv, cost_uv.T)
-    rel[:, 0] = np.inf
-    np.fill_diagonal(rel, np.inf)
     # A lone customer has no neighbour: an empty list, never the depot (node 0), which the
     # kernels would take for a customer in route route_of[0] == -1.
-    k = max(0, min(k, n1 - 2))
-    out = np.zeros((n1, k), dtype=np.int64)
-    if k > 0:
-        out[1:] = np.argsort(rel[1:], axis=1, kind="stable")[:, :k]
-    return out
+    k = max(0, min(k, instance.num_nodes - 2))
+    if k == 0:
+        return np.zeros((instance.num_nodes, 0), dtype=np.int64)
+    return _related(problem_of(instance), k)  # type: ignore[no-any-return]
 
 
 @dataclass
@@ -60,7 +81,10 @@ class SearchState:
         if len(routes) > slots:
             raise ValueError(f"{len(routes)} routes do not fit in {slots} slots")
         n1 = instance.num_nodes
-        width = n1 + 1
+        # Depot, at most max_route_length customers, depot (n + 2 up to 1,000 customers).
+        width = max_route_length(instance) + 2
+        if any(len(r) > width - 2 for r in routes):
+            raise ValueError(f"a route holds more than {width - 2} customers")
         st = cls(
             routes=np.zeros((slots, width), dtype=np.int64),
             rlen=np.zeros(slots, dtype=np.int64),

@@ -1,0 +1,55 @@
+"""The ``k`` nearest (or most related) nodes of every node, without ``N x N`` temporaries.
+
+Construction (sparse savings), the granular neighbour lists and the SISR adjacency lists
+all need, for every node, its ``k`` nearest (or most related) others. A full ``argsort`` of
+an ``N x N`` matrix costs ``O(N^2 log N)`` time and several ``N x N`` temporaries (about
+200 MB each at 5,000 customers). The compiled scans here keep a sorted list of the ``k``
+best seen so far (:func:`push_top`) and return exactly what the first ``k`` columns of a
+stable ``argsort`` would: ties go to the lower index.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def push_top(best_v, best_i, m, k, val, idx):  # type: ignore[no-untyped-def]
+    """Insert ``(val, idx)`` into the sorted top list of length ``m``; return the new length.
+
+    Candidates arrive by increasing ``idx``, so a value equal to one already listed goes
+    after it: the order of a stable sort.
+    """
+    if m == k and not val < best_v[k - 1]:
+        return m
+    p = m if m < k else k - 1
+    while p > 0 and best_v[p - 1] > val:
+        if p < k:
+            best_v[p] = best_v[p - 1]
+            best_i[p] = best_i[p - 1]
+        p -= 1
+    best_v[p] = val
+    best_i[p] = idx
+    return m + 1 if m < k else m
+
+
+@njit(cache=True)
+def nearest_by_distance(dist, k, lo, hi, first):  # type: ignore[no-untyped-def]
+    """Rows ``lo..hi-1`` of the ``k`` nodes ``j >= first``, ``j != i``, nearest to ``i``.
+
+    By ``dist[i, j]``, ties to the lower ``j``: the first ``k`` columns of a stable argsort
+    of the row with the excluded entries set to ``inf`` (``k`` at most the number of
+    candidates).
+    """
+    out = np.zeros((hi - lo, k), dtype=np.int64)
+    best_v = np.empty(k)
+    best_i = np.empty(k, dtype=np.int64)
+    for r in range(hi - lo):
+        i = lo + r
+        m = 0
+        for j in range(first, dist.shape[1]):
+            if j != i:
+                m = push_top(best_v, best_i, m, k, dist[i, j], j)
+        out[r, :m] = best_i[:m]
+    return out
