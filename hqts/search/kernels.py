@@ -149,6 +149,9 @@ class Schedule(NamedTuple):
         Global number of the iteration of the last new best (or of the last restart).
     restart_after
         Iterations without a new best after which the kernel returns for a restart.
+    cached
+        The move cache holds the deltas of the current solution (it has not changed since
+        the previous call returned): the first iteration then re-evaluates nothing.
     """
 
     first: int
@@ -156,6 +159,7 @@ class Schedule(NamedTuple):
     tenures: NDArray[np.int64]
     last_improvement: int
     restart_after: int
+    cached: bool = False
 
 
 @njit(cache=True)
@@ -386,8 +390,13 @@ def _fits(sol, mtype, a, i, b, j):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u):  # type: ignore[no-untyped-def]
-    """Re-evaluate the moves of ``u`` that touch a route changed by the last move."""
+def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty):  # type: ignore[no-untyped-def]
+    """Re-evaluate the moves of ``u`` that touch a route changed by the last move.
+
+    The move onto the empty route is re-evaluated when ``u``'s route changed or when
+    ``with_empty`` is set (whether there is an empty route changed): its deltas do not
+    depend on which slot is empty.
+    """
     a = sol.route_of[u]
     i = sol.pos_of[u]
     K = nbrs.shape[1]
@@ -403,6 +412,8 @@ def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u):  # 
         else:
             b = empty
             j = 0
+            if not (dirty[a] or with_empty):
+                continue
         for mtype in range(NUM_MOVES):
             moves.valid[u, kk, mtype] = False
         if kk == K:
@@ -426,14 +437,45 @@ def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u):  # 
 
 
 @njit(cache=True)
-def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch):  # type: ignore[no-untyped-def]
+def _bound_customer(moves, bound, u):  # type: ignore[no-untyped-def]
+    """Smallest distance, excess and warp deltas over ``u``'s valid moves (``_INF``: none)."""
+    bc = _INF
+    bx = _INF
+    bt = _INF
+    for kk in range(moves.valid.shape[1]):
+        for mtype in range(NUM_MOVES):
+            if moves.valid[u, kk, mtype]:
+                bc = min(bc, moves.distance[u, kk, mtype])
+                bx = min(bx, moves.excess[u, kk, mtype])
+                bt = min(bt, moves.warp[u, kk, mtype])
+    bound[u, 0] = bc
+    bound[u, 1] = bx
+    bound[u, 2] = bt
+
+
+@njit(cache=True)
+def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty):  # type: ignore[no-untyped-def]
     """Phase 1: re-evaluate every move that touches a route marked ``dirty``.
 
     The cached deltas of all other moves are still exact; only their weighting changes,
-    which :func:`select_move` applies.
+    which :func:`select_move` applies. ``bound[u]`` gets the smallest (distance, excess,
+    warp) delta over the moves of each re-evaluated ``u``; ``with_empty``: re-evaluate
+    every customer's move onto an empty route (needed when one appeared or the last
+    disappeared).
     """
+    route_of = sol.route_of
+    K = nbrs.shape[1]
     for u in range(1, problem.dist.shape[0]):
-        _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u)
+        # Only customers with a move that touches a changed route (checked here, not in a
+        # call per customer: the calls would dominate at thousands of customers).
+        touched = with_empty or dirty[route_of[u]]
+        kk = 0
+        while not touched and kk < K:
+            touched = dirty[route_of[nbrs[u, kk]]]
+            kk += 1
+        if touched:
+            _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty)
+            _bound_customer(moves, bound, u)
 
 
 # --- phase 2: select ---------------------------------------------------------------------
@@ -454,13 +496,15 @@ def _attribute(sol, memory, mtype, u, v, a, b, it):  # type: ignore[no-untyped-d
 
 
 @njit(cache=True)
-def select_move(problem, nbrs, sol, record, memory, moves, penalties, current, empty, it):  # type: ignore[no-untyped-def]
+def select_move(problem, nbrs, sol, record, memory, moves, penalties, current, empty, it, bound):  # type: ignore[no-untyped-def]
     """Phase 2: the best admissible move under the current weights.
 
     ``current`` is the (distance, excess, warp) of the solution. A tabu move is admissible
     when it gives a new best feasible solution (aspiration); non-improving inter-route
     moves pay the frequency penalty. Returns ``(code, u, v)``, code ``-1`` when every move
-    is tabu or void.
+    is tabu or void. A customer whose ``bound`` (the smallest deltas over its moves, see
+    :func:`evaluate_moves`) cannot beat the best value so far is skipped: with
+    non-negative weights no move of it could, so the choice is the one of the full scan.
     """
     alpha = penalties.weights[0]
     beta = penalties.weights[1]
@@ -470,6 +514,8 @@ def select_move(problem, nbrs, sol, record, memory, moves, penalties, current, e
     bm, bu, bv = -1, -1, -1
     div_base = penalties.diversification * tot_c * penalties.scale / (it + 1.0)
     for u in range(1, problem.dist.shape[0]):
+        if bound[u, 0] + alpha * bound[u, 1] + beta * bound[u, 2] >= best_val:
+            continue
         a = sol.route_of[u]
         for kk in range(K + 1):
             if kk < K:
@@ -682,7 +728,12 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
         restarts.
     """
     scratch = np.empty(sol.routes.shape[1], dtype=np.int64)
-    dirty = np.ones(sol.rlen.shape[0], dtype=np.bool_)
+    dirty = np.full(sol.rlen.shape[0], not schedule.cached, dtype=np.bool_)
+    bound = np.full((sol.route_of.shape[0], 3), _INF)
+    if schedule.cached:
+        for u in range(1, sol.route_of.shape[0]):
+            _bound_customer(moves, bound, u)
+    had_empty = False
     improvements = 0
     steps = 0
     last = schedule.last_improvement
@@ -690,10 +741,13 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
         it = schedule.first + step
         steps = step + 1
         dist, excess, warp, empty, _ = totals(problem, sol)
-        evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch)
+        with_empty = step == 0 or (empty >= 0) != had_empty
+        had_empty = empty >= 0
+        evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty)
         mtype, u, v = select_move(
-            problem, nbrs, sol, record, memory, moves, penalties, (dist, excess, warp), empty, it
-        )
+            problem, nbrs, sol, record, memory, moves, penalties, (dist, excess, warp), empty,
+            it, bound,
+        )  # fmt: skip
         if mtype < 0:
             return improvements, steps, it - schedule.restart_after
         a, b = apply_move(problem, sol, memory, mtype, u, v, it, schedule.tenures[step], scratch)
@@ -707,4 +761,9 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
         adapt_weights(penalties, excess, warp)
         if it - last >= schedule.restart_after:
             break
+    # Bring the move cache up to date with the last move, so that the next call can start
+    # from it (``schedule.cached``) instead of re-evaluating every move.
+    # (The next call re-evaluates the moves onto an empty route at its first step anyway.)
+    empty = totals(problem, sol)[3]
+    evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, False)
     return improvements, steps, last

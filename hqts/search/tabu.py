@@ -141,6 +141,8 @@ class TabuEngine:
         self._best_cost = np.array([dist if feasible else math.inf])
         self._walk_cost = self._best_cost.copy()
         self.walk = self.state.copy()
+        self._cached_routes = np.zeros((0, 0), dtype=np.int64)  # the routes the move cache holds
+        self._cached_rlen = np.zeros(0, dtype=np.int64)
         self.nbrs = granular_neighbours(instance, params.neighbours)
         self.memory = Memory(
             np.zeros((instance.num_nodes, slots), dtype=np.int64),
@@ -203,17 +205,26 @@ class TabuEngine:
         done = 0
         while done < iterations:
             n_it = iterations - done
+            st = self.state
+            # The move cache is still exact when nothing changed the solution since the last
+            # chunk (a restart or a ruin does): the first iteration then skips a full scan.
+            cached = np.array_equal(self._cached_rlen, st.rlen) and np.array_equal(
+                self._cached_routes, st.routes
+            )
             schedule = Schedule(
                 self.iteration + 1,
                 n_it,
                 self._tenures(self.iteration, n_it),
                 self.last_improvement,
                 self.restart_after,
+                cached,
             )
             improvements, steps, last = tabu_iterations(
                 self.problem, self.nbrs, self.state.arrays(), self._record(), self.memory,
                 self.moves, self.penalties, schedule,
             )  # fmt: skip
+            self._cached_routes = self.state.routes.copy()
+            self._cached_rlen = self.state.rlen.copy()
             done += steps
             self.iteration += steps
             self.last_improvement = last
