@@ -16,7 +16,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from hqts.instance import Instance
-from hqts.nearest import nearest_by_distance
+from hqts.nearest import best_savings, nearest_by_distance
 from hqts.segments import (
     NFIELDS,
     TW,
@@ -88,10 +88,11 @@ def savings_pairs(
     Parameters
     ----------
     neighbours
-        ``None``: every pair of customers (``O(n^2)`` time and memory). Otherwise only the
-        pairs where one is among the other's ``neighbours`` nearest customers
-        (:func:`hqts.nearest.nearest_by_distance`, no ``n x n`` temporary): ``O(n k)`` pairs. With
-        ``neighbours >= n - 1`` the two are the same.
+        ``None``: every pair of customers (``O(n^2)`` memory and sort). Otherwise only the
+        pairs where one is among the other's ``neighbours`` nearest customers or among the
+        ``neighbours`` of largest saving from it (:func:`hqts.nearest.nearest_by_distance`,
+        :func:`hqts.nearest.best_savings`: compiled scans, no ``n x n`` temporary), at most
+        ``2 n k`` pairs. With ``neighbours >= n - 1`` the two are the same.
 
     Returns
     -------
@@ -104,7 +105,8 @@ def savings_pairs(
         a, b = np.triu_indices(n, k=1)
         a, b = a.astype(np.int64) + 1, b.astype(np.int64) + 1
     else:
-        near = nearest_by_distance(d, max(0, neighbours), 1, n + 1, 1)
+        k = max(0, neighbours)
+        near = np.hstack([nearest_by_distance(d, k, 1, n + 1, 1), best_savings(d, k, 1, n + 1)])
         i = np.repeat(np.arange(1, n + 1, dtype=np.int64), near.shape[1])
         j = near.ravel()
         key = np.unique(np.minimum(i, j) * (n + 1) + np.maximum(i, j))
@@ -122,8 +124,10 @@ def savings_pairs(
 
 #: Customers above which :func:`clarke_wright` considers only near pairs by default.
 DENSE_SAVINGS_UP_TO = 1000
-#: Nearest customers per customer whose savings sparse Clarke–Wright considers.
-SAVINGS_NEIGHBOURS = 40
+#: Sparse Clarke–Wright considers, for each customer, this many nearest customers and this
+#: many of largest saving (on a generated 5,000-customer instance: 572 routes and 1.6 %
+#: more distance than all pairs, against 670 routes and 15 % with the 40 nearest alone).
+SAVINGS_NEIGHBOURS = 80
 
 
 def clarke_wright(instance: Instance, neighbours: int | None = -1) -> Routes:
@@ -136,8 +140,9 @@ def clarke_wright(instance: Instance, neighbours: int | None = -1) -> Routes:
     neighbours
         Which savings to consider (:func:`savings_pairs`): ``None`` all pairs; an integer
         ``k`` the pairs among each customer's ``k`` nearest; the default ``-1`` means all
-        pairs up to :data:`DENSE_SAVINGS_UP_TO` customers and :data:`SAVINGS_NEIGHBOURS`
-        nearest above, so that construction is not quadratic on large instances.
+        pairs up to :data:`DENSE_SAVINGS_UP_TO` customers and ``k =``
+        :data:`SAVINGS_NEIGHBOURS` above, so that the savings list is ``O(n k)``, not
+        ``O(n^2)``, on large instances.
 
     Returns
     -------

@@ -53,3 +53,23 @@ def nearest_by_distance(dist, k, lo, hi, first):  # type: ignore[no-untyped-def]
                 m = push_top(best_v, best_i, m, k, dist[i, j], j)
         out[r, :m] = best_i[:m]
     return out
+
+
+@njit(cache=True)
+def best_savings(dist, k, lo, hi):  # type: ignore[no-untyped-def]
+    """Rows ``lo..hi-1`` of the ``k`` customers ``j != i`` of largest saving ``i -> j``.
+
+    The saving ``d(i, 0) + d(0, j) - d(i, j)``; for a fixed ``i`` the largest are the
+    smallest ``d(i, j) - d(0, j)``. Ties go to the lower ``j``.
+    """
+    out = np.zeros((hi - lo, k), dtype=np.int64)
+    best_v = np.empty(k)
+    best_i = np.empty(k, dtype=np.int64)
+    for r in range(hi - lo):
+        i = lo + r
+        m = 0
+        for j in range(1, dist.shape[1]):
+            if j != i:
+                m = push_top(best_v, best_i, m, k, dist[i, j] - dist[0, j], j)
+        out[r, :m] = best_i[:m]
+    return out

@@ -32,6 +32,7 @@ def _tiny() -> Instance:
 
 def warmup() -> float:
     """Run every compiled kernel once on a tiny instance; return the seconds it took."""
+    from hqts.construction import clarke_wright
     from hqts.routing.classical import ClassicalRouter
     from hqts.search.tabu import TabuEngine, TabuParams
     from hqts.solver import solve
@@ -40,6 +41,7 @@ def warmup() -> float:
     t0 = time.perf_counter()
     inst = _tiny()
     solve(inst, MaxIterations(3), seed=0)
+    clarke_wright(inst, neighbours=3)  # the sparse savings of large instances
     engine = TabuEngine(inst, [tuple(range(1, 13))], TabuParams(), np.random.default_rng(0), 4)
     engine.restart()  # ruin and recreate
     engine.restart()  # route dissolution
