@@ -1,83 +1,195 @@
-"""Scaling of HQTS on generated instances of 200, 400 and 1000 customers (issue #5).
+"""Scaling of HQTS on generated instances (issues #5 and #14), each run in its own process.
 
-For each size: generate a mixed, tight-window instance with the project's own generator
-(seeded, feasible by construction), run HQTS (classical router) and PyVRP side by side on
-it with the same time limit, and report
+For each size: write the instance that ``hqts generate --customers N --seed S`` writes
+(mixed layout, tight windows, feasible by construction), then run, each in a fresh Python
+process,
 
-* when HQTS had its first feasible solution (seconds and share of the time limit),
-* whether the time limit held (HQTS wall-clock return time, limit + 1 s allowed),
-* tabu iterations per second,
-* each solver's distance and its gap to the best distance found by either solver.
+* ``hqts solve FILE --time-limit T --seed S --json ...`` exactly as a user would (the time
+  limit covers the whole command: start-up, reading, construction, search), and
+* PyVRP on the same instance with the same limit and seed (``--peer ''``: none),
+
+and report
+
+* when HQTS had its first feasible solution: on the solver's clock (``history[0]`` of the
+  JSON, from the start of ``solve``) and since the process started (reading included),
+* when the command returned (wall clock of the whole process; the limit holds when this is
+  at most the limit + 1 s),
+* the process's peak memory (``ru_maxrss``),
+* tabu iterations and iterations per second of search time (``stats.tabu_s``),
+* each solver's distance and its gap to the better of the two.
 
 Usage::
 
-    python benchmarks/scaling.py --sizes 200,400,1000 --time-limit 60 --out benchmarks/results
+    python benchmarks/scaling.py --sizes 1000,5000 --time-limit 30 --out benchmarks/results/scaling
+    python benchmarks/scaling.py ... --source OTHER_TREE   # the same runs on another checkout
 
-Writes ``scaling.csv`` and ``scaling.md`` into ``--out`` and prints the table.
+Writes ``scaling.csv``, ``scaling.md`` and ``run.json`` into ``--out`` and prints the table.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import json
+import math
+import os
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
-from hqts.baselines import get_baseline
 from hqts.experiments.runinfo import write_run_info
-from hqts.generator import generate_instance
-from hqts.solver import solve
-from hqts.stop import MaxRuntime
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# Runs argv[2:] as `python -m hqts ...` in this process and prints, as JSON, when solve()
+# started (seconds since this process started) and the peak resident memory.
+_HQTS_CHILD = """
+import time
+t0 = time.perf_counter()
+import json, resource, sys
+import hqts
+import hqts.solver
+started = []
+_solve = hqts.solver.solve
+def solve(*args, **kwargs):
+    started.append(time.perf_counter() - t0)
+    return _solve(*args, **kwargs)
+hqts.solver.solve = solve
+from hqts.cli import main
+sys.argv = ["hqts", *sys.argv[1:]]
+try:
+    code = main()
+except SystemExit as exc:
+    code = exc.code
+rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps({"code": code, "solve_started_s": started[0] if started else None,
+                  "peak_mb": rss}))
+"""
+
+_PEER_CHILD = """
+import json, resource, sys
+from hqts.baselines import get_baseline
+from hqts.instance_io import read_instance
+inst = read_instance(sys.argv[2])
+res = get_baseline(sys.argv[1])(inst, float(sys.argv[3]), seed=int(sys.argv[4]))
+rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps({"distance": res.distance if res.feasible else None, "peak_mb": rss}))
+"""
+
+
+def _run(code: str, args: list[str], source: Path, timeout: float) -> tuple[dict, float]:
+    """Run ``code`` with ``args`` in a fresh interpreter; its last JSON line and wall time."""
+    env = {**os.environ, "PYTHONPATH": str(source)}
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-c", code, *args],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+    wall = time.perf_counter() - t0
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("{")]
+    if not lines:
+        raise RuntimeError(f"child failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
+    return json.loads(lines[-1]), wall
+
+
+def _generate(n: int, seed: int, folder: Path) -> Path:
+    path = folder / f"G{n}-s{seed}.vrp"
+    subprocess.run(
+        [sys.executable, "-m", "hqts", "generate", "--customers", str(n), "--seed", str(seed),
+         "-o", str(path)],
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        check=True,
+        capture_output=True,
+    )  # fmt: skip
+    return path
+
+
+def _vehicles(path: Path) -> int:
+    for line in path.read_text().splitlines():
+        if line.upper().startswith("VEHICLES"):
+            return int(line.split(":")[1])
+    return -1
+
+
+def _gap(x: float, best: float) -> float:
+    return round(100 * (x - best) / best, 2) if math.isfinite(x) and best > 0 else math.nan
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--sizes", default="200,400,1000")
-    ap.add_argument("--time-limit", type=float, default=60.0)
-    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--sizes", default="1000,5000")
+    ap.add_argument("--time-limit", type=float, default=30.0)
+    ap.add_argument("--seed", type=int, default=3, help="generator and solver seed")
     ap.add_argument("--peer", default="pyvrp", help="baseline run beside HQTS ('' for none)")
-    ap.add_argument("--out", default="benchmarks/results")
+    ap.add_argument("--source", type=Path, default=ROOT, help="the hqts tree to run")
+    ap.add_argument("--out", default="benchmarks/results/scaling")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    limit = args.time_limit
+    timeout = 3 * limit + 120
+    peer = args.peer or "peer"
     rows = []
-    for n in (int(s) for s in args.sizes.split(",")):
-        gen = generate_instance(
-            n, "mixed", "tight", rng=np.random.default_rng(args.seed), name=f"G{n}-s{args.seed}"
-        )
-        inst = gen.instance
-        t0 = time.perf_counter()
-        res = solve(inst, MaxRuntime(args.time_limit), seed=args.seed)
-        wall = time.perf_counter() - t0
-        first = res.history[0][0] if res.history else float("nan")
-        peer_dist = float("nan")
-        if args.peer:
-            peer = get_baseline(args.peer)(inst, args.time_limit, seed=args.seed)
-            peer_dist = peer.distance if peer.feasible else float("nan")
-        best = np.nanmin([res.distance if res.feasible else np.nan, peer_dist])
-        rows.append(
-            {
-                "customers": n,
-                "vehicles": inst.num_vehicles,
-                "time_limit_s": args.time_limit,
-                "hqts_first_feasible_s": round(first, 3),
-                "first_feasible_share_pct": round(100 * first / args.time_limit, 2),
-                "hqts_return_s": round(wall, 2),
-                "limit_held": wall <= args.time_limit + 1.0,
-                "iterations": res.iterations,
-                "iterations_per_s": round(res.iterations / max(res.stats.tabu_s, 1e-9), 1),
-                "hqts_distance": round(res.distance, 1),
-                "hqts_routes": res.num_routes,
-                "hqts_feasible": res.feasible,
-                f"{args.peer or 'peer'}_distance": round(peer_dist, 1),
-                "hqts_gap_to_best_pct": round(100 * (res.distance - best) / best, 2),
-                f"{args.peer or 'peer'}_gap_to_best_pct": round(100 * (peer_dist - best) / best, 2),
-            }
-        )
-        print(rows[-1], flush=True)
+    # Load (or compile, once) the source's numba kernels before anything is timed.
+    subprocess.run(
+        [sys.executable, "-m", "hqts", "solve", "--iterations", "1", "--quiet"],
+        env={**os.environ, "PYTHONPATH": str(args.source.resolve())},
+        check=True,
+        capture_output=True,
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in (int(s) for s in args.sizes.split(",")):
+            path = _generate(n, args.seed, Path(tmp))
+            js = Path(tmp) / f"G{n}.json"
+            child, wall = _run(
+                _HQTS_CHILD,
+                ["solve", str(path), "--time-limit", str(limit), "--seed", str(args.seed),
+                 "--quiet", "--json", str(js)],
+                args.source.resolve(), timeout,
+            )  # fmt: skip
+            doc = json.loads(js.read_text())
+            hist = doc.get("history") or []
+            first = hist[0]["elapsed_s"] if hist else math.nan
+            stats = doc["stats"]
+            dist = doc["distance"] if doc["feasible"] else math.nan
+            peer_dist, peer_wall, peer_mb = math.nan, math.nan, math.nan
+            if args.peer:
+                res, peer_wall = _run(
+                    _PEER_CHILD, [args.peer, str(path), str(limit), str(args.seed)], ROOT, timeout
+                )
+                peer_dist = math.nan if res["distance"] is None else res["distance"]
+                peer_mb = res["peak_mb"]
+            best = min((x for x in (dist, peer_dist) if math.isfinite(x)), default=math.nan)
+            start = child["solve_started_s"] or 0.0
+            rows.append(
+                {
+                    "customers": n,
+                    "vehicles": _vehicles(path),
+                    "time_limit_s": limit,
+                    "hqts_first_feasible_s": round(first, 2),
+                    "hqts_first_feasible_since_start_s": round(start + first, 2),
+                    "hqts_return_s": round(wall, 2),
+                    "limit_held": wall <= limit + 1.0,
+                    "hqts_peak_mb": round(child["peak_mb"]),
+                    "construction_s": round(stats["construction_s"], 2),
+                    "iterations": doc["iterations"],
+                    "iterations_per_s": round(doc["iterations"] / max(stats["tabu_s"], 1e-9), 1),
+                    "hqts_distance": round(dist, 1),
+                    "hqts_routes": doc["num_routes"],
+                    f"{peer}_distance": round(peer_dist, 1),
+                    f"{peer}_return_s": round(peer_wall, 2),
+                    f"{peer}_peak_mb": round(peer_mb) if math.isfinite(peer_mb) else math.nan,
+                    "hqts_gap_to_best_pct": _gap(dist, best),
+                    f"{peer}_gap_to_best_pct": _gap(peer_dist, best),
+                }
+            )
+            print(rows[-1], flush=True)
     keys = list(rows[0])
     with open(out / "scaling.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys)
@@ -85,10 +197,14 @@ def main(argv: list[str] | None = None) -> int:
         w.writerows(rows)
     md = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
     md += ["| " + " | ".join(str(r[k]) for k in keys) + " |" for r in rows]
-    (out / "scaling.md").write_text(
-        f"# Scaling (generated mixed/tight instances, seed {args.seed})\n\n" + "\n".join(md) + "\n"
+    title = (
+        f"# Scaling (hqts generate --customers N --seed {args.seed}; "
+        f"--time-limit {limit:g}; source {args.source})"
     )
-    write_run_info(out, extra={"experiment": "scaling", **vars(args)}, name="run_scaling.json")
+    (out / "scaling.md").write_text(title + "\n\n" + "\n".join(md) + "\n")
+    write_run_info(
+        out, extra={"experiment": "scaling", **{k: str(v) for k, v in vars(args).items()}}
+    )
     print("\n".join(md))
     return 0
 
