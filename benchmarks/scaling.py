@@ -65,7 +65,7 @@ except SystemExit as exc:
     code = exc.code
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 print(json.dumps({"code": code, "solve_started_s": started[0] if started else None,
-                  "peak_mb": rss}))
+                  "peak_mb": rss, "hqts": hqts.__file__}))
 """
 
 _PEER_CHILD = """
@@ -86,6 +86,7 @@ def _run(code: str, args: list[str], source: Path, timeout: float) -> tuple[dict
     proc = subprocess.run(
         [sys.executable, "-c", code, *args],
         env=env,
+        cwd=tempfile.gettempdir(),  # `python -c` puts the working folder first on sys.path
         capture_output=True,
         text=True,
         timeout=timeout,
@@ -104,6 +105,7 @@ def _generate(n: int, seed: int, folder: Path) -> Path:
         [sys.executable, "-m", "hqts", "generate", "--customers", str(n), "--seed", str(seed),
          "-o", str(path)],
         env={**os.environ, "PYTHONPATH": str(ROOT)},
+        cwd=tempfile.gettempdir(),
         check=True,
         capture_output=True,
     )  # fmt: skip
@@ -140,6 +142,7 @@ def main(argv: list[str] | None = None) -> int:
     subprocess.run(
         [sys.executable, "-m", "hqts", "solve", "--iterations", "1", "--quiet"],
         env={**os.environ, "PYTHONPATH": str(args.source.resolve())},
+        cwd=tempfile.gettempdir(),
         check=True,
         capture_output=True,
     )
@@ -153,6 +156,8 @@ def main(argv: list[str] | None = None) -> int:
                  "--quiet", "--json", str(js)],
                 args.source.resolve(), timeout,
             )  # fmt: skip
+            if not Path(child["hqts"]).resolve().is_relative_to(args.source.resolve()):
+                raise RuntimeError(f"the child ran {child['hqts']}, not {args.source}")
             doc = json.loads(js.read_text())
             hist = doc.get("history") or []
             first = hist[0]["elapsed_s"] if hist else math.nan

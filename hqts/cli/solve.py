@@ -31,6 +31,9 @@ from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
 #: Time limit when no stopping option is given: the demo answers in a few seconds.
 DEFAULT_TIME_LIMIT = 5.0
 
+#: Seconds of the time limit kept for what follows the search: results and exit.
+EXIT_MARGIN_S = 0.5
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
@@ -106,8 +109,10 @@ def _stop(args: argparse.Namespace, started_at: float):  # type: ignore[no-untyp
     if limit is None and args.iterations is None and args.no_improvement is None:
         limit = DEFAULT_TIME_LIMIT
     if limit is not None:
-        # Leave a margin for writing results, so the command returns within the limit.
-        criteria.append(MaxRuntime(max(0.0, limit - 0.15), started_at=started_at))
+        # Leave a margin for checking and writing the results (0.1-0.3 s at 5,000
+        # customers) and for the interpreter's exit (about 0.35 s measured, mostly numba's
+        # teardown), so that the command returns within the limit.
+        criteria.append(MaxRuntime(max(0.0, limit - EXIT_MARGIN_S), started_at=started_at))
     if args.iterations is not None:
         criteria.append(MaxIterations(args.iterations))
     if args.no_improvement is not None:
