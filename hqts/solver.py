@@ -203,14 +203,22 @@ def solve(
     try:
         t0 = time.perf_counter()
         start_routes = _start_routes(instance, initial)
-        slots = max(instance.num_vehicles, len(start_routes))
-        engine = MultiStart(
-            instance, [tuple(r) for r in start_routes], params, rng, slots, ROUTING_EVERY
-        )
-        stats.construction_s = time.perf_counter() - t0
-        if math.isfinite(engine.best_distance):
-            history.append((time.perf_counter() - t_run, 0, engine.best_distance))
-        _search(engine, stop, phase, history, progress, t_run)
+        if stop.remaining_s() <= 0:
+            # No time left for the search: do not build it (its neighbour lists and state
+            # take about a second at 5,000 customers); the start is the answer.
+            stats.construction_s = time.perf_counter() - t0
+            start = check_solution(instance, start_routes)
+            if start.feasible:
+                history.append((time.perf_counter() - t_run, 0, start.distance))
+        else:
+            slots = max(instance.num_vehicles, len(start_routes))
+            engine = MultiStart(
+                instance, [tuple(r) for r in start_routes], params, rng, slots, ROUTING_EVERY
+            )
+            stats.construction_s = time.perf_counter() - t0
+            if math.isfinite(engine.best_distance):
+                history.append((time.perf_counter() - t_run, 0, engine.best_distance))
+            _search(engine, stop, phase, history, progress, t_run)
     except KeyboardInterrupt:
         interrupted = True
         log.warning("interrupted: returning the best solution found so far")

@@ -113,3 +113,14 @@ def test_route_slots_are_narrow_only_on_large_instances() -> None:
     assert state.routes.shape[1] == width + 2
     with pytest.raises(ValueError):
         SearchState.from_routes(big, [list(range(1, width + 2))], 2)
+
+
+def test_no_search_is_built_when_construction_used_up_the_limit(hundred: Instance) -> None:
+    from hqts.solver import solve
+    from hqts.stop import MaxRuntime
+
+    res = solve(hundred, MaxRuntime(0.0), seed=1)
+    assert res.iterations == 0
+    _customers_once(hundred, res.routes)
+    if res.feasible:
+        assert res.history[0][1] == 0 and res.history[0][2] == res.distance

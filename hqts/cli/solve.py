@@ -31,6 +31,11 @@ from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
 #: Time limit when no stopping option is given: the demo answers in a few seconds.
 DEFAULT_TIME_LIMIT = 5.0
 
+#: A warm-up longer than this compiled the kernels (about 40 s) and is not charged to the
+#: time limit; a shorter one loaded them from numba's cache (0.4-2 s measured on a busy
+#: 2-core machine) and is, so that the command still returns within the limit.
+COMPILED_AFTER_S = 5.0
+
 #: Seconds of the time limit kept for what follows the search: results and exit.
 EXIT_MARGIN_S = 0.5
 
@@ -182,7 +187,7 @@ def _run(args: argparse.Namespace) -> int:
     from hqts.cli.warmup import warmup
 
     compile_s = warmup()
-    if compile_s > 1.0:
+    if compile_s > COMPILED_AFTER_S:
         # A one-time cost after installation; later runs load the kernels from the cache.
         started += compile_s
         console.print(
