@@ -43,7 +43,7 @@ from hqts.experiments.runinfo import write_run_info
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# Runs argv[2:] as `python -m hqts ...` in this process and prints, as JSON, when solve()
+# Runs argv[1:] as `hqts ...` in this process and prints, as JSON, when the last solve()
 # started (seconds since this process started) and the peak resident memory.
 _HQTS_CHILD = """
 import time
@@ -64,7 +64,7 @@ try:
 except SystemExit as exc:
     code = exc.code
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-print(json.dumps({"code": code, "solve_started_s": started[0] if started else None,
+print(json.dumps({"code": code, "solve_started_s": started[-1] if started else None,
                   "peak_mb": rss, "hqts": hqts.__file__}))
 """
 
