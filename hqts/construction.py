@@ -16,7 +16,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from hqts.instance import Instance
-from hqts.nearest import best_savings, nearest_by_distance
+from hqts.nearest import savings_candidates
 from hqts.segments import (
     NFIELDS,
     TW,
@@ -90,8 +90,8 @@ def savings_pairs(
     neighbours
         ``None``: every pair of customers (``O(n^2)`` memory and sort). Otherwise only the
         pairs where one is among the other's ``neighbours`` nearest customers or among the
-        ``neighbours`` of largest saving from it (:func:`hqts.nearest.nearest_by_distance`,
-        :func:`hqts.nearest.best_savings`: compiled scans, no ``n x n`` temporary), at most
+        ``neighbours`` of largest saving from it (:func:`hqts.nearest.savings_candidates`:
+        one compiled scan, no ``n x n`` temporary), at most
         ``2 n k`` pairs. With ``neighbours >= n - 1`` the two are the same.
 
     Returns
@@ -106,10 +106,11 @@ def savings_pairs(
         a, b = a.astype(np.int64) + 1, b.astype(np.int64) + 1
     else:
         k = max(0, neighbours)
-        near = np.hstack([nearest_by_distance(d, k, 1, n + 1, 1), best_savings(d, k, 1, n + 1)])
+        near = savings_candidates(d, k)
         i = np.repeat(np.arange(1, n + 1, dtype=np.int64), near.shape[1])
         j = near.ravel()
-        key = np.unique(np.minimum(i, j) * (n + 1) + np.maximum(i, j))
+        key = np.sort(np.minimum(i, j) * (n + 1) + np.maximum(i, j))
+        key = key[np.r_[True, key[1:] != key[:-1]]]  # distinct (np.unique took 0.8 s here)
         a, b = key // (n + 1), key % (n + 1)
     src = np.concatenate([a, b])
     dst = np.concatenate([b, a])
@@ -117,17 +118,22 @@ def savings_pairs(
     pos = sav > 0
     src, dst, sav = src[pos], dst[pos], sav[pos]
     lo, hi = np.minimum(src, dst), np.maximum(src, dst)
-    # Stable sort on (-saving, pair, direction) keeps the construction deterministic.
-    order = np.lexsort((src > dst, hi, lo, -sav))
+    # Sort on (-saving, pair, direction), the pair and direction packed into one integer
+    # (a two-key lexsort is several times faster than four keys on millions of savings).
+    tie = (lo * (n + 1) + hi) * 2 + (src > dst)
+    order = np.lexsort((tie, -sav))
     return src[order], dst[order], sav[order]
 
 
 #: Customers above which :func:`clarke_wright` considers only near pairs by default.
 DENSE_SAVINGS_UP_TO = 1000
 #: Sparse Clarke–Wright considers, for each customer, this many nearest customers and this
-#: many of largest saving (on a generated 5,000-customer instance: 572 routes and 1.6 %
-#: more distance than all pairs, against 670 routes and 15 % with the 40 nearest alone).
-SAVINGS_NEIGHBOURS = 80
+#: many of largest saving. On a generated 5,000-customer instance (``hqts generate
+#: --customers 5000 --seed 3``; all pairs: 556 routes, 43385.6, 15 s) k = 80, 100, 120, 150
+#: and 300 gave 572, 569, 564, 560 and 558 routes and 1.56, 1.20, 0.52, 0.22 and 0.11 %
+#: more distance; 120 takes 0.6-0.7 s there. The 40 nearest alone gave 670 routes, too
+#: many for the 637 vehicles.
+SAVINGS_NEIGHBOURS = 120
 
 
 def clarke_wright(instance: Instance, neighbours: int | None = -1) -> Routes:

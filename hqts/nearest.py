@@ -43,6 +43,8 @@ def nearest_by_distance(dist, k, lo, hi, first):  # type: ignore[no-untyped-def]
     candidates).
     """
     out = np.zeros((hi - lo, k), dtype=np.int64)
+    if k == 0:
+        return out
     best_v = np.empty(k)
     best_i = np.empty(k, dtype=np.int64)
     for r in range(hi - lo):
@@ -63,6 +65,8 @@ def best_savings(dist, k, lo, hi):  # type: ignore[no-untyped-def]
     smallest ``d(i, j) - d(0, j)``. Ties go to the lower ``j``.
     """
     out = np.zeros((hi - lo, k), dtype=np.int64)
+    if k == 0:
+        return out
     best_v = np.empty(k)
     best_i = np.empty(k, dtype=np.int64)
     for r in range(hi - lo):
@@ -72,4 +76,33 @@ def best_savings(dist, k, lo, hi):  # type: ignore[no-untyped-def]
             if j != i:
                 m = push_top(best_v, best_i, m, k, dist[i, j] - dist[0, j], j)
         out[r, :m] = best_i[:m]
+    return out
+
+
+@njit(cache=True)
+def savings_candidates(dist, k):  # type: ignore[no-untyped-def]
+    """For every customer ``i`` (row ``i - 1``): its ``k`` nearest customers, then its ``k``
+    customers of largest saving ``i -> j``, in one pass over the row.
+
+    The same lists as :func:`nearest_by_distance` ``(dist, k, 1, n + 1, 1)`` and
+    :func:`best_savings` ``(dist, k, 1, n + 1)`` side by side, shape ``(n, 2k)``.
+    """
+    n1 = dist.shape[0]
+    out = np.zeros((n1 - 1, 2 * k), dtype=np.int64)
+    if k == 0:
+        return out
+    near_v = np.empty(k)
+    near_i = np.empty(k, dtype=np.int64)
+    sav_v = np.empty(k)
+    sav_i = np.empty(k, dtype=np.int64)
+    for i in range(1, n1):
+        m1 = 0
+        m2 = 0
+        for j in range(1, n1):
+            if j != i:
+                d = dist[i, j]
+                m1 = push_top(near_v, near_i, m1, k, d, j)
+                m2 = push_top(sav_v, sav_i, m2, k, d - dist[0, j], j)
+        out[i - 1, :m1] = near_i[:m1]
+        out[i - 1, k : k + m2] = sav_i[:m2]
     return out
