@@ -34,20 +34,16 @@ from hqts.tolerances import FEASIBILITY_TOL
 
 
 @njit(cache=True)
-def _savings_kernel(problem, order_i, order_j):  # type: ignore[no-untyped-def]
+def _savings_kernel(problem, order_i, order_j, state=None):  # type: ignore[no-untyped-def]
     """Merge routes in savings order; return the route id, first, successor and last arrays.
 
     Entry ``k`` tries to append the route that starts at ``order_j[k]`` to the route that
-    ends at ``order_i[k]``.
+    ends at ``order_i[k]``. ``state``: the ``(rid, first, succ, last, seg)`` of an earlier
+    call to continue from (changed in place); ``None``: every customer on its own route.
     """
-    n1 = problem.dist.shape[0]
-    rid = np.arange(n1)
-    first = np.arange(n1)
-    last = np.arange(n1)
-    succ = np.zeros(n1, dtype=np.int64)
-    seg = np.zeros((1, n1, NFIELDS))
-    for c in range(1, n1):
-        store(seg, 0, c, node_segment(problem, c))
+    if state is None:
+        state = _singletons(problem)
+    rid, first, succ, last, seg = state
     dep = node_segment(problem, 0)
     for k in range(order_i.shape[0]):
         i = order_i[k]
@@ -72,7 +68,17 @@ def _savings_kernel(problem, order_i, order_j):  # type: ignore[no-untyped-def]
                 break
             c = succ[c]
         store(seg, 0, ri, s)
-    return rid, first, succ, last
+    return rid, first, succ, last, seg
+
+
+@njit(cache=True)
+def _singletons(problem):  # type: ignore[no-untyped-def]
+    """The savings kernel's state with every customer on a route of its own."""
+    n1 = problem.dist.shape[0]
+    seg = np.zeros((1, n1, NFIELDS))
+    for c in range(1, n1):
+        store(seg, 0, c, node_segment(problem, c))
+    return np.arange(n1), np.arange(n1), np.zeros(n1, dtype=np.int64), np.arange(n1), seg
 
 
 def savings_pairs(
@@ -125,6 +131,10 @@ def savings_pairs(
     return src[order], dst[order], sav[order]
 
 
+#: Routes up to which sparse Clarke–Wright pairs every route end with every route start in
+#: a second pass (``R^2`` savings; 564 routes at 5,000 generated customers).
+MAX_SECOND_PASS_ROUTES = 2000
+
 #: Customers above which :func:`clarke_wright` considers only near pairs by default.
 DENSE_SAVINGS_UP_TO = 1000
 #: Sparse Clarke–Wright considers, for each customer, this many nearest customers and this
@@ -148,7 +158,9 @@ def clarke_wright(instance: Instance, neighbours: int | None = -1) -> Routes:
         ``k`` the pairs among each customer's ``k`` nearest; the default ``-1`` means all
         pairs up to :data:`DENSE_SAVINGS_UP_TO` customers and ``k =``
         :data:`SAVINGS_NEIGHBOURS` above, so that the savings list is ``O(n k)``, not
-        ``O(n^2)``, on large instances.
+        ``O(n^2)``, on large instances. After the near pairs, a second pass tries every
+        (route end, route start) pair of the routes left (up to
+        :data:`MAX_SECOND_PASS_ROUTES` routes), in savings order.
 
     Returns
     -------
@@ -167,7 +179,25 @@ def clarke_wright(instance: Instance, neighbours: int | None = -1) -> Routes:
         dense = instance.num_customers <= DENSE_SAVINGS_UP_TO
         neighbours = None if dense else SAVINGS_NEIGHBOURS
     src, dst, _ = savings_pairs(instance, neighbours)
-    rid, first, succ, last = _savings_kernel(problem_of(instance), src, dst)
+    problem = problem_of(instance)
+    rid, first, succ, last, seg = _savings_kernel(problem, src, dst)
+    if neighbours is not None and neighbours < instance.num_customers - 1:
+        # Near pairs leave routes whose ends were never paired: a second pass over every
+        # (end, start) pair of the routes left, in savings order, as all pairs would have.
+        heads = np.flatnonzero((rid == np.arange(n1)) & (np.arange(n1) > 0))
+        if 0 < len(heads) <= MAX_SECOND_PASS_ROUTES:
+            d = instance.distance
+            ends, starts = last[heads], first[heads]
+            e = np.repeat(ends, len(starts))
+            s = np.tile(starts, len(ends))
+            sav = d[e, 0] + d[0, s] - d[e, s]
+            keep = (sav > 0) & (rid[e] != rid[s])
+            e, s, sav = e[keep], s[keep], sav[keep]
+            lo, hi = np.minimum(e, s), np.maximum(e, s)
+            order = np.lexsort(((lo * n1 + hi) * 2 + (e > s), -sav))
+            rid, first, succ, last, seg = _savings_kernel(
+                problem, e[order], s[order], (rid, first, succ, last, seg)
+            )
     routes: list[tuple[int, ...]] = []
     for r in range(1, n1):
         if rid[r] != r or first[r] != r:
