@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hqts.cache import CachedRoute, RouteCache
-from hqts.construction import cheapest_insertion, clarke_wright
+from hqts.construction import cheapest_insertion, clarke_wright, max_route_length
 from hqts.evaluation import check_solution, route_distance
 from hqts.instance import Instance
 from hqts.repair import fix_route, route_lateness
@@ -65,8 +65,10 @@ def fit_to_fleet(instance: Instance, routes: Sequence[Sequence[int]]) -> list[li
     """
     seen: set[int] = set()
     out: list[list[int]] = []
+    room = max_route_length(instance)
     for r in routes:
         kept = [int(c) for c in r if 1 <= int(c) <= instance.num_customers and int(c) not in seen]
+        kept = kept[:room]  # what a route slot holds (every customer up to 1,000)
         seen.update(kept)
         if kept:
             out.append(kept)
@@ -201,14 +203,22 @@ def solve(
     try:
         t0 = time.perf_counter()
         start_routes = _start_routes(instance, initial)
-        slots = max(instance.num_vehicles, len(start_routes))
-        engine = MultiStart(
-            instance, [tuple(r) for r in start_routes], params, rng, slots, ROUTING_EVERY
-        )
-        stats.construction_s = time.perf_counter() - t0
-        if math.isfinite(engine.best_distance):
-            history.append((time.perf_counter() - t_run, 0, engine.best_distance))
-        _search(engine, stop, phase, history, progress, t_run)
+        if stop.remaining_s() <= 0:
+            # No time left for the search: do not build it (its neighbour lists and state
+            # take about a second at 5,000 customers); the start is the answer.
+            stats.construction_s = time.perf_counter() - t0
+            start = check_solution(instance, start_routes)
+            if start.feasible:
+                history.append((time.perf_counter() - t_run, 0, start.distance))
+        else:
+            slots = max(instance.num_vehicles, len(start_routes))
+            engine = MultiStart(
+                instance, [tuple(r) for r in start_routes], params, rng, slots, ROUTING_EVERY
+            )
+            stats.construction_s = time.perf_counter() - t0
+            if math.isfinite(engine.best_distance):
+                history.append((time.perf_counter() - t_run, 0, engine.best_distance))
+            _search(engine, stop, phase, history, progress, t_run)
     except KeyboardInterrupt:
         interrupted = True
         log.warning("interrupted: returning the best solution found so far")

@@ -34,6 +34,14 @@ from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
 #: Time limit when no stopping option is given: the demo answers in a few seconds.
 DEFAULT_TIME_LIMIT = 5.0
 
+#: A warm-up longer than this compiled the kernels (about 40 s) and is not charged to the
+#: time limit; a shorter one loaded them from numba's cache (0.4-2 s measured on a busy
+#: 2-core machine) and is, so that the command still returns within the limit.
+COMPILED_AFTER_S = 5.0
+
+#: Seconds of the time limit kept for what follows the search: results and exit.
+EXIT_MARGIN_S = 0.5
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
@@ -109,8 +117,10 @@ def _stop(args: argparse.Namespace, started_at: float):  # type: ignore[no-untyp
     if limit is None and args.iterations is None and args.no_improvement is None:
         limit = DEFAULT_TIME_LIMIT
     if limit is not None:
-        # Leave a margin for writing results, so the command returns within the limit.
-        criteria.append(MaxRuntime(max(0.0, limit - 0.15), started_at=started_at))
+        # Leave a margin for checking and writing the results (0.1-0.3 s at 5,000
+        # customers) and for the interpreter's exit (about 0.35 s measured, mostly numba's
+        # teardown), so that the command returns within the limit.
+        criteria.append(MaxRuntime(max(0.0, limit - EXIT_MARGIN_S), started_at=started_at))
     if args.iterations is not None:
         criteria.append(MaxIterations(args.iterations))
     if args.no_improvement is not None:
@@ -202,7 +212,7 @@ def _warm_up(console: Any) -> float:
     from hqts.cli.warmup import warmup
 
     compile_s = warmup()
-    if compile_s <= 1.0:
+    if compile_s <= COMPILED_AFTER_S:
         return 0.0
     # A one-time cost after installation; later runs load the kernels from the cache.
     console.print(
