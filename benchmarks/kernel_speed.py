@@ -34,7 +34,9 @@ if name == "G1000":
 else:
     inst = hqts.read_instance(name)
 import time
-hqts.solve(inst, hqts.MaxIterations(5), seed=1)  # load the compiled kernels first
+# The same run once untimed: every compiled function it reaches (restarts, perturbation,
+# routing) is loaded from numba's cache before the timed run, not during it.
+hqts.solve(inst, hqts.MaxIterations(iterations), seed=1)
 t0 = time.process_time()
 res = hqts.solve(inst, hqts.MaxIterations(iterations), seed=1)
 cpu = time.process_time() - t0
