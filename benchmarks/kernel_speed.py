@@ -2,7 +2,7 @@
 
 ``python benchmarks/kernel_speed.py OLD_TREE NEW_TREE`` runs each tree's ``hqts.solve`` in
 its own process, alternating old and new so that machine load falls on both alike, on
-R101 (100 customers, from ``../shared``) and on a generated 1000-customer instance
+RC206 (100 customers, from ``../shared``) and on a generated 1000-customer instance
 (``hqts generate --customers 1000 --kind mixed --windows tight --seed 1000``), with a
 fixed number of iterations, and prints the median over ``--repeats`` runs of iterations
 per CPU second of the whole solve (``time.process_time``: construction, tabu search and
@@ -59,7 +59,9 @@ def main() -> int:
     p.add_argument("new", type=Path)
     p.add_argument("--repeats", type=int, default=5)
     args = p.parse_args()
-    cases = [(str(SOLOMON / "R101.vrp"), "R101 (100)", 6000), ("G1000", "G1000 (1000)", 1500)]
+    # Instances whose Clarke-Wright start fits the fleet, so that both trees run the very same
+    # trajectory (R101's does not: its fleet fitting changed in 9ebf31b).
+    cases = [(str(SOLOMON / "RC206.vrp"), "RC206 (100)", 6000), ("G1000", "G1000 (1000)", 1500)]
     print("| instance | iterations | old it/CPU-s (median) | new it/CPU-s (median) | new / old |")
     print("|---|---:|---:|---:|---:|")
     for instance, label, iterations in cases:

@@ -389,7 +389,7 @@ def _fits(sol, mtype, a, i, b, j):  # type: ignore[no-untyped-def]
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty):  # type: ignore[no-untyped-def]
     """Re-evaluate the moves of ``u`` that touch a route changed by the last move.
 
@@ -436,7 +436,7 @@ def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with
                     _store_inter(problem, moves, u, kk, mtype, old_a, old_b, na, nb)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _bound_customer(moves, bound, u):  # type: ignore[no-untyped-def]
     """Smallest distance, excess and warp deltas over ``u``'s valid moves (``_INF``: none)."""
     bc = _INF
