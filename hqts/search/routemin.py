@@ -1,0 +1,243 @@
+"""Route elimination: empty whole routes by feasible reinsertion of their customers.
+
+The Clarke–Wright start leaves far more routes than good solutions have on long-route
+instances (91 routes on Gehring–Homberger R2_6_1, whose best known solution has 27), and
+the penalized tabu search seldom empties a route by itself, since that takes several
+worsening moves in a row. Route dissolution at restarts (:meth:`TabuEngine.restart
+<hqts.search.tabu.TabuEngine.restart>`) removes one route per restart, and restarts are
+``max(300, 5 n)`` iterations apart: far too few at 600 customers and more.
+
+This module implements the route-removal step of Nagata and Bräysy's route minimization
+heuristic in its simplest, ejection-free form (as in the first stage of their
+``DeleteRoute`` procedure and of Bent and Van Hentenryck's route elimination): take a
+route out, and put each of its customers back at the position of least added distance
+among those that keep every time window and the capacity. When every customer finds such
+a position the route is gone; otherwise, or when the total distance grew by more than a
+tolerance, the solution is restored. The objective stays distance only: a removal is kept
+only when it does not lengthen the solution by more than ``tolerance`` (a fraction), so on
+tight-window families, where fewer routes are longer, it changes little.
+
+References
+----------
+Nagata, Y., & Bräysy, O. (2009). A powerful route minimization heuristic for the vehicle
+routing problem with time windows. *Operations Research Letters*, 37(5), 333–338.
+
+Bent, R., & Van Hentenryck, P. (2004). A two-stage hybrid local search for the vehicle
+routing problem with time windows. *Transportation Science*, 38(4), 515–530.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from hqts.instance import Instance
+from hqts.search.kernels import Solution, update_route
+from hqts.search.state import SearchState
+from hqts.segments import TW, C, Problem, Q, cat, load, node_segment, problem_of
+from hqts.tolerances import FEASIBILITY_TOL
+
+
+@njit(cache=True)
+def _violation(problem, s):  # type: ignore[no-untyped-def]
+    return s[TW] + max(0.0, s[Q] - problem.capacity)
+
+
+@njit(cache=True)
+def _best_feasible_position(problem, sol, c, skip):  # type: ignore[no-untyped-def]
+    """``(added distance, route, position)`` of ``c``'s cheapest feasible insertion.
+
+    Only non-empty routes other than ``skip`` are considered, and a position is feasible when
+    it does not add time warp or capacity excess to its route. Route ``-1`` when there is
+    none.
+    """
+    routes, rlen, fw, bw, dist = sol.routes, sol.rlen, sol.fw, sol.bw, problem.dist
+    nc = node_segment(problem, c)
+    best = 1e300
+    br = -1
+    bp = -1
+    for r in range(rlen.shape[0]):
+        m = rlen[r]
+        if m == 0 or r == skip:
+            continue
+        old = load(fw, r, m + 1)
+        if problem.demand[c] > 0.0 and old[Q] + problem.demand[c] > problem.capacity:
+            continue  # every position of r would add capacity excess
+        v_old = _violation(problem, old)
+        for p in range(m + 1):
+            a = routes[r, p]
+            b = routes[r, p + 1]
+            added = dist[a, c] + dist[c, b] - dist[a, b]
+            if added >= best:
+                continue
+            s = cat(cat(load(fw, r, p), nc, dist[a, c]), load(bw, r, p + 1), dist[c, b])
+            if _violation(problem, s) - v_old > FEASIBILITY_TOL:
+                continue
+            best = added
+            br = r
+            bp = p
+    return best, br, bp
+
+
+@njit(cache=True)
+def _insert(problem, sol, r, p, c):  # type: ignore[no-untyped-def]
+    """Put ``c`` between positions ``p`` and ``p + 1`` of route ``r``."""
+    routes, rlen = sol.routes, sol.rlen
+    m = rlen[r]
+    for q in range(m + 1, p, -1):
+        routes[r, q + 1] = routes[r, q]
+    routes[r, p + 1] = c
+    rlen[r] = m + 1
+    routes[r, m + 2] = 0
+    update_route(problem, sol, r)
+
+
+@njit(cache=True)
+def _remove_customers(problem, sol, r, marked):  # type: ignore[no-untyped-def]
+    """Drop the customers with ``marked[c]`` from route ``r``."""
+    routes, rlen = sol.routes, sol.rlen
+    m = rlen[r]
+    k = 1
+    for q in range(1, m + 1):
+        c = routes[r, q]
+        if not marked[c]:
+            routes[r, k] = c
+            k += 1
+    for q in range(k, m + 2):
+        routes[r, q] = 0
+    rlen[r] = k - 1
+    update_route(problem, sol, r)
+
+
+@njit(cache=True)
+def remove_route(problem, sol, victim, tolerance):  # type: ignore[no-untyped-def]
+    """Try to empty route ``victim`` by feasible cheapest reinsertion of its customers.
+
+    Parameters
+    ----------
+    problem, sol
+        The instance's arrays and the solution (:mod:`hqts.search.kernels`), changed in
+        place on success and left as they were on failure.
+    victim
+        The route slot to empty.
+    tolerance
+        Largest accepted growth of the total distance, as a fraction of it.
+
+    Returns
+    -------
+    bool
+        Whether the route was removed.
+    """
+    m = sol.rlen[victim]
+    if m == 0:
+        return False
+    customers = sol.routes[victim, 1 : m + 1].copy()
+    before = 0.0
+    for r in range(sol.rlen.shape[0]):
+        before += load(sol.fw, r, sol.rlen[r] + 1)[C]
+    removed_len = load(sol.fw, victim, m + 1)[C]
+    # Customers with the narrowest windows first: they have the fewest feasible positions.
+    width = np.empty(m)
+    for k in range(m):
+        c = customers[k]
+        width[k] = problem.due[c] - problem.ready[c]
+    order = np.argsort(width, kind="mergesort")
+    into = np.full(m, -1, dtype=np.int64)
+    added = 0.0
+    ok = True
+    for k in range(m):
+        c = customers[order[k]]
+        cost, r, p = _best_feasible_position(problem, sol, c, victim)
+        if r < 0:
+            ok = False
+            break
+        _insert(problem, sol, r, p, c)
+        into[k] = r
+        added += cost
+    if ok and added - removed_len <= tolerance * before + FEASIBILITY_TOL:
+        sol.rlen[victim] = 0
+        for q in range(m + 2):
+            sol.routes[victim, q] = 0
+        update_route(problem, sol, victim)
+        return True
+    # Undo: take the inserted customers out again (the victim route was never touched).
+    marked = np.zeros(problem.dist.shape[0], dtype=np.bool_)
+    for k in range(m):
+        marked[customers[k]] = True
+    for k in range(m):
+        r = into[k]
+        if r >= 0:
+            into[k] = -1
+            for kk in range(k + 1, m):
+                if into[kk] == r:
+                    into[kk] = -1
+            _remove_customers(problem, sol, r, marked)
+    update_route(problem, sol, victim)
+    return False
+
+
+@njit(cache=True)
+def _eliminate(problem: Problem, sol: Solution, priority, tolerance, max_passes):  # type: ignore[no-untyped-def]
+    """Passes over the routes (by increasing ``priority``) until none can be removed."""
+    removed = 0
+    for _ in range(max_passes):
+        order = np.argsort(priority, kind="mergesort")
+        progress = False
+        for k in range(order.shape[0]):
+            r = order[k]
+            if sol.rlen[r] == 0:
+                continue
+            used = 0
+            for q in range(sol.rlen.shape[0]):
+                if sol.rlen[q] > 0:
+                    used += 1
+            if used < 2:
+                return removed
+            if remove_route(problem, sol, r, tolerance):
+                removed += 1
+                progress = True
+        if not progress:
+            break
+        for r in range(sol.rlen.shape[0]):
+            priority[r] = sol.rlen[r] + (priority[r] - np.floor(priority[r]))
+    return removed
+
+
+@dataclass(frozen=True)
+class RouteElimination:
+    """Empty routes by feasible reinsertion (Nagata & Bräysy 2009, route-removal step).
+
+    Parameters
+    ----------
+    tolerance
+        A removal is kept when the total distance grows by at most this fraction.
+    max_passes
+        Passes over all routes (shortest first) at most; a pass that removes nothing ends
+        the elimination.
+
+    References
+    ----------
+    Nagata, Y., & Bräysy, O. (2009). A powerful route minimization heuristic for the
+    vehicle routing problem with time windows. *Operations Research Letters*, 37(5),
+    333–338.
+    """
+
+    tolerance: float = 0.0
+    max_passes: int = 50
+
+    def __call__(
+        self, state: SearchState, instance: Instance, rng: np.random.Generator
+    ) -> int:
+        """Remove as many routes of ``state`` as possible, in place; return how many.
+
+        Routes are tried shortest first, ties broken at random (from ``rng``), so that two
+        trajectories from the same start may empty different routes.
+        """
+        slots = len(state.rlen)
+        priority = state.rlen.astype(np.float64) + rng.random(slots) * 0.5
+        return int(
+            _eliminate(problem_of(instance), state.arrays(), priority, self.tolerance,
+                       self.max_passes)
+        )  # fmt: skip
