@@ -92,7 +92,7 @@ def test_restart_perturbs_the_best_and_ruin_zero_does_not(small: Instance) -> No
     routes = list(clarke_wright(small))
     for ruin, changed in ((0.0, False), (15.0, True)):
         eng = TabuEngine(
-            small, routes, TabuParams(ruin=ruin, eliminate_routes=False),
+            small, routes, TabuParams(ruin=ruin, eliminate_routes=False, route_elimination=False),
             np.random.default_rng(5), 25,
         )  # fmt: skip
         eng.run(200)
@@ -105,7 +105,7 @@ def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
     small: Instance,
 ) -> None:
     routes = list(clarke_wright(small))
-    params = TabuParams(ruin=0.0, eliminate_routes=False, accept=0.05)
+    params = TabuParams(ruin=0.0, eliminate_routes=False, accept=0.05, route_elimination=False)
     eng = TabuEngine(small, routes, params, np.random.default_rng(2), 25)
     eng.run(300)
     continued = 0

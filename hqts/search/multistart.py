@@ -113,10 +113,15 @@ class MultiStart:
             n_it = min(left, self.turn - self.iteration % self.turn)
             engine = self.engines[k]
             before = self.best_distance
-            engine.run(n_it)
+            gained = engine.run(n_it)
             self.iteration += n_it
             left -= n_it
-            if engine.best_distance < before:
+            if k == self.incumbent and gained and engine.best_distance >= before:
+                # The incumbent's best changed outside the kernel (route elimination of its
+                # start) without getting shorter than before this turn: still news for the
+                # routing phase.
+                improved += 1
+            elif engine.best_distance < before:
                 # Ties stay with the incumbent, whose routes the routing phase has seen.
                 self.incumbent = k
                 self._last_global = self.iteration

@@ -24,6 +24,7 @@ from hqts.search.kernels import (
     tabu_iterations,
 )
 from hqts.search.perturb import closest_customers, recreate, string_removal
+from hqts.search.routemin import RouteElimination
 from hqts.search.state import SearchState, granular_neighbours
 from hqts.segments import problem_of
 from hqts.tolerances import FEASIBILITY_TOL
@@ -68,6 +69,11 @@ class TabuParams:
         A new trajectory starts when the best solution has not improved for this many
         restart intervals (``stall_restarts * restart_after`` iterations), and a challenger
         that has not improved its own best for as long is replaced.
+    route_elimination
+        Empty whole routes by feasible reinsertion of their customers
+        (:class:`hqts.search.routemin.RouteElimination`, Nagata & Bräysy 2009) on the start
+        and at every restart, before the perturbation; a removal is kept only when it does
+        not lengthen the solution. ``False`` is the search without it.
     """
 
     neighbours: int = 20
@@ -81,6 +87,7 @@ class TabuParams:
     accept: float = 0.01
     trajectories: int = 2
     stall_restarts: int = 10
+    route_elimination: bool = True
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -132,6 +139,14 @@ class TabuEngine:
         n = instance.num_customers
         self.problem = problem_of(instance)
         self.state = SearchState.from_routes(instance, initial, slots)
+        self.eliminate = RouteElimination() if params.route_elimination else None
+        #: Routes removed by :attr:`eliminate` so far.
+        self.routes_eliminated = 0
+        if self.eliminate is not None:
+            self.routes_eliminated += self.eliminate(self.state, instance, rng)
+        # A best solution set outside the kernel (route elimination) counts as an
+        # improvement of the next run() call, so that the routing phase sees it.
+        self._pending = 1 if self.routes_eliminated else 0
         self.best = self.state.copy()
         dist, ex, tw = self.state.totals(instance.capacity)
         used = int((self.state.rlen > 0).sum())
@@ -199,7 +214,8 @@ class TabuEngine:
         the iteration where they are due and each iteration's tenure depends only on its
         number, so a run does not depend on how the caller chunks it.
         """
-        total = 0
+        total = self._pending
+        self._pending = 0
         done = 0
         while done < iterations:
             n_it = iterations - done
@@ -223,6 +239,8 @@ class TabuEngine:
                 self.best.refresh_all(self.instance)
             if self.iteration - self.last_improvement >= self.restart_after:
                 self.restart()
+                total += self._pending
+                self._pending = 0
         if total:
             self.best_iteration = self.iteration
         return total
@@ -268,6 +286,10 @@ class TabuEngine:
         Tabu search alone seldom empties a route, since that takes several worsening moves
         in a row, and on loose-window instances the solutions with fewer routes are the
         short ones.
+
+        With ``route_elimination``, the restart first empties what routes it can by
+        feasible reinsertion (:class:`hqts.search.routemin.RouteElimination`), keeping
+        the result as the new best when it is shorter.
         """
         best, walk = self.best_distance, float(self._walk_cost[0])
         if math.isfinite(walk) and best < walk <= best * (1 + self.params.accept):
@@ -278,6 +300,11 @@ class TabuEngine:
         self._walk_cost[0] = math.inf
         self.penalties.weights[:] = 1.0
         self.restarts += 1
+        if self.eliminate is not None:
+            emptied = self.eliminate(self.state, self.instance, self.rng)
+            if emptied:
+                self.routes_eliminated += emptied
+                self._offer_state()
         if self.params.eliminate_routes and self.restarts % self.params.dissolve_every == 0:
             self._dissolve_route()
         elif self.close is not None:
@@ -286,6 +313,20 @@ class TabuEngine:
             )
             recreate(self.state, self.instance, self.rng, removed)
         self.last_improvement = self.iteration
+
+    def _offer_state(self) -> None:
+        """Make the current state the best when it is feasible and shorter."""
+        dist, ex, tw = self.state.totals(self.instance.capacity)
+        used = int((self.state.rlen > 0).sum())
+        if (
+            ex <= FEASIBILITY_TOL
+            and tw <= FEASIBILITY_TOL
+            and used <= self.instance.num_vehicles
+            and dist < self.best_distance - FEASIBILITY_TOL
+        ):
+            self.best = self.state.copy()
+            self._best_cost[0] = dist
+            self._pending += 1
 
     def _dissolve_route(self) -> None:
         st = self.state
