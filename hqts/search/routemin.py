@@ -227,9 +227,7 @@ class RouteElimination:
     tolerance: float = 0.0
     max_passes: int = 50
 
-    def __call__(
-        self, state: SearchState, instance: Instance, rng: np.random.Generator
-    ) -> int:
+    def __call__(self, state: SearchState, instance: Instance, rng: np.random.Generator) -> int:
         """Remove as many routes of ``state`` as possible, in place; return how many.
 
         Routes are tried shortest first, ties broken at random (from ``rng``), so that two
