@@ -4,7 +4,7 @@ The Clarke–Wright start leaves far more routes than good solutions have on lon
 instances (91 routes on Gehring–Homberger R2_6_1, whose best known solution has 27), and
 the penalized tabu search seldom empties a route by itself, since that takes several
 worsening moves in a row. Route dissolution at restarts (:meth:`TabuEngine.restart
-<hqts.search.tabu.TabuEngine.restart>`) removes one route per restart, and restarts are
+<hqts.search.tabu.TabuEngine.restart>`) removes one route per restart, and restarts were
 ``max(300, 5 n)`` iterations apart: far too few at 600 customers and more.
 
 This module implements the route-removal step of Nagata and Bräysy's route minimization

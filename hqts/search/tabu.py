@@ -48,7 +48,12 @@ class TabuParams:
         ``lambda`` of the long-term frequency penalty on non-improving moves.
     restart_after
         Iterations without a new best after which the search restarts from the best
-        solution (intensification); ``None`` gives ``max(300, 5 n)``.
+        solution (intensification); ``None`` gives ``max(300, min(5 n, 1000))``. Without
+        the cap of 1,000 (more than 200 customers), restarts, and with them route
+        elimination and dissolution, came every 3,000 iterations at 600 customers: a few
+        per minute (gh600, 10,000 iterations, seed 1: C2_6_1 3.54 % with 21 routes, capped
+        0.38 % with 18; C2_6_2 10.64 % -> 2.50 %; R1_6_1 4.18 % -> 2.81 %; R2 and RC2 0.2 to
+        0.45 points worse).
     eliminate_routes
         Dissolve a short route at every ``dissolve_every``-th restart (see
         :meth:`TabuEngine.restart`).
@@ -166,7 +171,7 @@ class TabuEngine:
             np.zeros(shape), np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=np.bool_)
         )
         self.tenure = params.tenure or max(5.0, 7.5 * math.log10(max(n, 2)))
-        self.restart_after = params.restart_after or max(300, 5 * n)
+        self.restart_after = params.restart_after or max(300, min(5 * n, 1000))
         self.penalties = Penalties(
             np.ones(2), params.penalty_step, params.diversification, math.sqrt(n * slots)
         )
