@@ -35,13 +35,9 @@ def push_top(best_v, best_i, m, k, val, idx):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def nearest_by_distance(dist, k, lo, hi, first):  # type: ignore[no-untyped-def]
-    """Rows ``lo..hi-1`` of the ``k`` nodes ``j >= first``, ``j != i``, nearest to ``i``.
-
-    By ``dist[i, j]``, ties to the lower ``j``: the first ``k`` columns of a stable argsort
-    of the row with the excluded entries set to ``inf`` (``k`` at most the number of
-    candidates).
-    """
+def _top_k(dist, k, lo, hi, first, by_saving):  # type: ignore[no-untyped-def]
+    """Rows ``lo..hi-1`` of the ``k`` nodes ``j >= first``, ``j != i``, of smallest key:
+    ``dist[i, j]``, or ``dist[i, j] - dist[0, j]`` with ``by_saving``. Ties to the lower ``j``."""
     out = np.zeros((hi - lo, k), dtype=np.int64)
     if k == 0:
         return out
@@ -52,9 +48,21 @@ def nearest_by_distance(dist, k, lo, hi, first):  # type: ignore[no-untyped-def]
         m = 0
         for j in range(first, dist.shape[1]):
             if j != i:
-                m = push_top(best_v, best_i, m, k, dist[i, j], j)
+                key = dist[i, j] - dist[0, j] if by_saving else dist[i, j]
+                m = push_top(best_v, best_i, m, k, key, j)
         out[r, :m] = best_i[:m]
     return out
+
+
+@njit(cache=True)
+def nearest_by_distance(dist, k, lo, hi, first):  # type: ignore[no-untyped-def]
+    """Rows ``lo..hi-1`` of the ``k`` nodes ``j >= first``, ``j != i``, nearest to ``i``.
+
+    By ``dist[i, j]``, ties to the lower ``j``: the first ``k`` columns of a stable argsort
+    of the row with the excluded entries set to ``inf`` (``k`` at most the number of
+    candidates).
+    """
+    return _top_k(dist, k, lo, hi, first, False)
 
 
 @njit(cache=True)
@@ -64,19 +72,7 @@ def best_savings(dist, k, lo, hi):  # type: ignore[no-untyped-def]
     The saving ``d(i, 0) + d(0, j) - d(i, j)``; for a fixed ``i`` the largest are the
     smallest ``d(i, j) - d(0, j)``. Ties go to the lower ``j``.
     """
-    out = np.zeros((hi - lo, k), dtype=np.int64)
-    if k == 0:
-        return out
-    best_v = np.empty(k)
-    best_i = np.empty(k, dtype=np.int64)
-    for r in range(hi - lo):
-        i = lo + r
-        m = 0
-        for j in range(1, dist.shape[1]):
-            if j != i:
-                m = push_top(best_v, best_i, m, k, dist[i, j] - dist[0, j], j)
-        out[r, :m] = best_i[:m]
-    return out
+    return _top_k(dist, k, lo, hi, 1, True)
 
 
 @njit(cache=True)

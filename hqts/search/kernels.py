@@ -184,6 +184,19 @@ def update_route(problem: Problem, sol: Solution, r: int) -> None:
 
 
 @njit(cache=True)
+def insert_customer(problem: Problem, sol: Solution, r: int, p: int, c: int) -> None:
+    """Put customer ``c`` between positions ``p`` and ``p + 1`` of route ``r``."""
+    routes, rlen = sol.routes, sol.rlen
+    m = rlen[r]
+    for q in range(m + 1, p, -1):
+        routes[r, q + 1] = routes[r, q]
+    routes[r, p + 1] = c
+    rlen[r] = m + 1
+    routes[r, m + 2] = 0
+    update_route(problem, sol, r)
+
+
+@njit(cache=True)
 def totals(problem: Problem, sol: Solution) -> tuple[float, float, float, int, int]:
     """(distance, capacity excess, time warp, first empty slot or -1, routes used)."""
     dist = 0.0

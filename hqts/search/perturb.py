@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from hqts.instance import Instance
 from hqts.nearest import nearest_by_distance
-from hqts.search.kernels import update_route
+from hqts.search.kernels import insert_customer
 from hqts.search.state import SearchState
 from hqts.segments import TW, C, Q, cat, load, node_segment, problem_of
 from hqts.tolerances import FEASIBILITY_TOL
@@ -88,13 +88,7 @@ def _insert_all(problem, sol, order, blinks, blink):  # type: ignore[no-untyped-
                     br = r
                     bp = 0
                     break
-        m = rlen[br]
-        for p in range(m + 1, bp, -1):
-            routes[br, p + 1] = routes[br, p]
-        routes[br, bp + 1] = c
-        rlen[br] = m + 1
-        routes[br, m + 2] = 0
-        update_route(problem, sol, br)
+        insert_customer(problem, sol, br, bp, c)
 
 
 def string_removal(

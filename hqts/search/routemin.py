@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit
 
 from hqts.instance import Instance
-from hqts.search.kernels import Solution, update_route
+from hqts.search.kernels import Solution, insert_customer, update_route
 from hqts.search.state import SearchState
 from hqts.segments import TW, C, Problem, Q, cat, load, node_segment, problem_of
 from hqts.tolerances import FEASIBILITY_TOL
@@ -79,19 +79,6 @@ def _best_feasible_position(problem, sol, c, skip):  # type: ignore[no-untyped-d
             br = r
             bp = p
     return best, br, bp
-
-
-@njit(cache=True)
-def _insert(problem, sol, r, p, c):  # type: ignore[no-untyped-def]
-    """Put ``c`` between positions ``p`` and ``p + 1`` of route ``r``."""
-    routes, rlen = sol.routes, sol.rlen
-    m = rlen[r]
-    for q in range(m + 1, p, -1):
-        routes[r, q + 1] = routes[r, q]
-    routes[r, p + 1] = c
-    rlen[r] = m + 1
-    routes[r, m + 2] = 0
-    update_route(problem, sol, r)
 
 
 @njit(cache=True)
@@ -153,7 +140,7 @@ def remove_route(problem, sol, victim, tolerance):  # type: ignore[no-untyped-de
         if r < 0:
             ok = False
             break
-        _insert(problem, sol, r, p, c)
+        insert_customer(problem, sol, r, p, c)
         into[k] = r
         added += cost
     if ok and added - removed_len <= tolerance * before + FEASIBILITY_TOL:
