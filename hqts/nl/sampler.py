@@ -199,9 +199,12 @@ class LeapNLSampler:
                 if close is not None:
                     close()
 
+        # The same deadline rules as the leap sampler: no attempt or back-off past it, and an
+        # attempt still unanswered at it is abandoned (cloud.call_before).
         remote, attempts = with_retries(
-            "D-Wave Leap (NL)", request, token, retries=self.retries, backoff_s=self.backoff_s
-        )
+            "D-Wave Leap (NL)", request, token, retries=self.retries, backoff_s=self.backoff_s,
+            deadline=deadline,
+        )  # fmt: skip
         raw = dict(getattr(remote, "info", {}) or {})
         info: dict[str, object] = {
             k: redact(str(raw[k]), token) if isinstance(raw[k], str) else raw[k]

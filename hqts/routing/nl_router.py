@@ -26,6 +26,7 @@ import numpy as np
 
 from hqts.cqm.models import Formulation
 from hqts.cqm.samplers import CQMSampler, SolverConnectionError, make_sampler
+from hqts.cqm.samplers.cloud import DeadlineReached
 from hqts.evaluation import evaluate_route
 from hqts.instance import Instance
 from hqts.nl.models import TSPTWNLModel, build_tsptw_nl, objective_matches
@@ -137,6 +138,14 @@ class NLRouter:
         budget = None if time_limit_s is None else time_limit_s - (time.perf_counter() - start)
         try:
             res = self.sampler.sample(nl, time_limit_s=self.time_limit_s, budget_s=budget)
+        except DeadlineReached as exc:
+            # The time is up: there is none left for a fallback either; the route is kept,
+            # as the cqm router keeps it.
+            log.info("nl: %s", exc)
+            info = {"status": "abandoned", "reason": str(exc), "feasible_sample": False,
+                    "fallback_used": False, "decoded": "input-order"}  # fmt: skip
+            elapsed = time.perf_counter() - start
+            return RouteResult(tuple(stops), self.name, elapsed, nl.formulation, None, info)
         except (MissingTokenError, SolverConnectionError) as exc:
             if self._fallback is None:
                 raise

@@ -727,3 +727,24 @@ def test_cvrptw_capacity_and_length_constraints(tiny_instance: Instance) -> None
     short = build_cvrptw_nl(tiny_instance, num_vehicles=3, max_stops=2)
     assert "stops v0" in short.evaluate([[1, 2, 3], [4, 5]]).violated
     assert short.evaluate([[1, 2], [3], [4, 5]]).violated == ()
+
+
+def test_a_hanging_nl_client_is_abandoned_at_the_deadline(
+    fake_nl: type[FakeNL], tiny_instance: Instance, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """As for leap: an answer that never comes does not hold the run past its time limit,
+    and the route comes back as it was (the time for a fallback is gone too)."""
+    import time as _time
+
+    def hang(self: FakeNL, model: Any, time_limit: float | None = None, **kw: Any) -> Any:
+        _time.sleep(30)
+
+    monkeypatch.setattr(FakeNL, "sample", hang)
+    fake_nl.min_limit = 0.1
+    router = NLRouter(sampler=LeapNLSampler(overhead_s=0.1), fallback="highs")
+    t0 = _time.perf_counter()
+    # 6 s leaves room for the 5 s minimum, so the call is sent; it must end by 6 s.
+    res = router.route(tiny_instance, [2, 1, 3], np.random.default_rng(0), time_limit_s=6.0)
+    assert _time.perf_counter() - t0 < 7.5
+    assert res.route == (2, 1, 3) and res.sampler is None
+    assert res.info["status"] == "abandoned" and res.info["fallback_used"] is False
