@@ -374,9 +374,16 @@ def _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch):  # type: igno
 
 
 @njit(cache=True, inline="always")
-def _store_inter(problem, moves, u, kk, mtype, old_a, old_b, na, nb):  # type: ignore[no-untyped-def]
+def _excess(problem, old_a, old_b):  # type: ignore[no-untyped-def]
+    """Capacity excess of routes ``a`` and ``b`` as they are (before a move)."""
     cap = problem.capacity
-    ex_ab = max(0.0, old_a[Q] - cap) + max(0.0, old_b[Q] - cap)
+    return max(0.0, old_a[Q] - cap) + max(0.0, old_b[Q] - cap)
+
+
+@njit(cache=True, inline="always")
+def _store_inter(problem, moves, u, kk, mtype, old_a, old_b, ex_ab, na, nb):  # type: ignore[no-untyped-def]
+    """Store the deltas of an inter-route move; ``ex_ab`` is :func:`_excess` of the pair."""
+    cap = problem.capacity
     _store_move(
         moves, u, kk, mtype,
         na[C] + nb[C] - old_a[C] - old_b[C],
@@ -436,17 +443,20 @@ def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with
             depot = node_segment(problem, 0)
             alone = cat(cat(depot, pieces[0], problem.dist[0, u]), depot, problem.dist[u, 0])
             old_b = load(sol.fw, b, sol.rlen[b] + 1)
-            _store_inter(problem, moves, u, kk, RELOCATE_EMPTY, old_a, old_b, pieces[1], alone)
+            ex_ab = _excess(problem, old_a, old_b)
+            _store_inter(problem, moves, u, kk, RELOCATE_EMPTY, old_a, old_b, ex_ab, pieces[1],
+                         alone)  # fmt: skip
         elif b == a:
             _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch)
         else:
             old_b = load(sol.fw, b, sol.rlen[b] + 1)
+            ex_ab = _excess(problem, old_a, old_b)  # once per pair, not per move type
             for mtype in range(INTRA_MOVES):
                 if not _fits(sol, mtype, a, i, b, j):
                     continue
                 ok, na, nb = _inter_segments(problem, sol, mtype, a, i, b, j, u, pieces)
                 if ok:
-                    _store_inter(problem, moves, u, kk, mtype, old_a, old_b, na, nb)
+                    _store_inter(problem, moves, u, kk, mtype, old_a, old_b, ex_ab, na, nb)
 
 
 @njit(cache=True, inline="always")
