@@ -1,9 +1,9 @@
 """Per-stop schedules of a solution: when each vehicle reaches each stop, against its window.
 
-The semantics are the checker's (:mod:`hqts.evaluation`): travel time equals distance, a
-vehicle that arrives before ``ready`` waits, the due date bounds the *start* of service, and
-the vehicle must be back at the depot by the depot's due date. The code here is written
-separately from the checker so that the tests can compare the two verdicts.
+The times are the checker's (:func:`hqts.evaluation.evaluate_route`): travel time equals
+distance, a vehicle that arrives before ``ready`` waits, the due date bounds the *start* of
+service, and the vehicle must be back at the depot by the depot's due date. This module adds
+what a page shows beside them: each stop's window, service and demand, slack and totals.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from hqts.evaluation import evaluate_route
 from hqts.instance import Instance
 from hqts.tolerances import FEASIBILITY_TOL
 
@@ -142,39 +143,27 @@ def route_schedule(instance: Instance, customers: Sequence[int], index: int = 1)
     -------
     RouteSchedule
     """
+    # The checker's own simulation (hqts.evaluation.evaluate_route), with each stop's window,
+    # service and demand beside its times.
+    rep = evaluate_route(instance, [int(c) for c in customers])
     depart = float(instance.ready[0])
-    clock = depart
-    prev = 0
-    load = 0.0
-    distance = 0.0
-    stops: list[StopTime] = []
-    for node in (*(int(c) for c in customers), 0):
-        travel = float(instance.distance[prev, node])
-        distance += travel
-        arrival = clock + travel
-        ready = float(instance.ready[node])
-        due = float(instance.due[node])
-        start = arrival if node == 0 else max(arrival, ready)
-        service = 0.0 if node == 0 else float(instance.service[node])
-        demand = float(instance.demand[node])
-        load += demand
-        stops.append(
-            StopTime(
-                node=node,
-                ready=ready,
-                due=due,
-                arrival=arrival,
-                wait=start - arrival,
-                start=start,
-                service=service,
-                departure=start + service,
-                demand=demand,
-                load=load,
-                lateness=max(0.0, start - due),
-            )
+    distance = rep.distance
+    stops = [
+        StopTime(
+            node=st.customer,
+            ready=float(instance.ready[st.customer]),
+            due=float(instance.due[st.customer]),
+            arrival=st.arrival,
+            wait=st.wait,
+            start=st.start,
+            service=0.0 if st.customer == 0 else float(instance.service[st.customer]),
+            departure=st.departure,
+            demand=float(instance.demand[st.customer]),
+            load=st.load,
+            lateness=st.lateness,
         )
-        clock = start + service
-        prev = node
+        for st in rep.stops
+    ]
     return RouteSchedule(index, depart, tuple(stops), distance, float(instance.capacity))
 
 
