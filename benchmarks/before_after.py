@@ -13,16 +13,10 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import re
 from collections import defaultdict
 from pathlib import Path
 
-
-def family(name: str) -> str:
-    """``R2`` for ``R2_6_1`` (Gehring-Homberger) and for ``R201`` (Solomon)."""
-    if "_" in name:
-        return name.split("_")[0]
-    return re.sub(r"\d\d$", "", name)
+from hqts.experiments.runs import family
 
 
 def bks_routes(instances: Path, name: str) -> str:
