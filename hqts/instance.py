@@ -1,9 +1,11 @@
 """Immutable CVRPTW problem data and the distance conventions.
 
 Node 0 is always the depot and nodes ``1..n`` are the customers, numbered as in the
-VRPLIB ``.sol`` files. Travel time equals distance (Solomon's convention). The due date of a
-node bounds the *start* of service there; the vehicle must be back at the depot by the depot's
-due date.
+VRPLIB ``.sol`` files. An instance has a distance and a travel-time (duration) matrix, either
+possibly asymmetric; for coordinate instances both are the same rounded Euclidean matrix
+(Solomon's convention). The objective is total distance, or total duration on request. The due
+date of a node bounds the *start* of service there; the vehicle must be back at the depot by the
+depot's due date. Time windows are checked against durations only.
 """
 
 from __future__ import annotations
@@ -15,8 +17,11 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-Rounding = Literal["dimacs", "exact"]
-ROUNDINGS: tuple[Rounding, ...] = ("dimacs", "exact")
+Rounding = Literal["dimacs", "exact", "round"]
+ROUNDINGS: tuple[Rounding, ...] = ("dimacs", "exact", "round")
+
+Objective = Literal["distance", "duration"]
+OBJECTIVES: tuple[Objective, ...] = ("distance", "duration")
 
 
 def distance_matrix(
@@ -31,7 +36,8 @@ def distance_matrix(
     rounding
         ``"dimacs"``: Euclidean distance truncated to one decimal, the convention of the
         best-known Solomon solutions (DIMACS implementation challenge); ``"exact"``: double
-        precision Euclidean distance.
+        precision Euclidean distance; ``"round"``: rounded to the nearest integer
+        (``floor(d + 0.5)``, TSPLIB's ``nint``), the convention of the CVRPLIB X set.
 
     Returns
     -------
@@ -56,6 +62,8 @@ def distance_matrix(
             # truncating one tenth too low; with integer coordinates an exact tenth only
             # occurs for integers.
             block = np.floor(block * 10.0 + 1e-7) / 10.0
+        elif rounding == "round":
+            block = np.floor(block + 0.5)
         dist[lo:hi] = block
     return dist
 
@@ -69,7 +77,8 @@ class Instance:
     name
         Instance name (``NAME`` field or file stem).
     coords
-        ``(n+1, 2)`` coordinates.
+        ``(n+1, 2)`` coordinates, or ``None`` when the instance has only matrices; they are
+        used for plots and, without explicit matrices, for the distances.
     demand
         ``(n+1,)`` demands, ``demand[0] == 0``.
     ready, due
@@ -82,15 +91,22 @@ class Instance:
     num_vehicles
         Maximum number of routes.
     rounding
-        Distance convention, see :func:`distance_matrix`.
+        Distance convention, see :func:`distance_matrix`; only used when the distances are
+        computed from ``coords``. Explicit matrices are taken as given.
     distance
-        ``(n+1, n+1)`` travel distance = travel time.
+        ``(n+1, n+1)`` travel distance, ``distance[i, j]`` from ``i`` to ``j`` (possibly
+        asymmetric). Computed from ``coords`` when not given.
     source
         The file the instance was read from, if any.
+    duration
+        ``(n+1, n+1)`` travel time from ``i`` to ``j``; windows and the horizon are checked
+        against it. Defaults to ``distance`` (the same array).
+    objective
+        ``"distance"`` (default) or ``"duration"``: which matrix's total is minimised.
     """
 
     name: str
-    coords: NDArray[np.float64]
+    coords: NDArray[np.float64] | None
     demand: NDArray[np.float64]
     ready: NDArray[np.float64]
     due: NDArray[np.float64]
@@ -100,20 +116,98 @@ class Instance:
     rounding: Rounding = "dimacs"
     distance: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[arg-type]
     source: Path | None = None
+    duration: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[arg-type]
+    objective: Objective = "distance"
 
     def __post_init__(self) -> None:
-        for name in ("coords", "demand", "ready", "due", "service"):
+        for name in ("demand", "ready", "due", "service"):
             arr = np.array(getattr(self, name), dtype=np.float64)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
+        if self.coords is not None:
+            xy = np.array(self.coords, dtype=np.float64).reshape(-1, 2)
+            xy.setflags(write=False)
+            object.__setattr__(self, "coords", xy)
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"unknown objective {self.objective!r}; choose from {OBJECTIVES}")
         if self.distance is None:
+            if self.coords is None:
+                raise ValueError(f"{self.name}: an instance needs coordinates or a distance matrix")
             dist = distance_matrix(self.coords, self.rounding)
         else:
             dist = np.array(self.distance, dtype=np.float64)
         dist.setflags(write=False)
         object.__setattr__(self, "distance", dist)
+        if self.duration is None:
+            dur = dist  # the same array: code may test ``duration is distance``
+        else:
+            dur = np.array(self.duration, dtype=np.float64)
+            dur.setflags(write=False)
+        object.__setattr__(self, "duration", dur)
         object.__setattr__(self, "capacity", float(self.capacity))
         object.__setattr__(self, "num_vehicles", int(self.num_vehicles))
+
+    @classmethod
+    def from_arrays(
+        cls,
+        *,
+        distance: NDArray[np.float64],
+        duration: NDArray[np.float64] | None,
+        demand: NDArray[np.float64],
+        ready: NDArray[np.float64],
+        due: NDArray[np.float64],
+        service: NDArray[np.float64],
+        capacity: float,
+        num_vehicles: int,
+        name: str = "instance",
+        coords: NDArray[np.float64] | None = None,
+        objective: Objective = "distance",
+    ) -> Instance:
+        """An instance from matrices, e.g. a road network's distances and travel times.
+
+        Node 0 is the depot. Both matrices may be asymmetric; no rounding is applied. Every
+        argument is checked (:func:`hqts.validation.check_arrays`); a bad one raises
+        :class:`hqts.errors.InstanceError` naming the field.
+
+        Parameters
+        ----------
+        distance, duration
+            ``(n+1, n+1)`` travel distance and travel time from row to column. ``duration``
+            ``None`` means travel time equals distance.
+        demand, ready, due, service
+            ``(n+1,)`` per node; ``ready[0], due[0]`` is the depot's horizon.
+        capacity, num_vehicles
+            One capacity for all vehicles, and how many there are.
+        name, coords, objective
+            See the class attributes.
+        """
+        from hqts.validation import check_arrays
+
+        arrays = check_arrays(
+            distance=distance, duration=duration, demand=demand, ready=ready, due=due,
+            service=service, capacity=capacity, num_vehicles=num_vehicles, coords=coords,
+        )  # fmt: skip
+        return cls(
+            name=name,
+            rounding="exact",
+            objective=objective,
+            **arrays,  # type: ignore[arg-type]
+        )
+
+    @property
+    def cost(self) -> NDArray[np.float64]:
+        """The matrix whose total the search minimises (``distance`` or ``duration``)."""
+        return self.duration if self.objective == "duration" else self.distance
+
+    @property
+    def has_coordinates(self) -> bool:
+        """Whether the nodes have coordinates that can be drawn (not all at one point)."""
+        return self.coords is not None and bool(np.ptp(self.coords, axis=0).max() > 0)
+
+    @property
+    def timed_by_distance(self) -> bool:
+        """Whether travel time is the distance matrix itself (coordinate instances)."""
+        return self.duration is self.distance
 
     @property
     def num_customers(self) -> int:
@@ -136,7 +230,11 @@ class Instance:
         """
         if rounding == self.rounding:
             return self
-        if not np.array_equal(self.distance, distance_matrix(self.coords, self.rounding)):
+        if (
+            self.coords is None
+            or not self.timed_by_distance
+            or not np.array_equal(self.distance, distance_matrix(self.coords, self.rounding))
+        ):
             raise ValueError(f"{self.name}: distances are explicit, not derived from coordinates")
         return Instance(
             name=self.name,
@@ -156,7 +254,7 @@ class Instance:
         idx = [0, *customers]
         return Instance(
             name=name or f"{self.name}-sub{len(customers)}",
-            coords=self.coords[idx],
+            coords=None if self.coords is None else self.coords[idx],
             demand=self.demand[idx],
             ready=self.ready[idx],
             due=self.due[idx],
@@ -165,5 +263,7 @@ class Instance:
             num_vehicles=self.num_vehicles,
             rounding=self.rounding,
             distance=self.distance[np.ix_(idx, idx)],
+            duration=None if self.timed_by_distance else self.duration[np.ix_(idx, idx)],  # type: ignore[arg-type]
+            objective=self.objective,
             source=self.source,
         )

@@ -48,7 +48,19 @@ def plot_routes(
     """Draw the depot, the customers and every route; save as PNG when ``path`` is given.
 
     Returns the matplotlib ``Axes`` drawn on.
+
+    Raises
+    ------
+    InputError
+        When the instance has no coordinates (only matrices): there is nothing to draw.
     """
+    if instance.coords is None:
+        raise InputError(
+            f"{instance.name} has no coordinates (only matrices), so its routes cannot be drawn",
+            instance.source,
+            None,
+            "--plot",
+        )
     import matplotlib
 
     if ax is None:

@@ -235,9 +235,7 @@ def solve(
     )  # fmt: skip
 
 
-def _start_routes(
-    instance: Instance, initial: Sequence[Sequence[int]] | None
-) -> list[list[int]]:
+def _start_routes(instance: Instance, initial: Sequence[Sequence[int]] | None) -> list[list[int]]:
     """The warm start or the Clarke-Wright savings solution, fitted to the fleet."""
     if initial is not None:
         return fit_to_fleet(instance, normalize_routes(initial))

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from hqts.errors import InstanceError
 from hqts.instance import Instance
@@ -89,7 +91,7 @@ def find_problem(instance: Instance, labels: Sequence[str] | None = None) -> Ins
         return InstanceProblem(
             i, "window", f"{names[i]} has ready time {ready[i]:g} after due date {due[i]:g}"
         )
-    dist = instance.distance
+    dist = instance.duration
     start = np.maximum(ready[0] + dist[0, :], ready)
     if (i := first(start[1:] > due[1:] + FEASIBILITY_TOL)) is not None:
         i += 1
@@ -119,3 +121,94 @@ def validate_instance(instance: Instance) -> None:
     problem = find_problem(instance)
     if problem is not None:
         raise InstanceError(problem.message, instance.source)
+
+
+def _matrix(name: str, value: object, n1: int) -> NDArray[np.float64]:
+    """A checked ``(n1, n1)`` matrix: square, the node count's size, finite, not negative."""
+    try:
+        m = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InstanceError(f"not a matrix of numbers ({exc})", field=name) from None
+    if m.ndim != 2 or m.shape[0] != m.shape[1]:
+        raise InstanceError(f"must be a square matrix, got shape {m.shape}", field=name)
+    if m.shape[0] != n1:
+        raise InstanceError(
+            f"is {m.shape[0]} x {m.shape[1]} but there are {n1} nodes (depot and customers)",
+            field=name,
+        )
+    bad = np.argwhere(~np.isfinite(m) | (m < 0))
+    if bad.size:
+        i, j = (int(x) for x in bad[0])
+        raise InstanceError(f"entry [{i}][{j}] is {m[i, j]:g}; entries must be finite and >= 0",
+                            field=name)  # fmt: skip
+    diag = np.flatnonzero(np.diag(m) != 0)
+    if diag.size:
+        i = int(diag[0])
+        raise InstanceError(f"entry [{i}][{i}] is {m[i, i]:g}; the diagonal must be 0", field=name)
+    return m
+
+
+def _vector(name: str, value: object, n1: int) -> NDArray[np.float64]:
+    try:
+        v = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InstanceError(f"not a vector of numbers ({exc})", field=name) from None
+    if v.shape != (n1,):
+        raise InstanceError(f"must have {n1} entries (depot first), got shape {v.shape}",
+                            field=name)  # fmt: skip
+    if not np.isfinite(v).all():
+        raise InstanceError(f"entry {int(np.flatnonzero(~np.isfinite(v))[0])} is not finite",
+                            field=name)  # fmt: skip
+    return v
+
+
+def check_arrays(
+    *,
+    distance: object,
+    duration: object | None,
+    demand: object,
+    ready: object,
+    due: object,
+    service: object,
+    capacity: float,
+    num_vehicles: int,
+    coords: object | None = None,
+) -> dict[str, Any]:
+    """Check the arrays of :meth:`hqts.instance.Instance.from_arrays`; return them as numpy.
+
+    Raises :class:`~hqts.errors.InstanceError` naming the first bad field: a matrix that is
+    not square, not of the node count's size, has a negative, NaN or infinite entry or a
+    non-zero diagonal; per-node data of the wrong length; windows outside the depot's horizon.
+    """
+    dist = np.array(distance, dtype=np.float64) if distance is not None else None
+    if dist is None:
+        raise InstanceError("is missing", field="distance")
+    n1 = dist.shape[0] if dist.ndim >= 1 else 0
+    out: dict[str, Any] = {"distance": _matrix("distance", distance, n1)}
+    out["duration"] = None if duration is None else _matrix("duration", duration, n1)
+    for name, value in (("demand", demand), ("ready", ready), ("due", due), ("service", service)):
+        out[name] = _vector(name, value, n1)
+    lo, hi = out["ready"][0], out["due"][0]
+    outside = np.flatnonzero((out["ready"] < lo) | (out["due"] > hi))
+    if outside.size:
+        i = int(outside[0])
+        raise InstanceError(
+            f"node {i}'s window [{out['ready'][i]:g}, {out['due'][i]:g}] is outside the depot's "
+            f"horizon [{lo:g}, {hi:g}]",
+            field="ready/due",
+        )
+    if not (np.isfinite(capacity) and capacity > 0):
+        raise InstanceError(f"must be a positive number, got {capacity!r}", field="capacity")
+    if int(num_vehicles) != num_vehicles or num_vehicles < 1:
+        raise InstanceError(f"must be a positive integer, got {num_vehicles!r}",
+                            field="num_vehicles")  # fmt: skip
+    out["capacity"] = float(capacity)
+    out["num_vehicles"] = int(num_vehicles)
+    if coords is not None:
+        xy = np.array(coords, dtype=np.float64)
+        if xy.shape != (n1, 2):
+            raise InstanceError(f"must be {n1} x 2, got shape {xy.shape}", field="coords")
+        out["coords"] = xy
+    else:
+        out["coords"] = None
+    return out

@@ -14,6 +14,8 @@ from __future__ import annotations
 import time
 from typing import Any
 
+import numpy as np
+
 from hqts.baselines import SCALE, BaselineResult, judged, scaled
 from hqts.errors import SolverUnavailableError
 from hqts.instance import Instance
@@ -39,7 +41,9 @@ def build_problem_data(instance: Instance) -> Any:
     due = scaled(instance.due)
     service = scaled(instance.service)
     demand = scaled(instance.demand)
-    locations = [Location(float(x), float(y)) for x, y in instance.coords]
+    dur: Any = dist if instance.timed_by_distance else scaled(instance.duration)
+    xy = instance.coords if instance.coords is not None else np.zeros((instance.num_nodes, 2))
+    locations = [Location(float(x), float(y)) for x, y in xy]
     depots = [Depot(location=0, tw_early=int(ready[0]), tw_late=int(due[0]))]
     clients = [
         Client(
@@ -59,7 +63,7 @@ def build_problem_data(instance: Instance) -> Any:
             tw_late=int(due[0]),
         )
     ]
-    return ProblemData(locations, clients, depots, vehicles, [dist], [dist])
+    return ProblemData(locations, clients, depots, vehicles, [dist], [dur])
 
 
 def solve_pyvrp(instance: Instance, time_limit_s: float, seed: int = 0) -> BaselineResult:

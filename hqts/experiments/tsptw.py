@@ -170,7 +170,6 @@ class TSPTWConfig:
 # ----------------------------------------------------------------------------- routers
 
 
-
 def available_routers(
     configs: Iterable[RouterSpec] | None = None, cloud: bool = False
 ) -> tuple[list[tuple[RouterSpec, Any]], list[tuple[RouterSpec, str]]]:

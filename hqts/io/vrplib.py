@@ -387,6 +387,8 @@ def write_instance(path: str | Path, instance: Instance) -> None:
     uniform = instance.service[0] == 0 and bool(np.all(customer_service == customer_service[0]))
     if uniform:
         data["SERVICE_TIME"] = _plain(customer_service[0])
+    if instance.coords is None:
+        raise ValueError(f"{instance.name}: no coordinates to write as EUC_2D")
     data["EDGE_WEIGHT_TYPE"] = "EUC_2D"
     data["NODE_COORD_SECTION"] = [[_plain(x), _plain(y)] for x, y in instance.coords]
     data["DEMAND_SECTION"] = [_plain(q) for q in instance.demand]

@@ -155,9 +155,7 @@ class TabuEngine:
         self.best = self.state.copy()
         dist, ex, tw = self.state.totals(instance.capacity)
         used = int((self.state.rlen > 0).sum())
-        feasible = (
-            ex <= FEASIBILITY_TOL and tw <= FEASIBILITY_TOL and used <= instance.num_vehicles
-        )
+        feasible = ex <= FEASIBILITY_TOL and tw <= FEASIBILITY_TOL and used <= instance.num_vehicles
         self._best_cost = np.array([dist if feasible else math.inf])
         self._walk_cost = self._best_cost.copy()
         self.walk = self.state.copy()
