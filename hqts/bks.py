@@ -73,7 +73,7 @@ def _sibling_bks(instance_path: Path) -> float | None:
         report = check_solution(instance, sol.routes)
     except InputError:
         return None
-    return round_cost(instance, report.distance) if report.feasible else None
+    return round_cost(instance, report.cost) if report.feasible else None
 
 
 def gap_pct(distance: float | None, bks: float | None) -> float | None:

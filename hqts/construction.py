@@ -23,6 +23,7 @@ from hqts.segments import (
     TW,
     C,
     Q,
+    arc,
     cat,
     load,
     node_segment,
@@ -54,8 +55,8 @@ def _savings_kernel(problem, order_i, order_j, state=None):  # type: ignore[no-u
             continue
         if seg[0, ri, Q] + seg[0, rj, Q] > problem.capacity + 1e-9:
             continue
-        s = cat(load(seg, 0, ri), load(seg, 0, rj), problem.dist[i, j])
-        full = cat(cat(dep, s, problem.dist[0, first[ri]]), dep, problem.dist[last[rj], 0])
+        s = cat(load(seg, 0, ri), load(seg, 0, rj), arc(problem, i, j))
+        full = cat(cat(dep, s, arc(problem, 0, first[ri])), dep, arc(problem, last[rj], 0))
         if full[TW] > FEASIBILITY_TOL:
             continue
         # Merge rj into ri.
@@ -74,7 +75,7 @@ def _savings_kernel(problem, order_i, order_j, state=None):  # type: ignore[no-u
 @njit(cache=True)
 def _singletons(problem):  # type: ignore[no-untyped-def]
     """The savings kernel's state with every customer on a route of its own."""
-    n1 = problem.dist.shape[0]
+    n1 = problem.cost.shape[0]
     seg = np.zeros((1, n1, NFIELDS))
     for c in range(1, n1):
         store(seg, 0, c, node_segment(problem, c))
@@ -105,7 +106,7 @@ def savings_pairs(
     (i, j, saving)
         Three arrays of the same length.
     """
-    d = instance.distance
+    d = instance.cost
     n = instance.num_customers
     if neighbours is None or neighbours >= n - 1:
         a, b = np.triu_indices(n, k=1)
@@ -186,7 +187,7 @@ def clarke_wright(instance: Instance, neighbours: int | None = -1) -> Routes:
         # (end, start) pair of the routes left, in savings order, as all pairs would have.
         heads = np.flatnonzero((rid == np.arange(n1)) & (np.arange(n1) > 0))
         if 0 < len(heads) <= MAX_SECOND_PASS_ROUTES:
-            d = instance.distance
+            d = instance.cost
             ends, starts = last[heads], first[heads]
             e = np.repeat(ends, len(starts))
             s = np.tile(starts, len(ends))
@@ -238,7 +239,7 @@ def _relaxed(problem, seq, n, c, pos):  # type: ignore[no-untyped-def]
             b = c
         else:
             b = seq[p if c < 0 or p < pos else p - 1]
-        s = cat(s, node_segment(problem, b), problem.dist[prev, b])
+        s = cat(s, node_segment(problem, b), arc(problem, prev, b))
         prev = b
     return s[C] + s[TW] + max(0.0, s[Q] - problem.capacity)
 

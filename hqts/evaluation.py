@@ -3,7 +3,9 @@
 This module deliberately shares no code with the search kernels (:mod:`hqts.search`), so
 that it can judge their answers. Times follow Solomon's convention: a vehicle that arrives
 before ``ready`` waits; service must *start* by ``due``; the vehicle must be back at the depot
-by the depot's due date.
+by the depot's due date. Time advances by the travel-time matrix (``Instance.duration``); the
+distance, the travel time and the objective's cost of a route are summed separately, every
+arc read in its direction of travel.
 """
 
 from __future__ import annotations
@@ -61,6 +63,10 @@ class RouteReport:
         One :class:`StopReport` per customer, then one for the return to the depot.
     lateness
         Sum of all lateness, the return to the depot included.
+    duration
+        Total travel time (waiting and service not included).
+    cost
+        The objective's total: ``distance``, or ``duration`` when the instance minimises it.
     """
 
     customers: tuple[int, ...]
@@ -69,6 +75,8 @@ class RouteReport:
     overload: float
     stops: tuple[StopReport, ...]
     lateness: float
+    duration: float
+    cost: float
 
     @property
     def time_feasible(self) -> bool:
@@ -96,6 +104,10 @@ class CheckReport:
         One :class:`RouteReport` per non-empty route.
     distance
         Total distance of all routes.
+    cost
+        The objective's total (equals ``distance`` unless the instance minimises duration).
+    duration
+        Total travel time of all routes.
     missing, duplicated, unknown
         Customers never visited, visited more than once, and numbers that are not customers.
     too_many_routes
@@ -104,6 +116,8 @@ class CheckReport:
 
     routes: tuple[RouteReport, ...]
     distance: float
+    cost: float
+    duration: float
     missing: tuple[int, ...] = ()
     duplicated: tuple[int, ...] = ()
     unknown: tuple[int, ...] = ()
@@ -134,17 +148,19 @@ def evaluate_route(instance: Instance, customers: Sequence[int]) -> RouteReport:
     -------
     RouteReport
     """
-    dist = instance.distance
+    dist, dur = instance.distance, instance.duration
     time = float(instance.ready[0])
     prev = 0
     load = 0.0
     legs: list[float] = []
+    travels: list[float] = []
     lateness = 0.0
     stops: list[StopReport] = []
     for c in (*customers, 0):
         c = int(c)
-        travel = float(dist[prev, c])
-        legs.append(travel)
+        legs.append(float(dist[prev, c]))
+        travel = float(dur[prev, c])
+        travels.append(travel)
         arrival = time + travel
         start = max(arrival, float(instance.ready[c])) if c != 0 else arrival
         wait = start - arrival
@@ -156,13 +172,17 @@ def evaluate_route(instance: Instance, customers: Sequence[int]) -> RouteReport:
         time = departure
         prev = c
     overload = max(0.0, load - instance.capacity)
+    distance = exact_sum(instance, legs)
+    duration = exact_sum(instance, travels)
     return RouteReport(
         tuple(int(c) for c in customers),
-        exact_sum(instance, legs),
+        distance,
         load,
         overload,
         tuple(stops),
         lateness,
+        duration,
+        duration if instance.objective == "duration" else distance,
     )
 
 
@@ -184,8 +204,8 @@ def exact_sum(instance: Instance, values: Sequence[float]) -> float:
 
 
 def route_distance(instance: Instance, customers: Sequence[int]) -> float:
-    """Travel distance of depot → ``customers`` → depot."""
-    dist = instance.distance
+    """The objective's cost of depot → ``customers`` → depot (its distance by default)."""
+    dist = instance.cost
     prev = 0
     legs: list[float] = []
     for c in (*customers, 0):
@@ -250,9 +270,12 @@ def check_solution(instance: Instance, routes: Sequence[Sequence[int]]) -> Check
             f"{len(reports)} routes, but the instance allows at most {instance.num_vehicles}"
         )
     total = exact_sum(instance, [r.distance for r in reports])
+    duration = exact_sum(instance, [r.duration for r in reports])
     return CheckReport(
         routes=tuple(reports),
         distance=total,
+        cost=duration if instance.objective == "duration" else total,
+        duration=duration,
         missing=missing,
         duplicated=duplicated,
         unknown=tuple(sorted(set(unknown))),

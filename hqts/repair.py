@@ -18,12 +18,13 @@ RepairStep = Literal["feasible", "swap", "2-opt", "3-opt", "none"]
 
 
 def route_lateness(instance: Instance, route: Sequence[int]) -> tuple[float, float]:
-    """Total lateness (service started after due, return included) and distance of a route.
+    """Total lateness (service started after due, return included) and cost of a route.
 
     A late vehicle keeps going (it is not reset to the due date), so lateness accumulates:
-    this is the measure the repair drives to zero.
+    this is the measure the repair drives to zero. Times follow the travel-time matrix and
+    the cost the objective's matrix, both directed (``i -> j``).
     """
-    dist = instance.distance
+    time_, cost = instance.duration, instance.cost
     ready = instance.ready
     due = instance.due
     service = instance.service
@@ -32,16 +33,14 @@ def route_lateness(instance: Instance, route: Sequence[int]) -> tuple[float, flo
     late = 0.0
     total = 0.0
     for c in route:
-        d = dist[prev, c]
-        total += d
-        t = max(t + d, ready[c])
+        total += cost[prev, c]
+        t = max(t + time_[prev, c], ready[c])
         if t > due[c]:
             late += t - due[c]
         t += service[c]
         prev = c
-    d = dist[prev, 0]
-    total += d
-    t += d
+    total += cost[prev, 0]
+    t += time_[prev, 0]
     if t > due[0]:
         late += t - due[0]
     return float(late), float(total)

@@ -61,7 +61,8 @@ class Result:
     routes
         Non-empty routes as tuples of customer numbers ``1..n``.
     distance
-        Total distance per the independent checker.
+        The objective's total per the independent checker: the total distance, or the total
+        travel time when the instance minimises duration (``Instance.objective``).
     feasible
         Verdict of the independent checker (:func:`hqts.evaluation.check_solution`).
     runtime_s

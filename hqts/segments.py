@@ -5,17 +5,19 @@ segments is known in constant time (Vidal et al. 2013, "A hybrid genetic algorit
 adaptive diversity management", and Kindervater & Savelsbergh's concatenation rules):
 
 ====  =====================================================================
- D    duration: travel + service + waiting inside the segment
+ D    duration: travel time + service + waiting inside the segment
  TW   time warp: how much the vehicle would have to travel back in time to
       keep every due date (0 on a time-feasible segment)
  E    earliest start of service at the first node that gives duration D
  L    latest start of service at the first node without adding time warp
- C    travel distance inside the segment
+ C    cost inside the segment: the objective's arcs (distance, or duration on request)
  Q    load of the segment
 ====  =====================================================================
 
 Due dates bound the *start* of service, which is exactly the single-node segment
-``(service, 0, ready, due, 0, demand)``.
+``(service, 0, ready, due, 0, demand)``. An arc carries a travel time (which the time fields
+use) and a cost (which ``C`` sums), read from two matrices that may differ and need not be
+symmetric: every concatenation is directed, ``i -> j``.
 
 Construction, the tabu search and its perturbation all build on this module; compiled
 functions take the instance as one :class:`Problem` record.
@@ -45,8 +47,12 @@ class Problem(NamedTuple):
 
     Attributes
     ----------
-    dist
-        ``(n+1, n+1)`` travel distance, equal to travel time; node 0 is the depot.
+    cost
+        ``(n+1, n+1)`` arc cost, the objective's matrix (``Instance.cost``); node 0 is the
+        depot. Possibly asymmetric.
+    time
+        ``(n+1, n+1)`` travel time (``Instance.duration``); the very same array as ``cost``
+        on coordinate instances.
     ready, due, service, demand
         ``(n+1,)`` per-node data; the due date bounds the start of service.
     capacity
@@ -55,7 +61,8 @@ class Problem(NamedTuple):
         Number of vehicles: a feasible solution uses at most this many routes.
     """
 
-    dist: NDArray[np.float64]
+    cost: NDArray[np.float64]
+    time: NDArray[np.float64]
     ready: NDArray[np.float64]
     due: NDArray[np.float64]
     service: NDArray[np.float64]
@@ -67,7 +74,8 @@ class Problem(NamedTuple):
 def problem_of(instance: Instance) -> Problem:
     """The :class:`Problem` record of ``instance`` (views of its arrays, no copies)."""
     return Problem(
-        instance.distance,
+        instance.cost,
+        instance.duration,
         instance.ready,
         instance.due,
         instance.service,
@@ -81,9 +89,9 @@ def problem_of(instance: Instance) -> Problem:
 def merge(
     d1: float, tw1: float, e1: float, l1: float, c1: float, q1: float,
     d2: float, tw2: float, e2: float, l2: float, c2: float, q2: float,
-    travel: float,
+    travel: float, cost: float,
 ) -> Segment:  # fmt: skip
-    """Concatenate segment 1 and segment 2 joined by an arc of length ``travel``."""
+    """Concatenate segment 1 and segment 2 joined by an arc of ``travel`` time and ``cost``."""
     delta = d1 - tw1 + travel
     wait = max(e2 - delta - l1, 0.0)
     warp = max(e1 + delta - l2, 0.0)
@@ -92,18 +100,28 @@ def merge(
         tw1 + tw2 + warp,
         max(e2 - delta, e1) - wait,
         min(l2 - delta, l1) + warp,
-        c1 + c2 + travel,
+        c1 + c2 + cost,
         q1 + q2,
     )
 
 
+#: An arc ``i -> j``: ``(travel time, cost)``.
+Arc = tuple[float, float]
+
+
 @njit(cache=True, inline="always")
-def cat(s1: Segment, s2: Segment, travel: float) -> Segment:
-    """:func:`merge` of two segment records."""
+def arc(problem: Problem, i: int, j: int) -> Arc:
+    """The arc ``i -> j``: its travel time and its cost (directed)."""
+    return (problem.time[i, j], problem.cost[i, j])
+
+
+@njit(cache=True, inline="always")
+def cat(s1: Segment, s2: Segment, a: Arc) -> Segment:
+    """:func:`merge` of two segment records joined by the arc ``a`` (see :func:`arc`)."""
     return merge(
         s1[D], s1[TW], s1[E], s1[L], s1[C], s1[Q],
         s2[D], s2[TW], s2[E], s2[L], s2[C], s2[Q],
-        travel,
+        a[0], a[1],
     )  # fmt: skip
 
 
@@ -140,7 +158,7 @@ def sequence_segment(problem: Problem, nodes: NDArray[np.int64], n: int) -> Segm
     s = node_segment(problem, prev)
     for k in range(1, n):
         b = nodes[k]
-        s = cat(s, node_segment(problem, b), problem.dist[prev, b])
+        s = cat(s, node_segment(problem, b), arc(problem, prev, b))
         prev = b
     return s
 

@@ -209,7 +209,7 @@ def solve(
             stats.construction_s = time.perf_counter() - t0
             start = check_solution(instance, start_routes)
             if start.feasible:
-                history.append((time.perf_counter() - t_run, 0, start.distance))
+                history.append((time.perf_counter() - t_run, 0, start.cost))
         else:
             slots = max(instance.num_vehicles, len(start_routes))
             engine = MultiStart(
@@ -227,7 +227,7 @@ def solve(
     routes = _final_routes(engine, start_routes)
     report = check_solution(instance, routes)  # the independent checker has the last word
     return Result(
-        instance.name, routes, report.distance, report.feasible,
+        instance.name, routes, report.cost, report.feasible,
         runtime_s=time.perf_counter() - t_run,
         iterations=0 if engine is None else engine.iteration, seed=seed,
         router=getattr(router, "name", type(router).__name__), stats=stats, history=history,

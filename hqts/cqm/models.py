@@ -92,9 +92,9 @@ def _arcs(nodes: Sequence[int]) -> list[tuple[int, int]]:
 def _add_objective(
     cqm: dimod.ConstrainedQuadraticModel, instance: Instance, labels: Iterable[tuple[str, int, int]]
 ) -> None:
-    # Eq. 1: the travel cost of every used arc.
+    # Eq. 1: the cost of every used arc (the objective's matrix; time links use durations).
     for lab, i, j in labels:
-        cqm.objective.set_linear(lab, float(instance.distance[i, j]))
+        cqm.objective.set_linear(lab, float(instance.cost[i, j]))
 
 
 def _add_degree(cqm: dimod.ConstrainedQuadraticModel, nodes: Sequence[int]) -> None:
@@ -148,7 +148,7 @@ def shortest_durations(instance: Instance, nodes: Sequence[int]) -> NDArray[np.f
     benchmark matrices do.
     """
     idx = list(nodes)
-    w = instance.distance[np.ix_(idx, idx)] + instance.service[idx][:, None]
+    w = instance.duration[np.ix_(idx, idx)] + instance.service[idx][:, None]
     w = w.copy()
     np.fill_diagonal(w, 0.0)
     for k in range(len(idx)):
@@ -190,7 +190,9 @@ def build_tsptw_cqm(
     r"""Build the TSPTW of one route as a CQM (paper §III-A, eqs. 1–6).
 
     The node set is :math:`\mathcal N = \{0\} \cup` ``stops``; ``0`` is the depot. ``c(i, j)``
-    is ``instance.distance[i, j]`` (travel time = cost), ``s_i`` the service time.
+    is ``instance.cost[i, j]`` in the objective and ``instance.duration[i, j]`` in the time
+    constraints (the same matrix on coordinate instances), ``s_i`` the service time; arcs
+    are directed.
 
     Parameters
     ----------
@@ -310,7 +312,7 @@ def _add_paper_precedence(
     cqm: dimod.ConstrainedQuadraticModel, instance: Instance, nodes: Sequence[int]
 ) -> None:
     # Eq. 6 as printed, for every ordered pair whose condition holds on the data.
-    r, s, d, due = instance.ready, instance.service, instance.distance, instance.due
+    r, s, d, due = instance.ready, instance.service, instance.duration, instance.due
     for i, j in _arcs(nodes):
         if r[i] + s[i] + d[i, j] >= due[j]:
             cqm.add_constraint_from_iterable(
@@ -332,7 +334,7 @@ def _add_corrected_precedence(
 
 
 def _zero_duration_arc(instance: Instance, nodes: Sequence[int]) -> bool:
-    s, d = instance.service, instance.distance
+    s, d = instance.service, instance.duration
     return any(s[i] + d[i, j] <= 0.0 for i, j in _arcs(nodes) if i != 0 and j != 0)
 
 
@@ -350,7 +352,7 @@ def _add_time_link(
     constant; for j = 0, t_0 is the return time, bounded below by ready_0. No row is added
     when M <= 0 (the link holds whatever the arc).
     """
-    r, s, d, due = instance.ready, instance.service, instance.distance, instance.due
+    r, s, d, due = instance.ready, instance.service, instance.duration, instance.due
     r0 = float(r[0])
     travel = float(s[i] + d[i, j])
     hi_i = r0 if i == 0 else float(due[i])
@@ -382,7 +384,7 @@ def _add_window_rows(
 def _add_arrival(
     cqm: dimod.ConstrainedQuadraticModel, instance: Instance, nodes: Sequence[int]
 ) -> None:
-    r, s, d, due = instance.ready, instance.service, instance.distance, instance.due
+    r, s, d, due = instance.ready, instance.service, instance.duration, instance.due
     for i in nodes:
         cqm.add_variable("REAL", t_label(i), lower_bound=float(r[i]), upper_bound=float(due[i]))
     r0 = float(r[0])
@@ -439,11 +441,11 @@ def earliest_schedule(instance: Instance, route: Sequence[int]) -> list[float]:
     prev = 0
     out = []
     for c in route:
-        t = max(t + float(instance.distance[prev, c]), float(instance.ready[c]))
+        t = max(t + float(instance.duration[prev, c]), float(instance.ready[c]))
         out.append(t)
         t += float(instance.service[c])
         prev = c
-    out.append(t + float(instance.distance[prev, 0]))
+    out.append(t + float(instance.duration[prev, 0]))
     return out
 
 
@@ -567,7 +569,7 @@ def build_cvrptw_cqm(
     r, s, d, due, q = (
         instance.ready,
         instance.service,
-        instance.distance,
+        instance.duration,
         instance.due,
         instance.demand,
     )

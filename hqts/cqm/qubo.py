@@ -28,7 +28,7 @@ def build_position_cqm(instance: Instance, stops: Sequence[int]) -> dimod.Constr
     Parameters
     ----------
     instance
-        Problem data (``distance`` is the cost).
+        Problem data (``instance.cost`` is the objective; arcs are directed).
     stops
         The customers of the route.
 
@@ -53,7 +53,7 @@ def build_position_cqm(instance: Instance, stops: Sequence[int]) -> dimod.Constr
     """
     cust = _check_stops(instance, stops)
     m = len(cust)
-    d = instance.distance
+    d = instance.cost
     cqm = dimod.ConstrainedQuadraticModel()
     for c in cust:
         for k in range(1, m + 1):

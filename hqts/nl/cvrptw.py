@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from hqts.errors import InputError
 from hqts.instance import Instance
@@ -135,7 +136,8 @@ def build_cvrptw_nl(
     Parameters
     ----------
     instance
-        The problem; its distance matrix is distance and travel time.
+        The problem; the objective sums ``instance.cost`` and the time chain uses
+        ``instance.duration`` (one matrix on coordinate instances), arcs in travel direction.
     customers
         The customers to serve; all of them by default.
     num_vehicles
@@ -178,12 +180,17 @@ def build_cvrptw_nl(
         raise InputError(f"max_stops must be >= 1, got {max_stops}")
 
     s = np.asarray(custs)
-    d = np.asarray(instance.distance, dtype=float)
+    d = np.asarray(instance.cost, dtype=float)
+    tt = np.asarray(instance.duration, dtype=float)
     pad = n  # index of the padding node
-    between = np.zeros((n + 1, n + 1))
-    between[:n, :n] = d[np.ix_(s, s)]
-    out = np.r_[d[0, s], 0.0]
-    back = np.r_[d[s, 0], 0.0]
+
+    def padded(mat: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        between = np.zeros((n + 1, n + 1))
+        between[:n, :n] = mat[np.ix_(s, s)]
+        return between, np.r_[mat[0, s], 0.0], np.r_[mat[s, 0], 0.0]
+
+    between, out, back = padded(d)
+    t_between, t_out, t_back = padded(tt)
     ready = np.r_[np.asarray(instance.ready, dtype=float)[s], 0.0]
     due = np.r_[np.asarray(instance.due, dtype=float)[s] + time_eps, _OPEN]
     service = np.r_[np.asarray(instance.service, dtype=float)[s], 0.0]
@@ -192,6 +199,10 @@ def build_cvrptw_nl(
     m = Model()
     lists = m.disjoint_lists_symbol(primary_set_size=n, num_disjoint_lists=k_max)
     c_between, c_out, c_back = m.constant(between), m.constant(out), m.constant(back)
+    t_between_, t_out_, t_back_ = c_between, c_out, c_back
+    if instance.cost is not instance.duration:  # else one set of nodes serves both
+        t_between_, t_out_, t_back_ = (m.constant(t_between), m.constant(t_out),
+                                       m.constant(t_back))  # fmt: skip
     c_ready, c_due, c_service = m.constant(ready), m.constant(due), m.constant(service)
     c_demand, c_pad = m.constant(demand), m.constant(float(pad))
     c_depot_ready = m.constant(float(instance.ready[0]))
@@ -214,14 +225,14 @@ def build_cvrptw_nl(
         prev: Any = None
         for k in range(length):
             idx = where(size >= positions[k], r[k : k + 1].sum(), c_pad)
-            travel = c_out[idx] if prev is None else c_between[prev, idx]
+            travel = t_out_[idx] if prev is None else t_between_[prev, idx]
             start = maximum(t + travel, c_ready[idx])
             constraints.append(m.add_constraint(start <= c_due[idx]))
             labels.append(f"due v{v} pos {k}")
             t = start + c_service[idx]
             prev = idx
         last = where(size >= positions[0], r[-1:].sum(), c_pad)
-        constraints.append(m.add_constraint(t + c_back[last] <= c_depot_due))
+        constraints.append(m.add_constraint(t + t_back_[last] <= c_depot_due))
         labels.append(f"return v{v}")
         costs += [c_out[r[:1]].sum(), c_back[r[-1:]].sum(), c_between[r[:-1], r[1:]].sum()]
     total = costs[0]

@@ -207,11 +207,15 @@ def _route_data(instance: Instance, stops: Sequence[int]) -> tuple[list[int], di
     if len(set(stops)) != len(stops) or any(not 1 <= s <= n for s in stops):
         raise InputError(f"stops must be distinct customers 1..{n}, got {stops}")
     s = np.asarray(stops)
-    d = np.asarray(instance.distance, dtype=float)
+    d = np.asarray(instance.cost, dtype=float)
+    t = np.asarray(instance.duration, dtype=float)
     data = {
         "out": d[0, s],
         "back": d[s, 0],
         "between": d[np.ix_(s, s)],
+        "t_out": t[0, s],
+        "t_back": t[s, 0],
+        "t_between": t[np.ix_(s, s)],
         "ready": np.asarray(instance.ready, dtype=float)[s],
         "due": np.asarray(instance.due, dtype=float)[s],
         "service": np.asarray(instance.service, dtype=float)[s],
@@ -227,7 +231,8 @@ def build_tsptw_nl(
     Parameters
     ----------
     instance
-        The problem; its distance matrix (DIMACS or exact) is both distance and travel time.
+        The problem; the objective sums ``instance.cost``, the time chain ``instance.duration``
+        (one matrix on coordinate instances), both read in the direction of travel.
     stops
         The route's customers (any order; the list variable orders them).
     time_eps
@@ -270,17 +275,22 @@ def build_tsptw_nl(
     first = out[x[0]]
     last = back[x[-1]]
     legs = m.constant(data["between"])[x[:-1], x[1:]] if n > 1 else None
+    t_first, t_last, t_legs = first, last, legs
+    if instance.cost is not instance.duration:  # else one set of nodes serves both
+        t_first = m.constant(data["t_out"])[x[0]]
+        t_last = m.constant(data["t_back"])[x[-1]]
+        t_legs = m.constant(data["t_between"])[x[:-1], x[1:]] if n > 1 else None
 
     constraints: list[Any] = []
     labels: list[str] = []
     t: Any = m.constant(float(instance.ready[0]))  # departure from the depot
     for k in range(n):
-        travel = first if k == 0 else legs[k - 1]  # type: ignore[index]
+        travel = t_first if k == 0 else t_legs[k - 1]  # type: ignore[index]
         start = maximum(t + travel, ready[k])
         constraints.append(m.add_constraint(start <= due[k]))
         labels.append(f"due pos {k}")
         t = start + service[k]
-    back_at = t + last
+    back_at = t + t_last
     constraints.append(m.add_constraint(back_at <= float(instance.due[0]) + time_eps))
     labels.append("return")
     m.minimize(first + legs.sum() + last if legs is not None else first + last)
@@ -321,6 +331,8 @@ def build_tsptw_nl_generator(
     stops, data = _route_data(instance, stops)
     if float(instance.ready[0]) != 0.0:
         raise InputError("the generator starts every vehicle at time 0; the depot opens later")
+    if instance.cost is not instance.duration:
+        raise InputError("the generator takes one matrix for time and cost; these differ")
     n = len(stops)
     full = np.zeros((n + 1, n + 1))
     full[0, 1:] = data["out"]

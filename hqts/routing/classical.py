@@ -15,18 +15,21 @@ from hqts.tolerances import FEASIBILITY_TOL as TOL
 
 
 @njit(cache=True)
-def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
+def _tsptw_dp(nodes, dist, tt, ready, due, service, max_labels):
     """Exact TSPTW by dynamic programming over (visited set, last stop) with Pareto labels.
 
-    A label is (distance so far, departure time from the last stop); one label dominates
-    another when it is no longer and no later. Returns (order, distance, exact) where
+    A label is (cost so far, departure time from the last stop); one label dominates
+    another when it is no costlier and no later. ``dist`` is the (directed) cost matrix and
+    ``tt`` the travel-time matrix. Returns (order, distance, exact) where
     ``order`` is empty when no time-feasible order exists and ``exact`` is False when a
     state had more non-dominated labels than ``max_labels`` (then the answer is a heuristic).
     """
     k = nodes.shape[0]
     full = (1 << k) - 1
     nstates = 1 << k
-    cost, dep, par_last, par_lab, cnt = _first_labels(nodes, dist, ready, due, service, max_labels)
+    cost, dep, par_last, par_lab, cnt = _first_labels(
+        nodes, dist, tt, ready, due, service, max_labels
+    )
     exact = True
     for mask in range(1, nstates):
         for a in range(k):
@@ -40,7 +43,7 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
                     if mask & (1 << b):
                         continue
                     cb = nodes[b]
-                    start = max(tdep + dist[ca, cb], ready[cb])
+                    start = max(tdep + tt[ca, cb], ready[cb])
                     if start > due[cb] + TOL:
                         continue
                     nm = mask | (1 << b)
@@ -81,14 +84,14 @@ def _tsptw_dp(nodes, dist, ready, due, service, max_labels):
                     par_last[nm, b, slot] = a
                     par_lab[nm, b, slot] = lab
                     cnt[nm, b] = w
-    best, ba, bl = _best_final(nodes, dist, due, cost, dep, cnt, full)
+    best, ba, bl = _best_final(nodes, dist, tt, due, cost, dep, cnt, full)
     if ba < 0:
         return np.empty(0, dtype=np.int64), best, exact
     return _backtrack(nodes, par_last, par_lab, full, ba, bl), best, exact
 
 
 @njit(cache=True)
-def _first_labels(nodes, dist, ready, due, service, max_labels):  # type: ignore[no-untyped-def]
+def _first_labels(nodes, dist, tt, ready, due, service, max_labels):  # type: ignore[no-untyped-def]
     """The label tables, with one label per stop that the depot reaches in time."""
     k = nodes.shape[0]
     nstates = 1 << k
@@ -99,7 +102,7 @@ def _first_labels(nodes, dist, ready, due, service, max_labels):  # type: ignore
     cnt = np.zeros((nstates, k), dtype=np.int64)
     for a in range(k):
         c = nodes[a]
-        start = max(ready[0] + dist[0, c], ready[c])
+        start = max(ready[0] + tt[0, c], ready[c])
         if start <= due[c] + TOL:
             cost[1 << a, a, 0] = dist[0, c]
             dep[1 << a, a, 0] = start + service[c]
@@ -108,7 +111,7 @@ def _first_labels(nodes, dist, ready, due, service, max_labels):  # type: ignore
 
 
 @njit(cache=True)
-def _best_final(nodes, dist, due, cost, dep, cnt, full):  # type: ignore[no-untyped-def]
+def _best_final(nodes, dist, tt, due, cost, dep, cnt, full):  # type: ignore[no-untyped-def]
     """(distance, last stop, label) of the shortest full label back by the depot's due date."""
     best = np.inf
     ba = -1
@@ -116,7 +119,7 @@ def _best_final(nodes, dist, due, cost, dep, cnt, full):  # type: ignore[no-unty
     for a in range(nodes.shape[0]):
         ca = nodes[a]
         for lab in range(cnt[full, a]):
-            if dep[full, a, lab] + dist[ca, 0] <= due[0] + TOL:
+            if dep[full, a, lab] + tt[ca, 0] <= due[0] + TOL:
                 tot = cost[full, a, lab] + dist[ca, 0]
                 if tot < best - TOL:
                     best = tot
@@ -142,31 +145,31 @@ def _backtrack(nodes, par_last, par_lab, full, a, lab):  # type: ignore[no-untyp
 
 
 @njit(cache=True)
-def _eval(seq, dist, ready, due, service):
+def _eval(seq, dist, tt, ready, due, service):
     t = ready[0]
     prev = 0
     late = 0.0
     tot = 0.0
     for c in seq:
         tot += dist[prev, c]
-        t = max(t + dist[prev, c], ready[c])
+        t = max(t + tt[prev, c], ready[c])
         if t > due[c]:
             late += t - due[c]
         t += service[c]
         prev = c
     tot += dist[prev, 0]
-    t += dist[prev, 0]
+    t += tt[prev, 0]
     if t > due[0]:
         late += t - due[0]
     return late, tot
 
 
 @njit(cache=True)
-def _route_descent(seq, dist, ready, due, service, max_passes):
+def _route_descent(seq, dist, tt, ready, due, service, max_passes):
     """Best-improvement descent with or-opt (1-3 stops) and 2-opt on (lateness, distance)."""
     k = seq.shape[0]
     cur = seq.copy()
-    cl, cd = _eval(cur, dist, ready, due, service)
+    cl, cd = _eval(cur, dist, tt, ready, due, service)
     cand = np.empty(k, dtype=np.int64)
     best = np.empty(k, dtype=np.int64)
     for _ in range(max_passes):
@@ -188,7 +191,7 @@ def _route_descent(seq, dist, ready, due, service, max_passes):
                         cand[p] = cand[p - seglen]
                     for t in range(seglen):
                         cand[j + t] = cur[i + t]
-                    lt, dt = _eval(cand, dist, ready, due, service)
+                    lt, dt = _eval(cand, dist, tt, ready, due, service)
                     if lt < bl - TOL or (abs(lt - bl) <= TOL and dt < bd - TOL):
                         bl, bd = lt, dt
                         best[:] = cand
@@ -199,7 +202,7 @@ def _route_descent(seq, dist, ready, due, service, max_passes):
                     cand[p] = cur[p]
                 for p in range(j - i + 1):
                     cand[i + p] = cur[j - p]
-                lt, dt = _eval(cand, dist, ready, due, service)
+                lt, dt = _eval(cand, dist, tt, ready, due, service)
                 if lt < bl - TOL or (abs(lt - bl) <= TOL and dt < bd - TOL):
                     bl, bd = lt, dt
                     best[:] = cand
@@ -240,7 +243,7 @@ class ClassicalRouter:
     ) -> RouteResult:
         t0 = time.perf_counter()
         seq = np.asarray(stops, dtype=np.int64)
-        args = (instance.distance, instance.ready, instance.due, instance.service)
+        args = (instance.cost, instance.duration, instance.ready, instance.due, instance.service)
         if 0 < len(seq) <= self.dp_max_stops:
             order, _, exact = _tsptw_dp(seq, *args, self.max_labels)
             if len(order) == 0:

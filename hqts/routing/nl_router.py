@@ -172,19 +172,19 @@ class NLRouter:
         agrees = None
         if pick.objective is not None:
             agrees = pick.feasible == report.time_feasible and objective_matches(
-                pick.objective, report.distance
+                pick.objective, report.cost
             )
             if not agrees:
                 log.warning(
                     "nl: the model (feasible %s, %.6f) and the checker (feasible %s, %.6f) "
                     "disagree on %s", pick.feasible, pick.objective, report.time_feasible,
-                    report.distance, route,
+                    report.cost, route,
                 )  # fmt: skip
         info.update(
             feasible_sample=pick.feasible,
             nl_objective=pick.objective,
             checked_feasible=report.time_feasible,
-            checked_distance=report.distance,
+            checked_distance=report.cost,
             checker_agrees=agrees,
             num_states=res.num_states,
             decoded="state" if pick.route is not None else "input-order",

@@ -52,7 +52,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from hqts.segments import TW, C, Problem, Q, cat, load, node_segment, store
+from hqts.segments import TW, C, Problem, Q, arc, cat, load, node_segment, store
 from hqts.tolerances import FEASIBILITY_TOL
 
 _INF = 1e300
@@ -170,12 +170,12 @@ def update_route(problem: Problem, sol: Solution, r: int) -> None:
     store(sol.fw, r, 0, node_segment(problem, routes[r, 0]))
     for p in range(1, m):
         b = routes[r, p]
-        s = cat(load(sol.fw, r, p - 1), node_segment(problem, b), problem.dist[routes[r, p - 1], b])
+        s = cat(load(sol.fw, r, p - 1), node_segment(problem, b), arc(problem, routes[r, p - 1], b))
         store(sol.fw, r, p, s)
     store(sol.bw, r, m - 1, node_segment(problem, routes[r, m - 1]))
     for p in range(m - 2, -1, -1):
         a = routes[r, p]
-        s = cat(node_segment(problem, a), load(sol.bw, r, p + 1), problem.dist[a, routes[r, p + 1]])
+        s = cat(node_segment(problem, a), load(sol.bw, r, p + 1), arc(problem, a, routes[r, p + 1]))
         store(sol.bw, r, p, s)
     for p in range(1, m - 1):
         c = routes[r, p]
@@ -226,9 +226,9 @@ def _seq_with_middle(problem, sol, r, lo, hi, mid, nmid):  # type: ignore[no-unt
     prev = sol.routes[r, lo - 1]
     for k in range(nmid):
         b = mid[k]
-        s = cat(s, node_segment(problem, b), problem.dist[prev, b])
+        s = cat(s, node_segment(problem, b), arc(problem, prev, b))
         prev = b
-    return cat(s, load(sol.bw, r, hi + 1), problem.dist[prev, sol.routes[r, hi + 1]])
+    return cat(s, load(sol.bw, r, hi + 1), arc(problem, prev, sol.routes[r, hi + 1]))
 
 
 @njit(cache=True)
@@ -304,32 +304,50 @@ def _inter_segments(problem, sol, mtype, a, i, b, j, u, pieces):  # type: ignore
     successor). They depend on ``u`` only, so the caller computes them once for all of
     ``u``'s neighbours.
     """
-    routes, fw, bw, dist = sol.routes, sol.fw, sol.bw, problem.dist
+    routes, fw, bw = sol.routes, sol.fw, sol.bw
     nu, rem1, pair, rem2 = pieces
     v = routes[b, j]
     if mtype == RELOCATE_AFTER:
-        sb = cat(cat(load(fw, b, j), nu, dist[v, u]), load(bw, b, j + 1), dist[u, routes[b, j + 1]])
+        sb = cat(
+            cat(load(fw, b, j), nu, arc(problem, v, u)),
+            load(bw, b, j + 1),
+            arc(problem, u, routes[b, j + 1]),
+        )
         return True, rem1, sb
     if mtype == RELOCATE_BEFORE:
-        sb = cat(cat(load(fw, b, j - 1), nu, dist[routes[b, j - 1], u]), load(bw, b, j), dist[u, v])
+        sb = cat(
+            cat(load(fw, b, j - 1), nu, arc(problem, routes[b, j - 1], u)),
+            load(bw, b, j),
+            arc(problem, u, v),
+        )
         return True, rem1, sb
     if mtype == SWAP:
         nv = node_segment(problem, v)
         pa, qa = routes[a, i - 1], routes[a, i + 1]
         pb, qb = routes[b, j - 1], routes[b, j + 1]
-        sa = cat(cat(load(fw, a, i - 1), nv, dist[pa, v]), load(bw, a, i + 1), dist[v, qa])
-        sb = cat(cat(load(fw, b, j - 1), nu, dist[pb, u]), load(bw, b, j + 1), dist[u, qb])
+        sa = cat(
+            cat(load(fw, a, i - 1), nv, arc(problem, pa, v)),
+            load(bw, a, i + 1),
+            arc(problem, v, qa),
+        )
+        sb = cat(
+            cat(load(fw, b, j - 1), nu, arc(problem, pb, u)),
+            load(bw, b, j + 1),
+            arc(problem, u, qb),
+        )
         return True, sa, sb
     if mtype == TWO_OPT:  # 2-opt*: A[..u] + B[v..], B[..v-1] + A[u+1..]
-        sa = cat(load(fw, a, i), load(bw, b, j), dist[u, v])
-        sb = cat(load(fw, b, j - 1), load(bw, a, i + 1), dist[routes[b, j - 1], routes[a, i + 1]])
+        sa = cat(load(fw, a, i), load(bw, b, j), arc(problem, u, v))
+        sb = cat(
+            load(fw, b, j - 1), load(bw, a, i + 1), arc(problem, routes[b, j - 1], routes[a, i + 1])
+        )
         return True, sa, sb
     if mtype == OR_OPT:  # u, succ(u) after v
         if i + 1 > sol.rlen[a]:
             return False, nu, nu
         x = routes[a, i + 1]
-        after = dist[x, routes[b, j + 1]]
-        sb = cat(cat(load(fw, b, j), pair, dist[v, u]), load(bw, b, j + 1), after)
+        after = arc(problem, x, routes[b, j + 1])
+        sb = cat(cat(load(fw, b, j), pair, arc(problem, v, u)), load(bw, b, j + 1), after)
         return True, rem2, sb
     return False, nu, nu
 
@@ -337,15 +355,19 @@ def _inter_segments(problem, sol, mtype, a, i, b, j, u, pieces):  # type: ignore
 @njit(cache=True, inline="always")
 def _removal_pieces(problem, sol, u, a, i):  # type: ignore[no-untyped-def]
     """``(nu, rem1, pair, rem2)`` of :func:`_inter_segments` for ``u`` at ``i`` of ``a``."""
-    routes, fw, bw, dist = sol.routes, sol.fw, sol.bw, problem.dist
+    routes, fw, bw = sol.routes, sol.fw, sol.bw
     nu = node_segment(problem, u)
-    rem1 = cat(load(fw, a, i - 1), load(bw, a, i + 1), dist[routes[a, i - 1], routes[a, i + 1]])
+    rem1 = cat(
+        load(fw, a, i - 1), load(bw, a, i + 1), arc(problem, routes[a, i - 1], routes[a, i + 1])
+    )
     pair = nu
     rem2 = nu
     if i + 1 <= sol.rlen[a]:
         x = routes[a, i + 1]
-        pair = cat(nu, node_segment(problem, x), dist[u, x])
-        rem2 = cat(load(fw, a, i - 1), load(bw, a, i + 2), dist[routes[a, i - 1], routes[a, i + 2]])
+        pair = cat(nu, node_segment(problem, x), arc(problem, u, x))
+        rem2 = cat(
+            load(fw, a, i - 1), load(bw, a, i + 2), arc(problem, routes[a, i - 1], routes[a, i + 2])
+        )
     return nu, rem1, pair, rem2
 
 
@@ -441,7 +463,7 @@ def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with
                 continue
             # u alone on the empty route: depot -> u -> depot.
             depot = node_segment(problem, 0)
-            alone = cat(cat(depot, pieces[0], problem.dist[0, u]), depot, problem.dist[u, 0])
+            alone = cat(cat(depot, pieces[0], arc(problem, 0, u)), depot, arc(problem, u, 0))
             old_b = load(sol.fw, b, sol.rlen[b] + 1)
             ex_ab = _excess(problem, old_a, old_b)
             _store_inter(problem, moves, u, kk, RELOCATE_EMPTY, old_a, old_b, ex_ab, pieces[1],
@@ -488,7 +510,7 @@ def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with
     """
     route_of = sol.route_of
     K = nbrs.shape[1]
-    for u in range(1, problem.dist.shape[0]):
+    for u in range(1, problem.cost.shape[0]):
         # Only customers with a move that touches a changed route (checked here, not in a
         # call per customer: the calls would dominate at thousands of customers).
         touched = with_empty or dirty[route_of[u]]
@@ -536,7 +558,7 @@ def select_move(problem, nbrs, sol, record, memory, moves, penalties, current, e
     best_val = _INF
     bm, bu, bv = -1, -1, -1
     div_base = penalties.diversification * tot_c * penalties.scale / (it + 1.0)
-    for u in range(1, problem.dist.shape[0]):
+    for u in range(1, problem.cost.shape[0]):
         if bound[u, 0] + alpha * bound[u, 1] + beta * bound[u, 2] >= best_val:
             continue
         a = sol.route_of[u]

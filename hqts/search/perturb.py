@@ -22,7 +22,7 @@ from hqts.instance import Instance
 from hqts.nearest import nearest_by_distance
 from hqts.search.kernels import insert_customer
 from hqts.search.state import SearchState
-from hqts.segments import TW, C, Q, cat, load, node_segment, problem_of
+from hqts.segments import TW, C, Q, arc, cat, load, node_segment, problem_of
 from hqts.tolerances import FEASIBILITY_TOL
 
 _BLINK = 0.01
@@ -37,8 +37,8 @@ def _position_cost(problem, sol, r, p, c, old):  # type: ignore[no-untyped-def]
     """Penalized cost of putting ``c`` between positions ``p`` and ``p+1`` of route ``r``."""
     a = sol.routes[r, p]
     b = sol.routes[r, p + 1]
-    s = cat(cat(load(sol.fw, r, p), node_segment(problem, c), problem.dist[a, c]),
-            load(sol.bw, r, p + 1), problem.dist[c, b])  # fmt: skip
+    s = cat(cat(load(sol.fw, r, p), node_segment(problem, c), arc(problem, a, c)),
+            load(sol.bw, r, p + 1), arc(problem, c, b))  # fmt: skip
     cap = problem.capacity
     pen = s[C] - old[C]
     viol = s[TW] + max(0.0, s[Q] - cap) - (old[TW] + max(0.0, old[Q] - cap))
@@ -177,9 +177,9 @@ def recreate(
     elif kind == 1:
         arr = arr[np.argsort(-instance.demand[arr], kind="stable")]
     elif kind == 2:
-        arr = arr[np.argsort(-instance.distance[0, arr], kind="stable")]
+        arr = arr[np.argsort(-instance.cost[0, arr], kind="stable")]
     else:
-        arr = arr[np.argsort(instance.distance[0, arr], kind="stable")]
+        arr = arr[np.argsort(instance.cost[0, arr], kind="stable")]
     blinks = rng.random(len(arr) * (instance.num_nodes + len(state.rlen)) + 1)
     _insert_all(problem_of(instance), state.arrays(), arr, blinks, blink)
 
@@ -190,7 +190,7 @@ CLOSE_NEIGHBOURS = 64
 
 
 def _close_rows(instance: Instance, lo: int, hi: int) -> NDArray[np.float64]:
-    d = np.array(instance.distance[lo:hi], dtype=np.float64)
+    d = np.array(instance.cost[lo:hi], dtype=np.float64)
     d[:, 0] = math.inf
     d[np.arange(hi - lo), np.arange(lo, hi)] = math.inf
     return d
@@ -217,4 +217,4 @@ def closest_customers(instance: Instance, k: int = CLOSE_NEIGHBOURS) -> NDArray[
     k = max(1, min(k, n1 - 2))
     # Customers only (from node 1), never the node itself; a lone customer's list is the
     # depot (zero padding), as in closest_row.
-    return nearest_by_distance(instance.distance, k, 0, n1, 1)  # type: ignore[no-any-return]
+    return nearest_by_distance(instance.cost, k, 0, n1, 1)  # type: ignore[no-any-return]

@@ -36,7 +36,7 @@ from numba import njit
 from hqts.instance import Instance
 from hqts.search.kernels import Solution, insert_customer, update_route
 from hqts.search.state import SearchState
-from hqts.segments import TW, C, Problem, Q, cat, load, node_segment, problem_of
+from hqts.segments import TW, C, Problem, Q, arc, cat, load, node_segment, problem_of
 from hqts.tolerances import FEASIBILITY_TOL
 
 
@@ -53,7 +53,7 @@ def _best_feasible_position(problem, sol, c, skip):  # type: ignore[no-untyped-d
     it does not add time warp or capacity excess to its route. Route ``-1`` when there is
     none.
     """
-    routes, rlen, fw, bw, dist = sol.routes, sol.rlen, sol.fw, sol.bw, problem.dist
+    routes, rlen, fw, bw, cost = sol.routes, sol.rlen, sol.fw, sol.bw, problem.cost
     nc = node_segment(problem, c)
     best = 1e300
     br = -1
@@ -69,10 +69,12 @@ def _best_feasible_position(problem, sol, c, skip):  # type: ignore[no-untyped-d
         for p in range(m + 1):
             a = routes[r, p]
             b = routes[r, p + 1]
-            added = dist[a, c] + dist[c, b] - dist[a, b]
+            added = cost[a, c] + cost[c, b] - cost[a, b]
             if added >= best:
                 continue
-            s = cat(cat(load(fw, r, p), nc, dist[a, c]), load(bw, r, p + 1), dist[c, b])
+            s = cat(
+                cat(load(fw, r, p), nc, arc(problem, a, c)), load(bw, r, p + 1), arc(problem, c, b)
+            )
             if _violation(problem, s) - v_old > FEASIBILITY_TOL:
                 continue
             best = added
@@ -150,7 +152,7 @@ def remove_route(problem, sol, victim, tolerance):  # type: ignore[no-untyped-de
         update_route(problem, sol, victim)
         return True
     # Undo: take the inserted customers out again (the victim route was never touched).
-    marked = np.zeros(problem.dist.shape[0], dtype=np.bool_)
+    marked = np.zeros(problem.cost.shape[0], dtype=np.bool_)
     for k in range(m):
         marked[customers[k]] = True
     for k in range(m):

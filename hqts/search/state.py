@@ -18,19 +18,19 @@ from hqts.segments import NFIELDS, TW, C, Q, problem_of
 
 @njit(cache=True, inline="always")
 def _transition_cost(problem, u, v):  # type: ignore[no-untyped-def]
-    """Distance of ``u -> v`` plus 0.2 x the waiting and 1 x the warp at ``v``."""
-    d = problem.dist[u, v]
+    """Cost of ``u -> v`` plus 0.2 x the waiting and 1 x the warp at ``v``."""
+    t = problem.time[u, v]
     # u -> v: waiting if we arrive before v opens, warp if we arrive after it closes.
-    arr = problem.ready[u] + problem.service[u] + d
-    wait = max(problem.ready[v] - (problem.due[u] + problem.service[u] + d), 0.0)
+    arr = problem.ready[u] + problem.service[u] + t
+    wait = max(problem.ready[v] - (problem.due[u] + problem.service[u] + t), 0.0)
     warp = max(arr - problem.due[v], 0.0)
-    return d + 0.2 * wait + 1.0 * warp
+    return problem.cost[u, v] + 0.2 * wait + 1.0 * warp
 
 
 @njit(cache=True)
 def _related(problem, k):  # type: ignore[no-untyped-def]
     """:func:`granular_neighbours` (``k >= 1``), one row at a time with a sorted top list."""
-    n1 = problem.dist.shape[0]
+    n1 = problem.cost.shape[0]
     out = np.zeros((n1, k), dtype=np.int64)
     best_v = np.empty(k)
     best_i = np.empty(k, dtype=np.int64)
