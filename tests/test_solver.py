@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
+import pytest
 
 from hqts.evaluation import check_solution
 from hqts.instance import Instance
@@ -127,3 +129,32 @@ def test_router_is_a_strategy_and_repairs_are_counted(small: Instance) -> None:
     assert st.repairs["feasible"] < st.router_calls
     assert all(c["router"] == "reverse" for c in st.calls)
     assert res.feasible
+
+
+# --- asymmetric data, travel time != distance ------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("n", "objective_name", "router"),
+    [(50, "distance", "classical"), (50, "duration", "cqm"), (200, "distance", "classical")],
+)
+def test_every_solution_written_on_asymmetric_data_passes_a_re_simulation(
+    tmp_path: Path, n: int, objective_name: str, router: str
+) -> None:
+    from hqts.io import read_solution, write_solution
+    from hqts.routing.registry import make_router
+    from hqts.stop import MaxIterations
+    from tests._asym import asymmetric_instance, objective, simulate
+
+    inst = asymmetric_instance(n, seed=n, objective=objective_name)
+    res = solve(inst, MaxIterations(1500), seed=3, router=make_router(router))
+    path = tmp_path / "asym.sol"
+    write_solution(path, res.routes, res.distance)
+    written = read_solution(path)
+    sim = simulate(inst, written.routes)
+    assert sim.feasible
+    assert len(written.routes) <= inst.num_vehicles
+    assert objective(inst, sim) == pytest.approx(res.distance, abs=1e-6)
+    assert written.cost == pytest.approx(res.distance, abs=1e-3)
+    if router == "cqm":
+        assert res.stats.router_calls > 0
