@@ -148,6 +148,24 @@ class RoutingPhase:
         return self.cache.put(outcome.route, route_distance(inst, outcome.route), feasible)
 
 
+def _build_engine(
+    instance: Instance,
+    start_routes: list[list[int]],
+    params: TabuParams,
+    rng: np.random.Generator,
+    stop: StoppingCriterion,
+) -> SearchEngine | None:
+    """The search from ``start_routes``, or ``None`` when no time is left for it.
+
+    With no time left the search is not built (its neighbour lists and state take about a
+    second at 5,000 customers): the start is the answer.
+    """
+    if stop.remaining_s() <= 0:
+        return None
+    slots = max(instance.num_vehicles, len(start_routes))
+    return MultiStart(instance, [tuple(r) for r in start_routes], params, rng, slots, ROUTING_EVERY)
+
+
 def solve(
     instance: Instance,
     stop: StoppingCriterion,
@@ -203,19 +221,13 @@ def solve(
     try:
         t0 = time.perf_counter()
         start_routes = _start_routes(instance, initial)
-        if stop.remaining_s() <= 0:
-            # No time left for the search: do not build it (its neighbour lists and state
-            # take about a second at 5,000 customers); the start is the answer.
-            stats.construction_s = time.perf_counter() - t0
+        engine = _build_engine(instance, start_routes, params, rng, stop)
+        stats.construction_s = time.perf_counter() - t0
+        if engine is None:
             start = check_solution(instance, start_routes)
             if start.feasible:
                 history.append((time.perf_counter() - t_run, 0, start.cost))
         else:
-            slots = max(instance.num_vehicles, len(start_routes))
-            engine = MultiStart(
-                instance, [tuple(r) for r in start_routes], params, rng, slots, ROUTING_EVERY
-            )
-            stats.construction_s = time.perf_counter() - t0
             if math.isfinite(engine.best_distance):
                 history.append((time.perf_counter() - t_run, 0, engine.best_distance))
             _search(engine, stop, phase, history, progress, t_run)

@@ -124,6 +124,100 @@ class CVRPTWNLModel:
         return self.verdict(0)
 
 
+def _fleet_arguments(
+    instance: Instance,
+    customers: Sequence[int] | None,
+    num_vehicles: int | None,
+    max_stops: int | None,
+) -> tuple[list[int], int, int]:
+    """Checked ``(customers, number of lists, positions per list)`` of :func:`build_cvrptw_nl`."""
+    n_all = instance.num_customers
+    custs = list(range(1, n_all + 1)) if customers is None else [int(c) for c in customers]
+    if not custs or len(set(custs)) != len(custs) or any(not 1 <= c <= n_all for c in custs):
+        raise InputError(f"customers must be distinct numbers 1..{n_all}")
+    n = len(custs)
+    k_max = min(instance.num_vehicles, n) if num_vehicles is None else int(num_vehicles)
+    if k_max < 1:
+        raise InputError(f"num_vehicles must be >= 1, got {k_max}")
+    length = n if max_stops is None else min(int(max_stops), n)
+    if length < 1:
+        raise InputError(f"max_stops must be >= 1, got {max_stops}")
+    return custs, k_max, length
+
+
+def _padded_data(instance: Instance, custs: list[int], time_eps: float) -> dict[str, Any]:
+    """The model's constants, with a padding node ``len(custs)`` that costs and takes nothing.
+
+    ``cost`` and ``time`` are ``(between, out, back)``: customer to customer, depot to
+    customer and customer to depot, from the cost and the travel-time matrices.
+    """
+    s = np.asarray(custs)
+    n = len(custs)
+
+    def padded(mat: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        between = np.zeros((n + 1, n + 1))
+        between[:n, :n] = mat[np.ix_(s, s)]
+        return between, np.r_[mat[0, s], 0.0], np.r_[mat[s, 0], 0.0]
+
+    return {
+        "cost": padded(np.asarray(instance.cost, dtype=float)),
+        "time": padded(np.asarray(instance.duration, dtype=float)),
+        "ready": np.r_[np.asarray(instance.ready, dtype=float)[s], 0.0],
+        "due": np.r_[np.asarray(instance.due, dtype=float)[s] + time_eps, _OPEN],
+        "service": np.r_[np.asarray(instance.service, dtype=float)[s], 0.0],
+        "demand": np.asarray(instance.demand, dtype=float)[s],
+    }
+
+
+def _time_chain(r: Any, size: Any, c: dict[str, Any]) -> list[tuple[str, Any]]:
+    """The due-date rows of one list ``r`` and its return, as ``(label, expression)``.
+
+    A position past the list's end points to the padding node, whose time is the previous
+    one; ``c`` holds the model's constants (travel times, windows, service, positions).
+    """
+    from dwave.optimization.mathematical import maximum, where
+
+    rows = []
+    t: Any = c["depot_ready"]
+    prev: Any = None
+    for k, position in enumerate(c["positions"]):
+        idx = where(size >= position, r[k : k + 1].sum(), c["pad"])
+        travel = c["out"][idx] if prev is None else c["between"][prev, idx]
+        start = maximum(t + travel, c["ready"][idx])
+        rows.append((f"due v{{v}} pos {k}", start <= c["due"][idx]))
+        t = start + c["service"][idx]
+        prev = idx
+    last = where(size >= c["positions"][0], r[-1:].sum(), c["pad"])
+    rows.append(("return v{v}", t + c["back"][last] <= c["depot_due"]))
+    return rows
+
+
+def _constants(
+    m: Any, instance: Instance, data: dict[str, Any], time_eps: float, length: int
+) -> dict[str, Any]:
+    """The model's constant nodes; travel times share the cost's nodes when they are equal.
+
+    ``cost`` is ``(out, between, back)``; the time chain's nodes are ``out``, ``between``
+    and ``back`` (see :func:`_time_chain`).
+    """
+    between, out, back = data["cost"]
+    c_between, c_out, c_back = m.constant(between), m.constant(out), m.constant(back)
+    c: dict[str, Any] = {"cost": (c_out, c_between, c_back)}
+    c["between"], c["out"], c["back"] = c_between, c_out, c_back
+    if instance.cost is not instance.duration:
+        t_between, t_out, t_back = data["time"]
+        c["between"], c["out"], c["back"] = (m.constant(t_between), m.constant(t_out),
+                                             m.constant(t_back))  # fmt: skip
+    c["ready"], c["due"] = m.constant(data["ready"]), m.constant(data["due"])
+    c["service"] = m.constant(data["service"])
+    c["demand"], c["pad"] = m.constant(data["demand"]), m.constant(float(len(data["demand"])))
+    c["depot_ready"] = m.constant(float(instance.ready[0]))
+    c["depot_due"] = m.constant(float(instance.due[0]) + time_eps)
+    c["capacity"], c["length"] = m.constant(float(instance.capacity)), m.constant(float(length))
+    c["positions"] = [m.constant(float(k + 1)) for k in range(length)]
+    return c
+
+
 def build_cvrptw_nl(
     instance: Instance,
     customers: Sequence[int] | None = None,
@@ -165,79 +259,31 @@ def build_cvrptw_nl(
     """
     require_dwave_optimization()
     from dwave.optimization import Model
-    from dwave.optimization.mathematical import maximum, where
 
-    n_all = instance.num_customers
-    custs = list(range(1, n_all + 1)) if customers is None else [int(c) for c in customers]
-    if not custs or len(set(custs)) != len(custs) or any(not 1 <= c <= n_all for c in custs):
-        raise InputError(f"customers must be distinct numbers 1..{n_all}")
+    custs, k_max, length = _fleet_arguments(instance, customers, num_vehicles, max_stops)
     n = len(custs)
-    k_max = min(instance.num_vehicles, n) if num_vehicles is None else int(num_vehicles)
-    if k_max < 1:
-        raise InputError(f"num_vehicles must be >= 1, got {k_max}")
-    length = n if max_stops is None else min(int(max_stops), n)
-    if length < 1:
-        raise InputError(f"max_stops must be >= 1, got {max_stops}")
-
-    s = np.asarray(custs)
-    d = np.asarray(instance.cost, dtype=float)
-    tt = np.asarray(instance.duration, dtype=float)
-    pad = n  # index of the padding node
-
-    def padded(mat: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
-        between = np.zeros((n + 1, n + 1))
-        between[:n, :n] = mat[np.ix_(s, s)]
-        return between, np.r_[mat[0, s], 0.0], np.r_[mat[s, 0], 0.0]
-
-    between, out, back = padded(d)
-    t_between, t_out, t_back = padded(tt)
-    ready = np.r_[np.asarray(instance.ready, dtype=float)[s], 0.0]
-    due = np.r_[np.asarray(instance.due, dtype=float)[s] + time_eps, _OPEN]
-    service = np.r_[np.asarray(instance.service, dtype=float)[s], 0.0]
-    demand = np.asarray(instance.demand, dtype=float)[s]
-
     m = Model()
     lists = m.disjoint_lists_symbol(primary_set_size=n, num_disjoint_lists=k_max)
-    c_between, c_out, c_back = m.constant(between), m.constant(out), m.constant(back)
-    t_between_, t_out_, t_back_ = c_between, c_out, c_back
-    if instance.cost is not instance.duration:  # else one set of nodes serves both
-        t_between_, t_out_, t_back_ = (m.constant(t_between), m.constant(t_out),
-                                       m.constant(t_back))  # fmt: skip
-    c_ready, c_due, c_service = m.constant(ready), m.constant(due), m.constant(service)
-    c_demand, c_pad = m.constant(demand), m.constant(float(pad))
-    c_depot_ready = m.constant(float(instance.ready[0]))
-    c_depot_due = m.constant(float(instance.due[0]) + time_eps)
-    c_capacity, c_length = m.constant(float(instance.capacity)), m.constant(float(length))
-    positions = [m.constant(float(k + 1)) for k in range(length)]
-
+    c = _constants(m, instance, _padded_data(instance, custs, time_eps), time_eps, length)
     constraints: list[Any] = []
     labels: list[str] = []
     costs: list[Any] = []
     for v in range(k_max):
         r = lists[v]
         size: Any = r.size()
-        constraints.append(m.add_constraint(c_demand[r].sum() <= c_capacity))
+        constraints.append(m.add_constraint(c["demand"][r].sum() <= c["capacity"]))
         labels.append(f"capacity v{v}")
         if length < n:
-            constraints.append(m.add_constraint(size <= c_length))
+            constraints.append(m.add_constraint(size <= c["length"]))
             labels.append(f"stops v{v}")
-        t: Any = c_depot_ready
-        prev: Any = None
-        for k in range(length):
-            idx = where(size >= positions[k], r[k : k + 1].sum(), c_pad)
-            travel = t_out_[idx] if prev is None else t_between_[prev, idx]
-            start = maximum(t + travel, c_ready[idx])
-            constraints.append(m.add_constraint(start <= c_due[idx]))
-            labels.append(f"due v{v} pos {k}")
-            t = start + c_service[idx]
-            prev = idx
-        last = where(size >= positions[0], r[-1:].sum(), c_pad)
-        constraints.append(m.add_constraint(t + t_back_[last] <= c_depot_due))
-        labels.append(f"return v{v}")
-        costs += [c_out[r[:1]].sum(), c_back[r[-1:]].sum(), c_between[r[:-1], r[1:]].sum()]
+        for label, row in _time_chain(r, size, c):
+            constraints.append(m.add_constraint(row))
+            labels.append(label.format(v=v))
+        cost_out, cost_between, cost_back = c["cost"]
+        costs += [cost_out[r[:1]].sum(), cost_back[r[-1:]].sum(), cost_between[r[:-1], r[1:]].sum()]
     total = costs[0]
-    for c in costs[1:]:
-        total = total + c
+    for term in costs[1:]:
+        total = total + term
     m.minimize(total)
     m.lock()
     return CVRPTWNLModel(m, lists, tuple(custs), tuple(constraints), tuple(labels), length)
