@@ -11,7 +11,11 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+from numpy.typing import NDArray
+
 from hqts.errors import InstanceError
+from hqts.instance import Rounding
 
 # Larger magnitudes are certainly typos and would overflow the squared distances.
 _MAX_ABS = 1e12
@@ -81,7 +85,7 @@ class Parsed:
     """
 
     name: str
-    coords: list[tuple[float, float]]
+    coords: list[tuple[float, float]] | None
     demand: list[float]
     ready: list[float]
     due: list[float]
@@ -91,3 +95,10 @@ class Parsed:
     labels: list[str]
     lines: dict[str, list[int | None]] = field(default_factory=dict)
     fields: dict[str, str] = field(default_factory=dict)
+    #: An explicit ``(n+1, n+1)`` travel matrix in instance order, or None (from ``coords``).
+    distance: NDArray[np.float64] | None = None
+    #: The file gives no time windows (VRPLIB ``TYPE : CVRP``): ``ready``/``due`` are
+    #: placeholders, and the reader sets a horizon that cannot bind.
+    windowless: bool = False
+    #: The distance convention the file's own benchmark set uses (``--rounding auto``).
+    convention: Rounding = "dimacs"

@@ -1,6 +1,6 @@
-"""The VRPLIB CVRPTW layout (as used for the Solomon and Gehring–Homberger sets).
+"""The VRPLIB CVRPTW and CVRP layouts, with coordinates or an explicit matrix.
 
-::
+The Solomon and Gehring–Homberger sets look like this::
 
     NAME : C101
     TYPE : CVRPTW
@@ -19,6 +19,16 @@
     -1
     EOF
 
+Also read, as the :mod:`vrplib` package and PyVRP read them:
+
+* ``EDGE_WEIGHT_TYPE : EXPLICIT`` with an ``EDGE_WEIGHT_FORMAT`` of :data:`EDGE_WEIGHT_FORMATS`
+  and an ``EDGE_WEIGHT_SECTION``: the numbers are one stream, however they are wrapped across
+  lines (TSPLIB95); row ``i`` is the travel *from* node ``i``. The matrix is both distance and
+  travel time, as VRPLIB defines it, taken as given (no rounding). ``NODE_COORD_SECTION`` is
+  then optional and used only for plots. The triangular formats describe symmetric matrices.
+* ``TYPE : CVRP`` without a ``TIME_WINDOW_SECTION``: no windows, see :func:`no_window_horizon`.
+* No ``TYPE`` line, when the sections make a CVRPTW (a ``TIME_WINDOW_SECTION`` is present).
+
 Reading is three steps: :func:`_tokenize` splits the lines into header fields, section
 rows and depots; :func:`_check_header` and :func:`_check_rows` check them against each
 other; :func:`_assemble` lays the nodes out depot first, customers by increasing node id.
@@ -28,21 +38,30 @@ The :mod:`vrplib` package is used for writing only: it does not report line numb
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import vrplib
+from numpy.typing import NDArray
 
 from hqts.atomic import atomic_path
 from hqts.errors import InstanceError
-from hqts.instance import Instance
+from hqts.instance import ROUNDINGS, Instance, distance_matrix
 from hqts.io._common import HEADER_RE, Line, Parsed, to_float, to_int
 
 logger = logging.getLogger(__name__)
 
 #: Values of the VRPLIB ``TYPE`` field that describe a CVRPTW instance.
-ACCEPTED_TYPES = ("CVRPTW", "VRPTW")
+ACCEPTED_TYPES = ("CVRPTW", "VRPTW", "CVRP")
+
+#: ``EDGE_WEIGHT_TYPE`` values that are read.
+EDGE_WEIGHT_TYPES = ("EUC_2D", "EXPLICIT")
+
+#: ``EDGE_WEIGHT_FORMAT`` values of an ``EXPLICIT`` matrix, as TSPLIB95 defines them.
+EDGE_WEIGHT_FORMATS = ("FULL_MATRIX", "LOWER_ROW", "UPPER_ROW", "LOWER_DIAG_ROW", "UPPER_DIAG_ROW")
+_FORMATS = ", ".join(EDGE_WEIGHT_FORMATS)
 
 #: Data sections that are read, with the number of values per row.
 SECTIONS = {
@@ -51,7 +70,7 @@ SECTIONS = {
     "TIME_WINDOW_SECTION": 2,
     "SERVICE_TIME_SECTION": 1,
 }
-_REQUIRED_SECTIONS = ("NODE_COORD_SECTION", "DEMAND_SECTION", "TIME_WINDOW_SECTION")
+_WEIGHTS = "EDGE_WEIGHT_SECTION"
 
 
 @dataclass(frozen=True)
@@ -77,6 +96,8 @@ class _Tokens:
     depots: list[tuple[int, int]] = field(default_factory=list)
     #: section -> node -> line of its row, so that a duplicate is found in constant time.
     seen: dict[str, dict[int, int]] = field(default_factory=dict)
+    #: The numbers of the EDGE_WEIGHT_SECTION, line by line: ``(line, values)``.
+    weights: list[tuple[int, list[float]]] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -84,6 +105,10 @@ class _Header:
     dim: int
     dim_line: int
     capacity: float
+    #: The EDGE_WEIGHT_FORMAT of an EXPLICIT matrix, None for coordinates.
+    weight_format: str | None = None
+    #: TYPE : CVRP: no windows in the file.
+    windowless: bool = False
 
 
 # --- tokenize ------------------------------------------------------------------------------
@@ -109,6 +134,8 @@ def _tokenize(lines: list[Line], path: Path) -> _Tokens:
             )
         if current == "DEPOT_SECTION":
             depot_closed = _depot_row(tok, ln, path)
+        elif current == _WEIGHTS:
+            tok.weights.append((ln.number, _weight_row(ln, path)))
         elif current in SECTIONS:
             _data_row(tok, current, ln, path)
     return tok
@@ -122,7 +149,7 @@ def _keyword(tok: _Tokens, key: str, value: str | None, ln: Line, path: Path) ->
     if key.endswith("_SECTION") and not value:
         tok.section_line[key] = ln.number
         tok.sections[key] = []
-        if key not in SECTIONS and key != "DEPOT_SECTION":
+        if key not in SECTIONS and key not in ("DEPOT_SECTION", _WEIGHTS):
             logger.debug("%s:%d: ignoring section %s", path, ln.number, key)
         return key
     tok.specs[key] = _Spec((value or "").strip(), ln.number)
@@ -137,6 +164,20 @@ def _depot_row(tok: _Tokens, ln: Line, path: Path) -> bool:
             return True
         tok.depots.append((node, ln.number))
     return False
+
+
+def _weight_row(ln: Line, path: Path) -> list[float]:
+    """The numbers of one EDGE_WEIGHT_SECTION line; each must be finite and not negative."""
+    values = [to_float(t, path, ln.number, _WEIGHTS) for t in ln.text.split()]
+    for k, v in enumerate(values):
+        if v < 0:
+            raise InstanceError(
+                f"number {k + 1} of the line is {v:g}; travel costs must be >= 0",
+                path,
+                ln.number,
+                _WEIGHTS,
+            )
+    return values
 
 
 def _data_row(tok: _Tokens, section: str, ln: Line, path: Path) -> None:
@@ -164,22 +205,10 @@ def _data_row(tok: _Tokens, section: str, ln: Line, path: Path) -> None:
 
 
 def _check_header(tok: _Tokens, path: Path) -> _Header:
-    """TYPE, EDGE_WEIGHT_TYPE, DIMENSION, CAPACITY, VEHICLES and the required sections."""
+    """TYPE, the edge weights, DIMENSION, CAPACITY and the sections the TYPE requires."""
     specs = tok.specs
-    if "TYPE" in specs and specs["TYPE"].value.upper() not in ACCEPTED_TYPES:
-        raise InstanceError(
-            f"unknown TYPE {specs['TYPE'].value!r}; expected {' or '.join(ACCEPTED_TYPES)}",
-            path,
-            specs["TYPE"].line,
-            "TYPE",
-        )
-    if "EDGE_WEIGHT_TYPE" in specs and specs["EDGE_WEIGHT_TYPE"].value.upper() != "EUC_2D":
-        raise InstanceError(
-            f"unsupported EDGE_WEIGHT_TYPE {specs['EDGE_WEIGHT_TYPE'].value!r}; only EUC_2D",
-            path,
-            specs["EDGE_WEIGHT_TYPE"].line,
-            "EDGE_WEIGHT_TYPE",
-        )
+    kind = _problem_type(tok, path)
+    weight_format = _weight_format(tok, path)
     if "DIMENSION" not in specs:
         raise InstanceError("missing DIMENSION", path, None, "DIMENSION")
     dim_spec = specs["DIMENSION"]
@@ -199,9 +228,20 @@ def _check_header(tok: _Tokens, path: Path) -> _Header:
         raise InstanceError(
             f"must be positive, got {cap_spec.value}", path, cap_spec.line, "CAPACITY"
         )
-    for name in (*_REQUIRED_SECTIONS, "DEPOT_SECTION"):
+    windowless = kind == "CVRP" and "TIME_WINDOW_SECTION" not in tok.section_line
+    required = ["DEMAND_SECTION", "DEPOT_SECTION"]
+    if weight_format is None:
+        required.insert(0, "NODE_COORD_SECTION")
+    if not windowless:
+        required.insert(-1, "TIME_WINDOW_SECTION")
+    for name in required:
         if name not in tok.section_line:
-            raise InstanceError(f"missing {name}", path, None, name)
+            hint = (
+                " (a problem without windows says TYPE : CVRP)"
+                if name == "TIME_WINDOW_SECTION" and kind is None
+                else ""
+            )
+            raise InstanceError(f"missing {name}{hint}", path, None, name)
     if "SERVICE_TIME" in specs and "SERVICE_TIME_SECTION" in tok.section_line:
         raise InstanceError(
             "both SERVICE_TIME and SERVICE_TIME_SECTION are given; keep one",
@@ -209,7 +249,72 @@ def _check_header(tok: _Tokens, path: Path) -> _Header:
             tok.section_line["SERVICE_TIME_SECTION"],
             "SERVICE_TIME_SECTION",
         )
-    return _Header(dim, dim_spec.line, capacity)
+    return _Header(dim, dim_spec.line, capacity, weight_format, windowless)
+
+
+def _problem_type(tok: _Tokens, path: Path) -> str | None:
+    """The upper-cased TYPE, or None when the file has no TYPE line (PyVRP reads such files)."""
+    spec = tok.specs.get("TYPE")
+    if spec is None:
+        return None
+    if spec.value.upper() not in ACCEPTED_TYPES:
+        raise InstanceError(
+            f"unknown TYPE {spec.value!r}; expected {', '.join(ACCEPTED_TYPES)}",
+            path,
+            spec.line,
+            "TYPE",
+        )
+    return spec.value.upper()
+
+
+def _weight_format(tok: _Tokens, path: Path) -> str | None:
+    """The EDGE_WEIGHT_FORMAT of an EXPLICIT matrix; None when distances come from coordinates.
+
+    A missing EDGE_WEIGHT_TYPE means EUC_2D (the Solomon files all say it, but older
+    generators left it out), unless the file has an EDGE_WEIGHT_SECTION.
+    """
+    specs = tok.specs
+    spec = specs.get("EDGE_WEIGHT_TYPE")
+    kind = spec.value.upper() if spec is not None else None
+    if kind is None:
+        kind = "EXPLICIT" if _WEIGHTS in tok.section_line else "EUC_2D"
+    if kind not in EDGE_WEIGHT_TYPES:
+        assert spec is not None  # a missing type was replaced by one of EDGE_WEIGHT_TYPES
+        raise InstanceError(
+            f"unsupported EDGE_WEIGHT_TYPE {spec.value!r}; only {' or '.join(EDGE_WEIGHT_TYPES)}",
+            path,
+            spec.line,
+            "EDGE_WEIGHT_TYPE",
+        )
+    if kind == "EUC_2D":
+        if _WEIGHTS in tok.section_line:
+            raise InstanceError(
+                "an EDGE_WEIGHT_SECTION needs EDGE_WEIGHT_TYPE : EXPLICIT",
+                path,
+                tok.section_line[_WEIGHTS],
+                _WEIGHTS,
+            )
+        return None
+    where = spec.line if spec is not None else tok.section_line[_WEIGHTS]
+    fmt = specs.get("EDGE_WEIGHT_FORMAT")
+    if fmt is None:
+        raise InstanceError(
+            f"an EXPLICIT matrix needs an EDGE_WEIGHT_FORMAT line ({_FORMATS})",
+            path,
+            where,
+            "EDGE_WEIGHT_FORMAT",
+        )
+    if fmt.value.upper() not in EDGE_WEIGHT_FORMATS:
+        raise InstanceError(
+            f"unsupported EDGE_WEIGHT_FORMAT {fmt.value!r}; one of {_FORMATS}",
+            path,
+            fmt.line,
+            "EDGE_WEIGHT_FORMAT",
+        )
+    if _WEIGHTS not in tok.section_line:
+        raise InstanceError(f"missing {_WEIGHTS} (EDGE_WEIGHT_TYPE is EXPLICIT)", path, where,
+                            _WEIGHTS)  # fmt: skip
+    return fmt.value.upper()
 
 
 def _vehicles(specs: dict[str, _Spec], dim: int, path: Path) -> int:
@@ -283,6 +388,118 @@ def _service_time(tok: _Tokens, path: Path) -> float:
     return 0.0 if spec is None else to_float(spec.value, path, spec.line, "SERVICE_TIME")
 
 
+# --- the explicit matrix -------------------------------------------------------------------
+
+
+def _weight_count(fmt: str, dim: int) -> int:
+    """How many numbers an EDGE_WEIGHT_SECTION of ``fmt`` holds for ``dim`` nodes."""
+    if fmt == "FULL_MATRIX":
+        return dim * dim
+    if fmt in ("LOWER_ROW", "UPPER_ROW"):
+        return dim * (dim - 1) // 2
+    return dim * (dim + 1) // 2  # LOWER_DIAG_ROW, UPPER_DIAG_ROW
+
+
+def _line_of(tok: _Tokens, k: int) -> int:
+    """The line holding the ``k``-th number (0-based) of the EDGE_WEIGHT_SECTION."""
+    seen = 0
+    for line, values in tok.weights:
+        seen += len(values)
+        if k < seen:
+            return line
+    return tok.weights[-1][0] if tok.weights else 0
+
+
+def _check_weight_count(tok: _Tokens, head: _Header, path: Path) -> None:
+    """Too few or too many numbers: say where, and for a full matrix which row is off."""
+    fmt, dim = head.weight_format or "", head.dim
+    found = sum(len(v) for _, v in tok.weights)
+    need = _weight_count(fmt, dim)
+    if found == need:
+        return
+    what = f"{fmt} of DIMENSION {dim} (line {head.dim_line}) needs {need} numbers"
+    if fmt == "FULL_MATRIX" and tok.weights and len(tok.weights[0][1]) == dim:
+        # One row per line, as every writer does: name the first row that is not ``dim`` long.
+        for row, (line, values) in enumerate(tok.weights, start=1):
+            if len(values) != dim:
+                raise InstanceError(
+                    f"row {row} has {len(values)} numbers, not {dim}: the matrix is not "
+                    f"{dim} x {dim}",
+                    path,
+                    line,
+                    _WEIGHTS,
+                )
+        raise InstanceError(
+            f"has {len(tok.weights)} rows of {dim}: the matrix is not {dim} x {dim}",
+            path,
+            tok.weights[dim][0] if len(tok.weights) > dim else tok.section_line[_WEIGHTS],
+            _WEIGHTS,
+        )
+    if found < need:
+        raise InstanceError(f"has {found} numbers; {what}", path, tok.section_line[_WEIGHTS],
+                            _WEIGHTS)  # fmt: skip
+    raise InstanceError(
+        f"has {found} numbers; {what} (the first extra number is on this line)",
+        path,
+        _line_of(tok, need),
+        _WEIGHTS,
+    )
+
+
+def _edge_weights(tok: _Tokens, head: _Header, path: Path) -> NDArray[np.float64]:
+    """The ``dim x dim`` matrix of the EDGE_WEIGHT_SECTION, rows and columns by node id.
+
+    The numbers are one stream whatever the line breaks (TSPLIB95); negative and non-finite
+    numbers were refused line by line, a wrong count or a non-zero diagonal is refused here.
+    """
+    _check_weight_count(tok, head, path)
+    fmt, dim = head.weight_format, head.dim
+    flat = np.fromiter((v for _, values in tok.weights for v in values), dtype=np.float64)
+    m = np.zeros((dim, dim))
+    if fmt == "FULL_MATRIX":
+        m[:] = flat.reshape(dim, dim)
+        diag_pos = np.arange(dim) * (dim + 1)
+    elif fmt == "LOWER_ROW":
+        m[np.tril_indices(dim, k=-1)] = flat
+        m += m.T
+        diag_pos = None
+    elif fmt == "UPPER_ROW":
+        m[np.triu_indices(dim, k=1)] = flat
+        m += m.T
+        diag_pos = None
+    elif fmt == "LOWER_DIAG_ROW":
+        m[np.tril_indices(dim)] = flat
+        diag_pos = np.arange(dim) * (np.arange(dim) + 3) // 2  # row i ends on its diagonal
+        m = np.tril(m, -1) + np.tril(m, -1).T + np.diag(np.diag(m))
+    else:  # UPPER_DIAG_ROW
+        m[np.triu_indices(dim)] = flat
+        rows = np.arange(dim)
+        diag_pos = rows * dim - rows * (rows - 1) // 2  # row i starts on its diagonal
+        m = np.triu(m, 1) + np.triu(m, 1).T + np.diag(np.diag(m))
+    bad = np.flatnonzero(np.diag(m) != 0)
+    if bad.size:
+        i = int(bad[0])
+        assert diag_pos is not None  # formats without a diagonal leave it 0
+        raise InstanceError(
+            f"the travel cost from node {i + 1} to itself is {m[i, i]:g}; the diagonal must be 0",
+            path,
+            _line_of(tok, int(diag_pos[i])),
+            _WEIGHTS,
+        )
+    return m
+
+
+def no_window_horizon(duration: NDArray[np.float64], service: NDArray[np.float64]) -> float:
+    """The depot's due date given to an instance without windows (VRPLIB ``TYPE : CVRP``).
+
+    Every node gets the window ``[0, H]`` with ``H = ceil(sum(service) + N * max(duration)) +
+    1`` for ``N`` nodes: a route travels at most ``N`` arcs and serves each customer at most
+    once, and nobody waits, so no route, however bad, can end after ``H``. The horizon is finite
+    (the search and the checker compare times with it) and never binds.
+    """
+    return float(math.ceil(float(service.sum()) + len(service) * float(duration.max()))) + 1.0
+
+
 # --- assemble ------------------------------------------------------------------------------
 
 
@@ -299,10 +516,11 @@ def _assemble(tok: _Tokens, head: _Header, depot: int, path: Path) -> Parsed:
     def lines_of(s: str) -> list[int | None]:
         return [by_id[s][node].line for node in order]
 
+    has = set(by_id)
     lines_map: dict[str, list[int | None]] = {
-        "coord": lines_of("NODE_COORD_SECTION"),
+        "coord": lines_of("NODE_COORD_SECTION") if "NODE_COORD_SECTION" in has else [None] * dim,
         "demand": lines_of("DEMAND_SECTION"),
-        "window": lines_of("TIME_WINDOW_SECTION"),
+        "window": lines_of("TIME_WINDOW_SECTION") if not head.windowless else [None] * dim,
     }
     fields_map = {
         "coord": "NODE_COORD_SECTION",
@@ -324,19 +542,33 @@ def _assemble(tok: _Tokens, head: _Header, depot: int, path: Path) -> Parsed:
         service = [0.0] * dim
         lines_map["service"] = [None] * dim
     name = tok.specs.get("NAME")
-    xs, ys = column("NODE_COORD_SECTION", 0), column("NODE_COORD_SECTION", 1)
+    coords = None
+    if "NODE_COORD_SECTION" in has:
+        coords = list(zip(column("NODE_COORD_SECTION", 0), column("NODE_COORD_SECTION", 1),
+                          strict=True))  # fmt: skip
+    distance = None
+    if head.weight_format is not None:
+        idx = np.asarray(order) - 1
+        distance = _edge_weights(tok, head, path)[np.ix_(idx, idx)]
+    windowless = head.windowless
     return Parsed(
         name=name.value if name is not None and name.value else path.stem,
-        coords=list(zip(xs, ys, strict=True)),
+        coords=coords,
         demand=column("DEMAND_SECTION", 0),
-        ready=column("TIME_WINDOW_SECTION", 0),
-        due=column("TIME_WINDOW_SECTION", 1),
+        # Placeholders without windows: read_instance sets the horizon (no_window_horizon).
+        ready=[0.0] * dim if windowless else column("TIME_WINDOW_SECTION", 0),
+        due=[0.0] * dim if windowless else column("TIME_WINDOW_SECTION", 1),
         service=service,
         capacity=head.capacity,
         num_vehicles=vehicles,
         labels=[f"node {node}" for node in order],
         lines=lines_map,
         fields=fields_map,
+        distance=distance,
+        windowless=windowless,
+        # CVRPLIB's CVRP sets (X and others) round to the nearest integer; the VRPTW sets
+        # (Solomon, Gehring-Homberger) use DIMACS's truncation to one decimal.
+        convention="round" if _problem_type(tok, path) == "CVRP" else "dimacs",
     )
 
 
@@ -361,8 +593,12 @@ def write_instance(path: str | Path, instance: Instance) -> None:
     """Write an instance as a VRPLIB CVRPTW file that :func:`hqts.io.read_instance` reads back.
 
     A single ``SERVICE_TIME`` line is written when every customer has the same service time,
-    otherwise a ``SERVICE_TIME_SECTION``. The distance convention is not part of the format:
-    read the file back with the same ``rounding``.
+    otherwise a ``SERVICE_TIME_SECTION``. Distances computed from coordinates are written as
+    ``EUC_2D`` coordinates; the convention is not part of the format, so read the file back
+    with the same ``rounding``. Any other distance matrix (an instance without coordinates,
+    or with a matrix of its own) is written as ``EDGE_WEIGHT_TYPE : EXPLICIT``,
+    ``EDGE_WEIGHT_FORMAT : FULL_MATRIX``, every number as Python prints it (no digit lost),
+    with the coordinates beside it when there are any.
 
     Parameters
     ----------
@@ -373,9 +609,17 @@ def write_instance(path: str | Path, instance: Instance) -> None:
 
     Raises
     ------
+    ValueError
+        When travel time differs from distance: VRPLIB has one matrix, which is both
+        (write the problem as VROOM JSON, :func:`hqts.io.vroom.write_vroom`, instead).
     OSError
         When the file cannot be written; a previous file is then left as it was.
     """
+    if not instance.timed_by_distance and not np.array_equal(instance.duration, instance.distance):
+        raise ValueError(
+            f"{instance.name}: travel time differs from distance, and a VRPLIB file holds one "
+            "matrix; write it as VROOM JSON instead"
+        )
     data: dict[str, object] = {
         "NAME": instance.name,
         "TYPE": "CVRPTW",
@@ -387,10 +631,7 @@ def write_instance(path: str | Path, instance: Instance) -> None:
     uniform = instance.service[0] == 0 and bool(np.all(customer_service == customer_service[0]))
     if uniform:
         data["SERVICE_TIME"] = _plain(customer_service[0])
-    if instance.coords is None:
-        raise ValueError(f"{instance.name}: no coordinates to write as EUC_2D")
-    data["EDGE_WEIGHT_TYPE"] = "EUC_2D"
-    data["NODE_COORD_SECTION"] = [[_plain(x), _plain(y)] for x, y in instance.coords]
+    data.update(_edge_data(instance))
     data["DEMAND_SECTION"] = [_plain(q) for q in instance.demand]
     data["TIME_WINDOW_SECTION"] = [
         [_plain(a), _plain(b)] for a, b in zip(instance.ready, instance.due, strict=True)
@@ -401,3 +642,27 @@ def write_instance(path: str | Path, instance: Instance) -> None:
     # Through a temporary file beside ``path``: a failed write keeps the previous file.
     with atomic_path(path) as tmp:
         vrplib.write_instance(str(tmp), data)  # type: ignore[arg-type]
+
+
+def _edge_data(instance: Instance) -> dict[str, object]:
+    """``EDGE_WEIGHT_*`` fields, the matrix and the coordinates, in the order VRPLIB wants.
+
+    The coordinates stand for the distances only when they give back exactly the instance's
+    matrix under its rounding; otherwise the matrix is written out.
+    """
+    coords = instance.coords
+    out: dict[str, object] = {}
+    derived = coords is not None and (
+        instance.rounding in ROUNDINGS
+        and np.array_equal(instance.distance, distance_matrix(coords, instance.rounding))
+    )
+    if derived:
+        out["EDGE_WEIGHT_TYPE"] = "EUC_2D"
+    else:
+        out["EDGE_WEIGHT_TYPE"] = "EXPLICIT"
+        out["EDGE_WEIGHT_FORMAT"] = "FULL_MATRIX"
+    if coords is not None:
+        out["NODE_COORD_SECTION"] = [[_plain(x), _plain(y)] for x, y in coords]
+    if not derived:
+        out["EDGE_WEIGHT_SECTION"] = [[_plain(v) for v in row] for row in instance.distance]
+    return out

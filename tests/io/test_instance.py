@@ -315,7 +315,7 @@ BAD_FILES: dict[str, tuple[int | None, str | None, str]] = {
     "vrplib_duplicate_keyword.vrp": (6, "CAPACITY", "appears twice (first on line 5)"),
     "vrplib_duplicate_node_id.vrp": (19, "DEMAND_SECTION", "node 3 appears twice"),
     "vrplib_empty_depot_section.vrp": (29, "DEPOT_SECTION", "lists no depot"),
-    "vrplib_explicit_edge_weights.vrp": (7, "EDGE_WEIGHT_TYPE", "only EUC_2D"),
+    "vrplib_explicit_without_format.vrp": (7, "EDGE_WEIGHT_FORMAT", "needs an EDGE_WEIGHT_FORMAT"),
     "vrplib_missing_capacity.vrp": (None, "CAPACITY", "missing CAPACITY"),
     "vrplib_missing_demand_section.vrp": (None, "DEMAND_SECTION", "missing DEMAND_SECTION"),
     "vrplib_missing_depot_section.vrp": (None, "DEPOT_SECTION", "missing DEPOT_SECTION"),
@@ -381,7 +381,7 @@ def test_bad_file_on_both_roundings_and_str(tmp_path: Path) -> None:
         read_instance(BAD_DIR / "vrplib_unknown_type.vrp", rounding="exact")
     assert str(info.value) == (
         f"{BAD_DIR / 'vrplib_unknown_type.vrp'}:2: TYPE: unknown TYPE 'TSP'; "
-        "expected CVRPTW or VRPTW"
+        "expected CVRPTW, VRPTW, CVRP"
     )
 
 
