@@ -1,0 +1,303 @@
+"""VROOM JSON problems in, VROOM-layout answers out: the CVRPTW subset and its refusals."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import hqts
+from hqts.errors import InstanceError, SolutionFileError
+from hqts.evaluation import evaluate_route
+from hqts.io import read_instance
+from hqts.io.vroom import (
+    VroomProblem,
+    read_vroom,
+    read_vroom_solution,
+    vroom_problem,
+    vroom_solution,
+    write_vroom,
+)
+
+#: Durations (s) and distances (m) between 5 locations; location 4 is unused, location 2
+#: is the depot. Asymmetric on purpose.
+DURATIONS = [
+    [0, 60, 100, 90, 500],
+    [70, 0, 80, 40, 500],
+    [110, 90, 0, 50, 500],
+    [95, 45, 55, 0, 500],
+    [500, 500, 500, 500, 0],
+]
+DISTANCES = [
+    [0, 900, 1500, 1300, 9000],
+    [1000, 0, 1200, 600, 9000],
+    [1600, 1300, 0, 800, 9000],
+    [1400, 700, 700, 0, 9000],
+    [9000, 9000, 9000, 9000, 0],
+]
+
+
+def problem() -> dict[str, Any]:
+    """Three jobs with ids 17, 4, 9 at locations 0, 1, 3; two vehicles at location 2.
+
+    A fresh copy each time: the tests change it in place.
+    """
+    return copy.deepcopy({
+        "vehicles": [
+            {"id": 7, "start_index": 2, "end_index": 2, "capacity": [10], "time_window": [0, 3600]},
+            {"id": 8, "start_index": 2, "end_index": 2, "capacity": [10], "time_window": [0, 3600]},
+        ],
+        "jobs": [
+            {"id": 17, "location_index": 0, "service": 30, "delivery": [4],
+             "time_windows": [[0, 1000]]},
+            {"id": 4, "location_index": 1, "service": 20, "amount": [3], "priority": 5},
+            {"id": 9, "location_index": 3, "service": 10, "delivery": [2],
+             "time_windows": [[100, 5000]], "description": "back door"},
+        ],
+        "matrices": {"car": {"durations": DURATIONS, "distances": DISTANCES}},
+    })  # fmt: skip
+
+
+def write(tmp_path: Path, doc: object, name: str = "p.json") -> Path:
+    path = tmp_path / name
+    path.write_text(json.dumps(doc, indent=1))
+    return path
+
+
+def test_reads_the_subset(tmp_path: Path) -> None:
+    pr = read_vroom(write(tmp_path, problem()))
+    inst = pr.instance
+    assert pr.job_ids == (17, 4, 9) and pr.vehicle_ids == (7, 8)
+    assert pr.location_index == (2, 0, 1, 3)
+    idx = [2, 0, 1, 3]
+    np.testing.assert_array_equal(inst.duration, np.asarray(DURATIONS)[np.ix_(idx, idx)])
+    np.testing.assert_array_equal(inst.distance, np.asarray(DISTANCES)[np.ix_(idx, idx)])
+    assert not inst.timed_by_distance
+    assert inst.objective == "distance"  # distances are given
+    np.testing.assert_array_equal(inst.demand, [0, 4, 3, 2])
+    np.testing.assert_array_equal(inst.service, [0, 30, 20, 10])
+    np.testing.assert_array_equal(inst.ready, [0, 0, 0, 100])
+    np.testing.assert_array_equal(inst.due, [3600, 1000, 3600, 3600])  # cut to the horizon
+    assert inst.capacity == 10 and inst.num_vehicles == 2
+    assert inst.coords is None and not inst.has_coordinates
+
+
+def test_read_instance_tells_json_by_content(tmp_path: Path) -> None:
+    inst = read_instance(write(tmp_path, problem(), name="problem.vrp"))
+    assert inst.num_customers == 3 and inst.objective == "distance"
+
+
+def test_objective_rules(tmp_path: Path) -> None:
+    only_durations = problem()
+    del only_durations["matrices"]["car"]["distances"]
+    pr = read_vroom(write(tmp_path, only_durations))
+    assert pr.instance.objective == "duration" and not pr.has_distances
+    costs = problem()
+    costs["matrices"]["car"]["costs"] = DURATIONS
+    assert read_vroom(write(tmp_path, costs)).instance.objective == "duration"
+    per_hour = problem()
+    for v in per_hour["vehicles"]:
+        v["costs"] = {"per_hour": 3600}
+    assert read_vroom(write(tmp_path, per_hour)).instance.objective == "duration"
+    per_km = problem()
+    for v in per_km["vehicles"]:
+        v["costs"] = {"per_hour": 0, "per_km": 1000}
+    assert read_vroom(write(tmp_path, per_km)).instance.objective == "distance"
+    legacy = {k: v for k, v in problem().items() if k != "matrices"}
+    legacy["matrix"] = DURATIONS
+    inst = read_vroom(write(tmp_path, legacy)).instance
+    assert inst.objective == "duration" and inst.timed_by_distance
+
+
+def test_coordinates_are_kept_for_plots(tmp_path: Path) -> None:
+    doc = problem()
+    for v in doc["vehicles"]:
+        v["start"] = v["end"] = [2.35, 48.86]
+    for k, job in enumerate(doc["jobs"]):
+        job["location"] = [2.3 + k / 100, 48.8]
+    inst = read_vroom(write(tmp_path, doc)).instance
+    assert inst.has_coordinates and tuple(inst.coords[0]) == (2.35, 48.86)
+
+
+def test_no_capacity_and_no_window(tmp_path: Path) -> None:
+    doc = problem()
+    for v in doc["vehicles"]:
+        del v["capacity"], v["time_window"]
+    for job in doc["jobs"]:
+        job.pop("delivery", None), job.pop("amount", None)
+    inst = read_vroom(write(tmp_path, doc)).instance
+    assert not inst.demand.any()
+    assert inst.due[0] >= 5000 + 60 + 4 * 110  # beyond every window and any route
+    assert inst.due[3] == 5000
+
+
+def test_round_trip_of_a_generated_instance(tmp_path: Path, demo: hqts.Instance) -> None:
+    path = tmp_path / "demo.json"
+    write_vroom(path, demo)
+    pr = read_vroom(path)
+    for name in ("demand", "ready", "due", "service", "distance", "duration"):
+        np.testing.assert_array_equal(getattr(pr.instance, name), getattr(demo, name), name)
+    assert pr.instance.objective == "distance" and pr.instance.rounding == "dimacs"
+    assert vroom_problem(demo)["vehicles"][0]["time_window"] == [0, demo.due[0]]
+
+
+# --------------------------------------------------------------------------- the answer
+
+
+def test_answer_layout_follows_the_checker(tmp_path: Path) -> None:
+    pr = read_vroom(write(tmp_path, problem()))
+    routes = [(3, 2), (1,)]
+    doc = vroom_solution(pr, routes)
+    assert doc["code"] == 0 and doc["unassigned"] == [] and doc["feasible"]
+    assert doc["summary"]["routes"] == 2 and doc["summary"]["unassigned"] == 0
+    first = doc["routes"][0]
+    assert first["vehicle"] == 7
+    assert [s["type"] for s in first["steps"]] == ["start", "job", "job", "end"]
+    assert [s.get("id") for s in first["steps"]] == [None, 9, 4, None]
+    assert [s["location_index"] for s in first["steps"]] == [2, 3, 1, 2]
+    rep = evaluate_route(pr.instance, routes[0])
+    for step, stop in zip(first["steps"][1:], rep.stops, strict=True):
+        assert step["arrival"] == pytest.approx(stop.arrival)
+    assert first["steps"][1]["waiting_time"] == pytest.approx(rep.stops[0].wait)
+    # Cumulative travel time and distance: 2 -> 3 -> 1 -> 2 in the file's matrices.
+    assert [s["duration"] for s in first["steps"]] == [0, 50, 95, 175]
+    assert [s["distance"] for s in first["steps"]] == [0, 800, 1500, 2700]
+    assert [s["load"] for s in first["steps"]] == [[5], [3], [0], [0]]
+    assert first["cost"] == 2700 and first["delivery"] == [5] and first["service"] == 30
+    assert doc["summary"]["cost"] == 2700 + 1500 + 1600
+    assert doc["summary"]["duration"] == 175 + 100 + 110
+
+
+def test_answer_round_trip_and_unassigned(tmp_path: Path) -> None:
+    pr = read_vroom(write(tmp_path, problem()))
+    answer = write(tmp_path, vroom_solution(pr, [(3,), (1,)], feasible=False), "a.json")
+    doc = json.loads(answer.read_text())
+    assert doc["unassigned"] == [{"id": 4, "type": "job", "location_index": 1}]
+    assert not doc["feasible"]
+    sol = read_vroom_solution(answer, pr)
+    assert sol.routes == ((3,), (1,))
+    assert 2 in hqts.check_solution(pr.instance, sol.routes).missing
+
+
+def test_answer_with_legacy_job_key_and_unknown_id(tmp_path: Path) -> None:
+    pr = read_vroom(write(tmp_path, problem()))
+    answer = {"routes": [{"steps": [{"type": "start"}, {"type": "job", "job": 4},
+                                    {"type": "job", "id": 99}, {"type": "end"}]}]}  # fmt: skip
+    with pytest.raises(SolutionFileError) as info:
+        read_vroom_solution(write(tmp_path, answer, "a.json"), pr)
+    assert info.value.field == "routes[0].steps[2].id" and "99" in info.value.message
+
+
+def test_instance_of_any_layout_has_vroom_names(demo: hqts.Instance) -> None:
+    pr = VroomProblem.from_instance(demo)
+    doc = vroom_solution(pr, [(1, 2)])
+    assert [s.get("id") for s in doc["routes"][0]["steps"]] == [None, 1, 2, None]
+
+
+# --------------------------------------------------------------------------- refusals
+
+
+def _set(doc: dict[str, Any], dotted: str, value: object) -> None:
+    """Set ``a.b[2].c`` in ``doc``; a value of ``...`` deletes the key."""
+    parts = dotted.replace("]", "").replace("[", ".").split(".")
+    node: Any = doc
+    for key in parts[:-1]:
+        node = node[int(key)] if key.isdigit() else node[key]
+    last = parts[-1]
+    if value is ...:
+        del node[last]
+    elif last.isdigit():
+        node[int(last)] = value
+    else:
+        node[last] = value
+
+
+#: change (path, value; ``...`` deletes), expected field, phrase.
+REFUSED: dict[str, tuple[list[tuple[str, object]], str, str]] = {
+    "shipments": ([("shipments", [{"amount": [1]}])], "shipments", "not supported"),
+    "capacity": ([("vehicles[1].capacity", [12])], "vehicles[1].capacity",
+                 "vehicles with different capacities are not supported"),
+    "two_windows": ([("jobs[1].time_windows", [[0, 10], [20, 30]])], "jobs[1].time_windows",
+                    "more than one window"),
+    "two_dimensions": ([("jobs[0].delivery", [1, 2])], "jobs[0].delivery",
+                       "multi-dimensional amounts (2 entries)"),
+    "skills": ([("jobs[2].skills", [1])], "jobs[2].skills", "not supported"),
+    "breaks": ([("vehicles[0].breaks", [])], "vehicles[0].breaks", "not supported"),
+    "pickup": ([("jobs[0].pickup", [1])], "jobs[0].pickup", "not supported"),
+    "open_route": ([("vehicles[0].end_index", ...)], "vehicles[0].end_index", "open routes"),
+    "start_end": ([("vehicles[0].end_index", 1)], "vehicles[0].end_index",
+                  "different start and end depots"),
+    "depots": ([("vehicles[1].start_index", 1), ("vehicles[1].end_index", 1)],
+               "vehicles[1].start_index", "vehicles at different depots"),
+    "vehicle_window": ([("vehicles[1].time_window", [0, 100])], "vehicles[1].time_window",
+                       "different time windows"),
+    "index_range": ([("jobs[2].location_index", 5)], "jobs[2].location_index",
+                    "5 is outside the matrices (rows 0..4)"),
+    "duplicate_job": ([("jobs[2].id", 17)], "jobs[2].id", "duplicate job id 17 (first at jobs[0])"),
+    "no_durations": ([("matrices.car.durations", ...)], "matrices.car.durations",
+                     "missing (distances given)"),
+    "per_km_without_distances": ([("matrices.car.distances", ...),
+                                  ("vehicles[0].costs", {"per_hour": 0, "per_km": 1}),
+                                  ("vehicles[1].costs", {"per_hour": 0, "per_km": 1})],
+                                 "matrices.car.distances", "needs distances"),
+    "sizes": ([("matrices.car.distances", [r[:4] for r in DISTANCES[:4]])],
+              "matrices.car.distances", "is 4 x 4 but durations is 5 x 5"),
+    "non_square": ([("matrices.car.durations[3]", [95, 45, 55])], "matrices.car.durations[3]",
+                   "row 3 has 3 entries"),
+    "negative": ([("matrices.car.durations[1][3]", -40)], "matrices.car.durations[1][3]",
+                 "-40 is negative"),
+    "nan": ([("matrices.car.distances[0][1]", float("nan"))], "matrices.car.distances[0][1]",
+            "nan is not a finite number"),
+    "inf": ([("matrices.car.durations[3][0]", float("inf"))], "matrices.car.durations[3][0]",
+            "inf is not a finite number"),
+    "diagonal": ([("matrices.car.durations[1][1]", 5)], "matrices.car.durations[1][1]",
+                 "travel from a location to itself must be 0"),
+    "outside_horizon": ([("jobs[0].time_windows", [[4000, 5000]])],
+                        "jobs[0].time_windows[0]",
+                        "[4000, 5000] is outside the vehicles' time_window [0, 3600]"),
+    "window_order": ([("jobs[0].time_windows", [[50, 10]])], "jobs[0].time_windows[0]",
+                     "starts at 50 after it ends at 10"),
+    "unreachable": ([("jobs[0].time_windows", [[0, 50]])], "jobs[0]",
+                    "job 17 cannot be served even on a route of its own"),
+    "costs_matrix": ([("matrices.car.costs", [[2 * v for v in r] for r in DURATIONS])],
+                     "matrices.car.costs", "costs that differ"),
+    "fixed_cost": ([("vehicles[0].costs", {"fixed": 100}), ("vehicles[1].costs", {"fixed": 100})],
+                   "vehicles[0].costs.fixed", "fixed cost"),
+    "profile": ([("vehicles[0].profile", "bike"), ("vehicles[1].profile", "bike")], "matrices",
+                "no matrices for the vehicles' profile 'bike'"),
+    "no_matrices": ([("matrices", ...)], "matrices", "no routing engine"),
+    "id_type": ([("jobs[1].id", "a")], "jobs[1].id", '"a" is not an integer'),
+    "time_and_distance_cost": ([("vehicles[0].costs", {"per_km": 1}),
+                                ("vehicles[1].costs", {"per_km": 1})], "vehicles[0].costs",
+                               "both time and distance"),
+    "unknown_top": ([("options", {"g": True})], "options", "not supported"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", sorted(REFUSED))
+def test_refused_with_the_json_path(tmp_path: Path, case: str) -> None:
+    changes, field, phrase = REFUSED[case]
+    doc = problem()
+    for where, value in changes:
+        _set(doc, where, value)
+    path = write(tmp_path, doc)
+    with pytest.raises(InstanceError) as info:
+        read_vroom(path)
+    assert info.value.field == field
+    assert phrase in info.value.message
+    assert str(info.value) == f"{path}: {field}: {info.value.message}"
+
+
+def test_json_syntax_error_names_the_line(tmp_path: Path) -> None:
+    path = tmp_path / "bad.json"
+    path.write_text('{\n  "jobs": [\n    {"id": 1,}\n  ]\n}\n')
+    with pytest.raises(InstanceError, match="not valid JSON") as info:
+        read_vroom(path)
+    assert info.value.line == 3
+    with pytest.raises(InstanceError) as info:
+        read_instance(path)
+    assert info.value.line == 3
