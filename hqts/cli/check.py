@@ -15,8 +15,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="check a .sol file against an instance (exit 0 feasible, 1 not, 2 bad input)",
         description="Recompute every route of a solution: schedule, load, lateness, overload.",
     )
-    p.add_argument("instance", help="instance file")
-    p.add_argument("solution", help="VRPLIB .sol file")
+    p.add_argument("instance", help="instance file (VRPLIB, Solomon .txt or VROOM JSON problem)")
+    p.add_argument("solution", help="VRPLIB .sol file, or an answer in VROOM's JSON layout")
     p.add_argument("--summary", action="store_true", help="one line per route, no schedules")
     p.add_argument(
         "--route",
@@ -33,13 +33,19 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     from hqts.evaluation import check_solution, round_cost
-    from hqts.io import read_instance, read_solution
+    from hqts.io import read_solution
+    from hqts.io.vroom import is_json, load_problem, read_vroom_solution
 
     out = Console(highlight=False)
-    instance = read_instance(args.instance, rounding=args.rounding)
+    problem = load_problem(args.instance, rounding=args.rounding)
+    instance = problem.instance
     # With the instance, a number that is no customer (999, 0, -3) is a malformed file:
     # exit 2 naming the line, as --initial does, rather than a verdict on the other routes.
-    sol = read_solution(args.solution, instance)
+    # A VROOM answer names jobs by id (a VRPLIB or Solomon instance's job c is customer c).
+    if is_json(args.solution):
+        sol = read_vroom_solution(args.solution, problem)
+    else:
+        sol = read_solution(args.solution, instance)
     report = check_solution(instance, sol.routes)
     cap = instance.capacity
     # Routes are named by their "Route #K" label (their position when unlabelled), as in
@@ -73,7 +79,8 @@ def run(args: argparse.Namespace) -> int:
         for col in ("stop", "ready", "due", "arrival", "wait", "start", "late", "load"):
             table.add_column(col, justify="right")
         for s in rep.stops:
-            name = str(s.customer) if s.customer else "depot"
+            # By job id: a VROOM problem's own names (customer c elsewhere).
+            name = str(problem.job_ids[s.customer - 1]) if s.customer else "depot"
             table.add_row(
                 name, f"{instance.ready[s.customer]:g}", f"{instance.due[s.customer]:g}",
                 f"{s.arrival:.1f}", f"{s.wait:.1f}", f"{s.start:.1f}",

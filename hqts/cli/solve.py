@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -97,7 +98,17 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
     p.add_argument("--sol", metavar="FILE", help="write the best solution as a VRPLIB .sol")
-    p.add_argument("--plot", metavar="FILE.png", help="write a PNG of the routes")
+    p.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        help="write a PNG of the routes (skipped, with a message, without coordinates)",
+    )
+    p.add_argument(
+        "--vroom-json",
+        metavar="FILE",
+        help="write the best solution in VROOM's output layout (steps with arrival, waiting, "
+        "load; a VROOM problem's job and vehicle ids)",
+    )
     p.add_argument(
         "--html",
         metavar="FILE.html",
@@ -177,18 +188,21 @@ def _run(args: argparse.Namespace) -> int:
     started = getattr(args, "started_at", None) or time.perf_counter()
     from rich.console import Console
 
-    from hqts.io import read_instance
+    from hqts.io.vroom import load_problem
     from hqts.solver import solve
 
     console = Console(stderr=True)
     path = args.instance or str(demo_path())
     outputs = _plan_outputs(args, path)
     started += _warm_up(console)
-    instance = read_instance(path, rounding=args.rounding)
+    # VRPLIB, Solomon or a VROOM JSON problem, told by content; a VROOM problem keeps its
+    # job and vehicle ids for --vroom-json.
+    problem = load_problem(path, rounding=args.rounding)
+    instance = problem.instance
     bks = find_bks(path, args.bks)
     stop = _stop(args, started)
     router = _make_router(args, None)
-    initial = _warm_start(args.initial, instance, console) if args.initial else None
+    initial = _warm_start(args.initial, problem, console) if args.initial else None
     live, callback = _live_line(args, console, instance, bks)
     try:
         result = solve(
@@ -201,7 +215,7 @@ def _run(args: argparse.Namespace) -> int:
     distance = round_cost(instance, result.distance)
     gap = gap_pct(distance, bks) if result.feasible else None
     _print_summary(result, instance.name, distance, gap, bks)
-    writers = _writers(args, path, instance, router, result, distance, gap, bks)
+    writers = _writers(args, path, problem, router, result, distance, gap, bks)
     if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
         return 2
     return 0 if result.feasible else 1
@@ -211,7 +225,13 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
     """Check every output before the run, so that a long solve is never lost to a typo in
     a path (or to two options naming the same file)."""
     outputs = plan_outputs(
-        [("--json", args.json), ("--sol", args.sol), ("--plot", args.plot), ("--html", args.html)],
+        [
+            ("--json", args.json),
+            ("--sol", args.sol),
+            ("--plot", args.plot),
+            ("--html", args.html),
+            ("--vroom-json", args.vroom_json),
+        ],  # fmt: skip
         inputs=[path],
     )
     if "--plot" in outputs:
@@ -241,9 +261,16 @@ def _warm_up(console: Any) -> float:
     return compile_s
 
 
-def _warm_start(path: str, instance: Any, console: Any) -> Routes:
-    """The routes of ``--initial``, saying whether they are feasible (and why not)."""
-    sol = read_solution(path, instance)
+def _warm_start(path: str, problem: Any, console: Any) -> Routes:
+    """The routes of ``--initial`` (a ``.sol`` or a VROOM answer), saying whether they are
+    feasible (and why not)."""
+    from hqts.io.vroom import is_json, read_vroom_solution
+
+    instance = problem.instance
+    if is_json(path):
+        sol = read_vroom_solution(path, problem)
+    else:
+        sol = read_solution(path, instance)
     report = check_solution(instance, sol.routes)
     if report.feasible:
         console.print(
@@ -305,7 +332,7 @@ def _print_summary(
 def _writers(
     args: argparse.Namespace,
     path: str,
-    instance: Any,
+    problem: Any,
     router: Any,
     result: Any,
     distance: float,
@@ -315,6 +342,7 @@ def _writers(
     """One writer per output option; each writes its file atomically."""
     from hqts.routing.cqm_router import sampler_report
 
+    instance = problem.instance
     extra: dict[str, object] = {
         "rounding": instance.rounding,
         "source": str(path),
@@ -326,6 +354,9 @@ def _writers(
     from hqts.evaluation import schedules
 
     extra["schedules"] = schedules(instance, result.routes)
+    if problem.job_ids != tuple(range(1, instance.num_customers + 1)):
+        # A VROOM problem: the routes again, by job id (``routes`` are customer numbers).
+        extra["job_routes"] = [[problem.job_ids[c - 1] for c in r] for r in result.routes]
     doc = result_to_dict(result, bks, gap, extra)
 
     def write_sol(target: Path) -> None:
@@ -339,8 +370,21 @@ def _writers(
 
         write_solve_html(target, doc, instance)
 
+    def write_vroom(target: Path) -> None:
+        from hqts.io.vroom import vroom_solution
+
+        answer = vroom_solution(problem, result.routes, result.feasible)
+        answer["summary"]["computing_times"] = {"solving": round(1000 * result.runtime_s)}
+        write_json(target, answer)
+
     def write_plot(target: Path) -> None:
         from hqts.plot import plot_routes
+
+        if not instance.has_coordinates:
+            # Not a failure: the other outputs are written and the exit code is the verdict's.
+            print(f"hqts: {target}: --plot: skipped: {instance.name} has no coordinates "
+                  "(only matrices), so there is no map to draw", file=sys.stderr)  # fmt: skip
+            return
 
         title = f"{instance.name}: distance {distance}, {result.num_routes} routes"
         if gap is not None and bks:
@@ -349,4 +393,5 @@ def _writers(
             title += " (INFEASIBLE)"
         plot_routes(instance, result.routes, target, title)
 
-    return {"--sol": write_sol, "--json": write_doc, "--plot": write_plot, "--html": write_html}
+    return {"--sol": write_sol, "--json": write_doc, "--plot": write_plot, "--html": write_html,
+            "--vroom-json": write_vroom}  # fmt: skip

@@ -36,9 +36,10 @@ MAX_LABELLED = 60
 
 
 def has_coordinates(instance: Instance) -> bool:
-    """The instance places its nodes somewhere (a TSPTW matrix instance has all zeros)."""
-    coords = np.asarray(instance.coords, dtype=float)
-    return coords.size > 0 and bool(np.ptp(coords, axis=0).max() > 0)
+    """The instance places its nodes somewhere: not a matrix-only instance (``coords`` None,
+    VRPLIB EXPLICIT or VROOM JSON) nor a TSPTW one (all zeros); see
+    :attr:`hqts.instance.Instance.has_coordinates`."""
+    return instance.has_coordinates
 
 
 def stop_name(node: int) -> str:

@@ -1,0 +1,240 @@
+"""``hqts solve`` and ``hqts check`` on a user's own data: VRPLIB matrices and VROOM JSON.
+
+Issue 15's bad-input list, each as the user sees it: one line on stderr, ``file[:line]:
+field: what is wrong``, and exit code 2.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hqts.cli import main
+from hqts.evaluation import evaluate_route
+from hqts.io import read_instance, write_instance
+from hqts.io.vroom import read_vroom
+from tests.io.test_vroom import problem
+from tests.io.test_vrplib_explicit import ASYMMETRIC, HEAD, TAIL
+
+SOLVE = ["solve", "--iterations", "200", "--seed", "1", "--quiet"]
+
+
+def _one_line(capsys: pytest.CaptureFixture[str]) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    return err[0]
+
+
+def _vrplib(tmp_path: Path, rows: list[list[object]], tail: str = TAIL) -> Path:
+    body = "".join(" ".join(str(v) for v in row) + "\n" for row in rows)
+    path = tmp_path / "m.vrp"
+    path.write_text(HEAD.format(fmt="FULL_MATRIX") + body + tail)
+    return path
+
+
+def _json(tmp_path: Path, doc: object) -> Path:
+    path = tmp_path / "problem.json"
+    path.write_text(json.dumps(doc, indent=1))
+    return path
+
+
+# --------------------------------------------------------------------------- bad input
+
+_ROWS = ASYMMETRIC.tolist()
+
+#: VRPLIB matrices: rows, expected "file:line: field: phrase" parts.
+VRPLIB_BAD = {
+    "non_square": ([_ROWS[0], _ROWS[1][:3], *_ROWS[2:]], 11, "row 2 has 3 numbers, not 4"),
+    "size_vs_dimension": (_ROWS[:3], 9, "has 3 rows of 4"),
+    "negative": ([_ROWS[0], [4, 0, -2, 6], *_ROWS[2:]], 11, "travel costs must be >= 0"),
+    "nan": ([_ROWS[0], _ROWS[1], ["nan", 2.5, 0, 1], _ROWS[3]], 12, "'nan' is not a number"),
+    "inf": ([_ROWS[0], _ROWS[1], _ROWS[2], [8, "inf", 1.5, 0]], 13, "'inf' is not a number"),
+    "diagonal": ([_ROWS[0], _ROWS[1], [5, 2.5, 7, 1], _ROWS[3]], 12, "the diagonal must be 0"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(VRPLIB_BAD))
+def test_bad_vrplib_matrix_one_line_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str
+) -> None:
+    rows, line, phrase = VRPLIB_BAD[case]
+    path = _vrplib(tmp_path, rows)
+    assert main([*SOLVE, str(path)]) == 2
+    err = _one_line(capsys)
+    assert err.startswith(f"hqts: {path}:{line}: EDGE_WEIGHT_SECTION: ") and phrase in err
+
+
+def test_vrplib_window_outside_horizon_one_line_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = _vrplib(tmp_path, _ROWS, TAIL.replace("3 0 500", "3 0 1200"))
+    assert main([*SOLVE, str(path)]) == 2
+    err = _one_line(capsys)
+    assert err.startswith(f"hqts: {path}:22: TIME_WINDOW_SECTION: ")
+    assert "outside the depot's horizon [0, 1000]" in err
+
+
+#: VROOM JSON: (path in the problem, value; ``...`` deletes), field, phrase.
+JSON_BAD: dict[str, tuple[list[tuple[str, object]], str, str]] = {
+    "non_square": ([("matrices.car.durations[3]", [95, 45, 55])], "matrices.car.durations[3]",
+                   "not square"),
+    "size_vs_other_matrix": ([("matrices.car.distances", [r[:4] for r in problem()["matrices"]
+                              ["car"]["distances"][:4]])], "matrices.car.distances",
+                             "is 4 x 4 but durations is 5 x 5"),
+    "negative": ([("matrices.car.distances[1][3]", -1)], "matrices.car.distances[1][3]",
+                 "negative"),
+    "nan": ([("matrices.car.durations[0][1]", float("nan"))], "matrices.car.durations[0][1]",
+            "not a finite number"),
+    "inf": ([("matrices.car.durations[0][1]", float("inf"))], "matrices.car.durations[0][1]",
+            "not a finite number"),
+    "diagonal": ([("matrices.car.distances[3][3]", 9)], "matrices.car.distances[3][3]",
+                 "itself must be 0"),
+    "missing_durations": ([("matrices.car.durations", ...)], "matrices.car.durations",
+                          "missing (distances given)"),
+    "missing_distances": ([("matrices.car.distances", ...),
+                           ("vehicles[0].costs", {"per_hour": 0, "per_km": 1}),
+                           ("vehicles[1].costs", {"per_hour": 0, "per_km": 1})],
+                          "matrices.car.distances", "needs distances"),
+    "outside_horizon": ([("jobs[2].time_windows", [[3700, 4000]])], "jobs[2].time_windows[0]",
+                        "outside the vehicles' time_window"),
+    "location_index": ([("jobs[1].location_index", 9)], "jobs[1].location_index",
+                       "9 is outside the matrices"),
+    "duplicate_job": ([("jobs[1].id", 9)], "jobs[2].id", "duplicate job id 9 (first at jobs[1])"),
+    "capacity": ([("vehicles[1].capacity", [11])], "vehicles[1].capacity",
+                 "vehicles with different capacities are not supported"),
+    "windows": ([("jobs[0].time_windows", [[0, 10], [20, 300]])], "jobs[0].time_windows",
+                "more than one window"),
+    "shipments": ([("shipments", [{"amount": [1]}])], "shipments", "not supported"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", sorted(JSON_BAD))
+def test_bad_vroom_problem_one_line_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str
+) -> None:
+    from tests.io.test_vroom import _set
+
+    changes, field, phrase = JSON_BAD[case]
+    doc = problem()
+    for where, value in changes:
+        _set(doc, where, value)
+    path = _json(tmp_path, doc)
+    assert main([*SOLVE, str(path)]) == 2
+    err = _one_line(capsys)
+    assert err.startswith(f"hqts: {path}: {field}: ") and phrase in err
+
+
+def test_json_syntax_error_one_line_with_its_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "broken.json"
+    path.write_text('{"jobs": [\n  {"id": 1 "location_index": 0}\n]}\n')
+    assert main([*SOLVE, str(path)]) == 2
+    assert _one_line(capsys).startswith(f"hqts: {path}:2: not valid JSON")
+
+
+def test_python_api_bad_arrays_name_the_field() -> None:
+    from hqts.errors import InstanceError
+    from hqts.instance import Instance
+
+    base = dict(demand=[0, 1, 1, 1], ready=[0] * 4, due=[100] * 4, service=[0, 1, 1, 1],
+                capacity=5, num_vehicles=2)  # fmt: skip
+    with pytest.raises(InstanceError, match="square") as info:
+        Instance.from_arrays(distance=ASYMMETRIC[:3], duration=None, **base)  # type: ignore[arg-type]
+    assert info.value.field == "distance"
+    with pytest.raises(InstanceError, match="4 nodes") as info:
+        Instance.from_arrays(distance=ASYMMETRIC, duration=ASYMMETRIC[:3, :3], **base)  # type: ignore[arg-type]
+    assert info.value.field == "duration"
+
+
+# --------------------------------------------------------------------------- good runs
+
+
+def test_solve_a_vroom_problem_and_check_its_vroom_answer(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    doc = problem()
+    # Wide windows: a sound answer whether the checker times the routes by the durations
+    # (issue 15) or, as before, by the distances.
+    for v in doc["vehicles"]:
+        v["time_window"] = [0, 36000]
+    doc["jobs"][0]["time_windows"] = [[0, 20000]]
+    path = _json(tmp_path, doc)
+    out, js, png = tmp_path / "answer.json", tmp_path / "r.json", tmp_path / "r.png"
+    rc = main([*SOLVE, str(path), "--vroom-json", str(out), "--json", str(js), "--plot", str(png)])
+    assert rc == 0
+    err = capsys.readouterr().err
+    # No coordinates: the plot is skipped with one line, the other files are written.
+    assert "--plot: skipped" in err and "no coordinates" in err and not png.exists()
+    answer = json.loads(out.read_text())
+    assert answer["code"] == 0 and answer["summary"]["unassigned"] == 0
+    jobs = sorted(s["id"] for r in answer["routes"] for s in r["steps"] if s["type"] == "job")
+    assert jobs == [4, 9, 17]
+    doc = json.loads(js.read_text())
+    assert sorted(j for r in doc["job_routes"] for j in r) == [4, 9, 17]
+    # Arrivals are the checker's, on the duration matrix of the file.
+    pr = read_vroom(path)
+    customer = pr.customer_of()
+    for route in answer["routes"]:
+        stops = [customer[s["id"]] for s in route["steps"] if s["type"] == "job"]
+        rep = evaluate_route(pr.instance, stops)
+        assert [s["arrival"] for s in route["steps"][1:]] == pytest.approx(
+            [s.arrival for s in rep.stops]
+        )
+    assert main(["check", str(path), str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "FEASIBLE" in printed and " 17 " in printed  # stops named by job id
+
+
+def test_check_reads_a_vroom_answer_against_a_vrplib_instance(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], demo: object
+) -> None:
+    from hqts.cli.common import demo_path
+
+    out = tmp_path / "answer.json"
+    assert main([*SOLVE, "--vroom-json", str(out)]) == 0
+    assert main(["check", str(demo_path()), str(out), "--summary"]) == 0
+    assert "FEASIBLE" in capsys.readouterr().out
+    answer = json.loads(out.read_text())
+    answer["routes"][0]["steps"].pop(1)  # a job left out
+    out.write_text(json.dumps(answer))
+    assert main(["check", str(demo_path()), str(out), "--summary"]) == 1
+
+
+def test_solve_a_full_matrix_vrplib_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], demo: object
+) -> None:
+    from hqts.cli.common import demo_path
+    from hqts.instance import Instance
+
+    inst = read_instance(demo_path())
+    matrix = Instance(
+        name="demo-matrix", coords=None, demand=inst.demand, ready=inst.ready, due=inst.due,
+        service=inst.service, capacity=inst.capacity, num_vehicles=inst.num_vehicles,
+        distance=inst.distance,
+    )  # fmt: skip
+    path, sol, png = tmp_path / "m.vrp", tmp_path / "m.sol", tmp_path / "m.png"
+    write_instance(path, matrix)
+    assert main([*SOLVE, str(path), "--sol", str(sol), "--plot", str(png)]) == 0
+    assert "--plot: skipped" in capsys.readouterr().err and not png.exists()
+    assert main(["check", str(path), str(sol), "--summary"]) == 0
+    # The same search on the coordinate file gives the same routes.
+    sol2 = tmp_path / "c.sol"
+    assert main([*SOLVE, str(demo_path()), "--sol", str(sol2)]) == 0
+    assert sol.read_text() == sol2.read_text()
+
+
+def test_rounding_auto_picks_round_for_cvrp(tmp_path: Path) -> None:
+    from tests.io.test_vrplib_explicit import CVRP
+
+    path, js = tmp_path / "x.vrp", tmp_path / "x.json"
+    path.write_text(CVRP)
+    assert main([*SOLVE, str(path), "--json", str(js)]) == 0
+    doc = json.loads(js.read_text())
+    assert doc["rounding"] == "round" and float(doc["distance"]).is_integer()
+    assert main([*SOLVE, str(path), "--json", str(js), "--rounding", "dimacs"]) == 0
+    assert json.loads(js.read_text())["rounding"] == "dimacs"
+    assert np.isfinite(doc["distance"])
