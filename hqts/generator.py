@@ -15,6 +15,9 @@ The plan is simulated with *exact* Euclidean distances. DIMACS distances (trunca
 decimal) are never longer, and an early vehicle only waits until a ``ready`` time that is at
 most the planned start, so the plan stays feasible under both roundings.
 
+:func:`generate_road_instance` (``hqts generate --matrix``) makes a road-like instance from
+the same layouts: asymmetric distance and travel-time matrices (see its docstring).
+
 The bundled demo instance ``hqts/data/demo.vrp`` was made with::
 
     hqts generate --customers 40 --kind mixed --windows tight --seed 2024 \\
@@ -260,3 +263,117 @@ def generate_instance(
     logger.info("generated %s: %d customers (%s, %s windows), plan of %d routes, horizon %g",
                 instance.name, n, kind, windows, len(plan), due[0])  # fmt: skip
     return GeneratedInstance(instance, tuple(tuple(r) for r in plan))
+
+
+# --- road-like matrices (hqts generate --matrix) ---------------------------------------------
+
+#: Metres per grid unit: the 100 x 100 grid is a 10 km square.
+METRES_PER_UNIT = 100.0
+#: Range of the per-arc detour factor: road distance over straight-line distance.
+DETOUR = (1.15, 1.6)
+#: Travel speed in m/s: ``SPEED_SHORT`` on short arcs (town streets), rising towards
+#: ``SPEED_SHORT + SPEED_GAIN`` on long ones (main roads), each arc with its own noise.
+SPEED_SHORT = 7.0
+SPEED_GAIN = 9.0
+SPEED_NOISE = 1.5
+#: Seconds of service per time unit of the Solomon-style layouts (10 -> 300 s, 90 -> 2700 s).
+SERVICE_SECONDS = 30
+
+
+def road_matrices(
+    coords: NDArray[np.float64], rng: np.random.Generator
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Road-like ``(distance, duration)``: whole metres and whole seconds, both asymmetric.
+
+    ``distance[i, j]`` is the straight line (:data:`METRES_PER_UNIT` per grid unit) times a
+    detour factor drawn for the arc ``i -> j`` alone, so the way back differs. The speed on
+    an arc grows with its length (``SPEED_SHORT + SPEED_GAIN (1 - exp(-km / 3))``, plus
+    noise drawn per arc): long arcs use faster roads, so travel time is not proportional to
+    distance. Durations are rounded up, distances to the nearest metre; the diagonals are 0.
+    Neither matrix need satisfy the triangle inequality.
+    """
+    straight = distance_matrix(coords, "exact") * METRES_PER_UNIT
+    n1 = len(coords)
+    detour = rng.uniform(DETOUR[0], DETOUR[1], size=(n1, n1))
+    distance = np.rint(straight * detour)
+    speed = SPEED_SHORT + SPEED_GAIN * (1.0 - np.exp(-distance / 3000.0))
+    speed += rng.uniform(-SPEED_NOISE, SPEED_NOISE, size=(n1, n1))
+    duration = np.ceil(distance / speed)
+    np.fill_diagonal(distance, 0.0)
+    np.fill_diagonal(duration, 0.0)
+    return distance, duration
+
+
+def generate_road_instance(
+    num_customers: int,
+    kind: Kind = "mixed",
+    windows: Windows = "tight",
+    capacity: float = 200,
+    *,
+    rng: np.random.Generator,
+    name: str | None = None,
+) -> GeneratedInstance:
+    """A feasible CVRPTW on road-like matrices (:func:`road_matrices`) and its plan.
+
+    The layout, demands and the plan-first construction of the windows are those of
+    :func:`generate_instance`, in seconds (service :data:`SERVICE_SECONDS` per Solomon time
+    unit) and metres. The plan is built and timed on the *durations*; windows, service times
+    and the horizon are whole seconds. Because the matrices need not satisfy the triangle
+    inequality, a customer's due date is widened, if need be, to the direct arrival from
+    the depot, so that it can be served alone (widening never hurts the plan). The objective
+    is distance; the coordinates are kept for plots.
+
+    Parameters
+    ----------
+    num_customers, kind, windows, capacity, rng, name
+        As for :func:`generate_instance`.
+
+    Returns
+    -------
+    GeneratedInstance
+        The instance (distance and duration differ) and its feasible plan.
+    """
+    _check_arguments(num_customers, kind, windows, capacity)
+    n = int(num_customers)
+    coords = np.vstack([np.asarray([DEPOT], dtype=np.float64), _coordinates(n, kind, rng)])
+    max_demand = min(MAX_DEMAND, int(capacity))
+    demand = np.concatenate([[0.0], rng.integers(1, max_demand + 1, size=n).astype(np.float64)])
+    base = SERVICE_CLUSTERED if kind == "clustered" else SERVICE_RANDOM
+    service = np.full(n + 1, float(base * SERVICE_SECONDS))
+    service[0] = 0.0
+    distance, duration = road_matrices(coords, rng)
+    plan = _nearest_neighbour_plan(duration, demand, float(capacity))
+    lengths = [_route_times(r, duration, service, 0.0)[1] for r in plan]
+    horizon = float(math.ceil(HORIZON_FACTOR * max(lengths)))
+    ready, due, latest = _plan_windows(
+        plan, lengths, duration, service, horizon, WIDTH_FRACTION[windows], rng
+    )
+    due[1:] = np.maximum(due[1:], np.ceil(duration[0, 1:]))
+    alone = np.maximum(duration[0], ready) + service + duration[:, 0]
+    due[0] = float(math.ceil(max(horizon, latest, float(due[1:].max()), float(alone[1:].max()))))
+    letter = {"random": "R", "clustered": "C", "mixed": "M"}[kind]
+    instance = Instance.from_arrays(
+        distance=distance, duration=duration, demand=demand, ready=ready, due=due,
+        service=service, capacity=float(capacity),
+        num_vehicles=len(plan) + max(1, math.ceil(0.25 * len(plan))),
+        name=name or f"HQTS-{letter}{n}-road", coords=coords,
+    )  # fmt: skip
+    problem = find_problem(instance)
+    if problem is not None:  # pragma: no cover - would be a bug in the construction above
+        raise RuntimeError(f"generated an infeasible instance: {problem.message}")
+    return GeneratedInstance(instance, tuple(tuple(r) for r in plan))
+
+
+def travel_time_view(instance: Instance) -> Instance:
+    """The instance with its travel-time matrix as *the* matrix (VRPLIB holds only one).
+
+    What ``hqts generate --matrix -o X.vrp`` writes: distance and travel time are both the
+    durations, so the windows and the plan are as in the full problem, and the objective
+    becomes total travel time.
+    """
+    return Instance(
+        name=instance.name, coords=instance.coords, demand=instance.demand,
+        ready=instance.ready, due=instance.due, service=instance.service,
+        capacity=instance.capacity, num_vehicles=instance.num_vehicles, rounding="exact",
+        distance=instance.duration, source=instance.source,
+    )  # fmt: skip

@@ -187,3 +187,123 @@ def test_cli_one_customer_instance_solves(tmp_path: Path) -> None:
     assert main(["solve", str(out), "--iterations", "500", "--quiet", "--sol", str(sol)]) == 0
     assert read_solution(sol).routes == ((1,),)
     assert main(["check", str(out), str(sol), "--summary"]) == 0
+
+
+# --------------------------------------------------------------------------- --matrix
+
+
+def _checker_times_by_duration() -> bool:
+    """Whether hqts.evaluation times routes with the duration matrix (issue 15, a parallel
+    change); until then a plan timed in seconds is judged on metres."""
+    from hqts.instance import Instance
+
+    inst = Instance.from_arrays(
+        distance=[[0, 100], [100, 0]], duration=[[0, 1], [1, 0]], demand=[0, 1], ready=[0, 0],
+        due=[10, 10], service=[0, 0], capacity=1, num_vehicles=1,
+    )  # type: ignore[arg-type]  # fmt: skip
+    return check_solution(inst, [[1]]).feasible
+
+
+def _plain_check(problem: dict, routes: list[list[int]]) -> list[str]:
+    """Re-simulate a plan on a VROOM JSON problem read as plain JSON (no hqts): job ``c`` is
+    customer ``c``; waiting allowed, service starts by the due date, back by the vehicles'
+    window end, within capacity, every job once."""
+    dur = problem["matrices"]["car"]["durations"]
+    jobs = {j["id"]: j for j in problem["jobs"]}
+    vehicle = problem["vehicles"][0]
+    depot, (start, end) = vehicle["start_index"], vehicle["time_window"]
+    bad = []
+    if sorted(c for r in routes for c in r) != sorted(jobs) or len(routes) > len(
+        problem["vehicles"]
+    ):
+        bad.append("not every job once, or too many routes")
+    for k, route in enumerate(routes):
+        t, here, load = start, depot, 0
+        for c in route:
+            job = jobs[c]
+            t += dur[here][job["location_index"]]
+            a, b = job["time_windows"][0]
+            t = max(t, a)
+            if t > b:
+                bad.append(f"route {k}: job {c} starts at {t} > {b}")
+            t += job["service"]
+            load += job["delivery"][0]
+            here = job["location_index"]
+        if t + dur[here][depot] > end:
+            bad.append(f"route {k}: back at {t + dur[here][depot]} > {end}")
+        if load > vehicle["capacity"][0]:
+            bad.append(f"route {k}: load {load}")
+    return bad
+
+
+def test_road_matrices_are_asymmetric_and_not_proportional() -> None:
+    from hqts.generator import generate_road_instance
+
+    inst = generate_road_instance(60, rng=np.random.default_rng(5)).instance
+    dist, dur = inst.distance, inst.duration
+    assert not np.array_equal(dist, dist.T) and not np.array_equal(dur, dur.T)
+    off = ~np.eye(len(dist), dtype=bool)
+    speed = dist[off] / dur[off]
+    assert speed.min() < 9 < 13 < speed.max()  # town streets and main roads
+    assert np.array_equal(dist, np.rint(dist)) and np.array_equal(dur, np.rint(dur))
+    assert inst.has_coordinates and inst.objective == "distance"
+    assert find_problem(inst) is None
+
+
+@pytest.mark.parametrize("n", [50, 200])
+@pytest.mark.parametrize("kind", KINDS)
+def test_road_plan_passes_a_plain_resimulation_of_the_written_json(
+    tmp_path: Path, n: int, kind: str
+) -> None:
+    import json
+
+    out, plan = tmp_path / "g.json", tmp_path / "g.sol"
+    rc = main(["generate", "--matrix", "--customers", str(n), "--kind", kind, "--seed", "4",
+               "-o", str(out), "--plan", str(plan)])  # fmt: skip
+    assert rc == 0
+    routes = [list(r) for r in read_solution(plan).routes]
+    assert _plain_check(json.loads(out.read_text()), routes) == []
+
+
+def test_cli_generate_matrix_vrp_holds_the_travel_times(tmp_path: Path) -> None:
+    from hqts.io.vroom import read_vroom
+
+    js, vrp, sol = tmp_path / "g.json", tmp_path / "g.vrp", tmp_path / "g.sol"
+    args = ["generate", "--matrix", "--customers", "40", "--seed", "9"]
+    assert main([*args, "-o", str(js)]) == 0
+    assert main([*args, "-o", str(vrp), "--plan", str(sol)]) == 0
+    full = read_vroom(js).instance
+    written = read_instance(vrp)
+    assert "EDGE_WEIGHT_TYPE: EXPLICIT" in vrp.read_text()
+    np.testing.assert_array_equal(written.distance, full.duration)
+    assert written.timed_by_distance and written.has_coordinates
+    np.testing.assert_array_equal(written.due, full.due)
+    # The plan passes the independent checker on the file that was written.
+    assert main(["check", str(vrp), str(sol), "--summary"]) == 0
+    assert read_solution(sol).cost == check_solution(written, read_solution(sol).routes).distance
+
+
+@pytest.mark.xfail(
+    not _checker_times_by_duration(),
+    reason="the checker times routes by distance until issue 15's duration change lands",
+    strict=False,
+)
+def test_cli_generate_matrix_json_plan_passes_hqts_check(tmp_path: Path) -> None:
+    js, sol = tmp_path / "g.json", tmp_path / "g.sol"
+    rc = main(["generate", "--matrix", "--customers", "50", "--seed", "2", "-o", str(js),
+               "--plan", str(sol)])  # fmt: skip
+    assert rc == 0
+    assert main(["check", str(js), str(sol), "--summary"]) == 0
+
+
+def test_cli_generate_matrix_is_reproducible_and_json_needs_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    for out in (a, b):
+        assert (
+            main(["generate", "--matrix", "--customers", "20", "--seed", "1", "-o", str(out)]) == 0
+        )
+    assert a.read_bytes() == b.read_bytes()
+    assert main(["generate", "--customers", "20", "-o", str(tmp_path / "c.json")]) == 2
+    assert "add --matrix" in capsys.readouterr().err

@@ -1,4 +1,13 @@
-"""``hqts generate``: write a random Solomon-style instance (and its feasible plan)."""
+"""``hqts generate``: write a random Solomon-style instance (and its feasible plan).
+
+With ``--matrix``, a road-like instance instead (:func:`hqts.generator.generate_road_instance`):
+asymmetric distances in metres and travel times in seconds. ``-o X.json`` writes the whole
+problem as VROOM JSON (both matrices; objective distance). ``-o X.vrp`` writes VRPLIB
+``EXPLICIT FULL_MATRIX``, which holds one matrix, the travel time as VRPLIB defines it: the
+durations are written, so that the windows and the plan stay as they are, and solving the
+``.vrp`` minimises total travel time (:func:`hqts.generator.travel_time_view`). The plan's
+``Cost`` is that of the written file's objective.
+"""
 
 from __future__ import annotations
 
@@ -9,10 +18,19 @@ from pathlib import Path
 import numpy as np
 
 from hqts.cli.common import plan_outputs, seed_value, write_outputs
+from hqts.errors import InputError
 from hqts.evaluation import check_solution, round_cost
-from hqts.generator import KINDS, WINDOWS, generate_instance
+from hqts.generator import (
+    KINDS,
+    WINDOWS,
+    GeneratedInstance,
+    generate_instance,
+    generate_road_instance,
+    travel_time_view,
+)
 from hqts.instance import ROUNDINGS
 from hqts.io import write_instance, write_solution
+from hqts.io.vroom import write_vroom
 
 logger = logging.getLogger(__name__)
 
@@ -63,7 +81,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument(
         "--rounding", choices=ROUNDINGS, default="dimacs", help="distances for the plan's Cost"
     )
-    p.add_argument("-o", "--output", required=True, metavar="OUT.vrp", help="instance file")
+    p.add_argument(
+        "--matrix",
+        action="store_true",
+        help="road-like asymmetric distance (m) and travel-time (s) matrices; -o X.json "
+        "writes VROOM JSON (both), -o X.vrp VRPLIB EXPLICIT with the travel times",
+    )
+    p.add_argument(
+        "-o", "--output", required=True, metavar="OUT.vrp|OUT.json", help="instance file"
+    )
     p.add_argument("--plan", default=None, metavar="OUT.sol", help="also write the plan")
     p.set_defaults(func=run)
 
@@ -73,26 +99,44 @@ def run(args: argparse.Namespace) -> int:
     # Both files are checked before either is written: a bad --plan path must not leave
     # an instance without its plan.
     outputs = plan_outputs([("--output", args.output), ("--plan", args.plan)])
+    as_json = Path(args.output).suffix.lower() == ".json"
+    if as_json and not args.matrix:
+        raise InputError("VROOM JSON is written for --matrix instances; add --matrix or write "
+                         ".vrp", args.output, None, "--output")  # fmt: skip
+    generated = _generate(args)
+    instance = generated.instance
+    if args.matrix and not as_json:
+        instance = travel_time_view(instance)
+
+    def write_plan(target: Path) -> None:
+        report = check_solution(instance, generated.plan)
+        cost = round_cost(instance, report.distance)
+        write_solution(target, generated.plan, cost)
+        logger.info("wrote %s (%d routes, cost %g)", target, len(generated.plan), cost)
+
+    def write_problem(target: Path) -> None:
+        (write_vroom if as_json else write_instance)(target, instance)
+
+    writers = {"--output": write_problem, "--plan": write_plan}
+    if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
+        return 2
+    return 0
+
+
+def _generate(args: argparse.Namespace) -> GeneratedInstance:
     letter = {"random": "R", "clustered": "C", "mixed": "M"}[args.kind]
-    name = args.name or f"HQTS-{letter}{args.customers}-s{args.seed}"
-    generated = generate_instance(
+    suffix = "-road" if args.matrix else ""
+    name = args.name or f"HQTS-{letter}{args.customers}{suffix}-s{args.seed}"
+    rng = np.random.default_rng(args.seed)
+    if args.matrix:
+        return generate_road_instance(args.customers, kind=args.kind, windows=args.windows,
+                                      capacity=args.capacity, rng=rng, name=name)  # fmt: skip
+    return generate_instance(
         args.customers,
         kind=args.kind,
         windows=args.windows,
         capacity=args.capacity,
-        rng=np.random.default_rng(args.seed),
+        rng=rng,
         name=name,
         rounding=args.rounding,
     )
-
-    def write_plan(target: Path) -> None:
-        report = check_solution(generated.instance, generated.plan)
-        cost = round_cost(generated.instance, report.distance)
-        write_solution(target, generated.plan, cost)
-        logger.info("wrote %s (%d routes, cost %g)", target, len(generated.plan), cost)
-
-    writers = {"--output": lambda target: write_instance(target, generated.instance),
-               "--plan": write_plan}  # fmt: skip
-    if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
-        return 2
-    return 0
