@@ -354,7 +354,9 @@ def _writers(
     from hqts.evaluation import schedules
 
     extra["schedules"] = schedules(instance, result.routes)
-    if problem.job_ids != tuple(range(1, instance.num_customers + 1)):
+    from hqts.io.vroom import is_json
+
+    if is_json(path):
         # A VROOM problem: the routes again, by job id (``routes`` are customer numbers).
         extra["job_routes"] = [[problem.job_ids[c - 1] for c in r] for r in result.routes]
     doc = result_to_dict(result, bks, gap, extra)

@@ -1,4 +1,5 @@
-"""Readers and writers: VRPLIB and Solomon instances, the TSPTW benchmark layout, ``.sol`` files.
+"""Readers and writers: VRPLIB and Solomon instances, VROOM JSON problems and answers, the
+TSPTW benchmark layout, ``.sol`` files.
 
 Every reader reports a problem as :class:`~hqts.errors.InputError` naming the file, the
 1-based line and the field; every writer replaces its file atomically (:mod:`hqts.atomic`).
@@ -7,16 +8,22 @@ Every reader reports a problem as :class:`~hqts.errors.InputError` naming the fi
 from hqts.io.instance import InstanceFormat, detect_format, read_instance
 from hqts.io.solution import SolutionFile, read_solution, write_solution
 from hqts.io.tsptw import looks_like_tsptw, read_tsptw
+from hqts.io.vroom import VroomProblem, read_vroom, read_vroom_solution, vroom_solution, write_vroom
 from hqts.io.vrplib import write_instance
 
 __all__ = [
     "InstanceFormat",
     "SolutionFile",
+    "VroomProblem",
     "detect_format",
     "looks_like_tsptw",
     "read_instance",
     "read_solution",
     "read_tsptw",
+    "read_vroom",
+    "read_vroom_solution",
+    "vroom_solution",
     "write_instance",
     "write_solution",
+    "write_vroom",
 ]

@@ -56,6 +56,7 @@ from numpy.typing import NDArray
 
 from hqts.errors import InstanceError, SolutionFileError
 from hqts.instance import Instance, Objective
+from hqts.io.instance import ReadRounding, matrix_convention, read_instance
 from hqts.io.solution import SolutionFile
 from hqts.validation import find_problem
 
@@ -565,8 +566,6 @@ def read_vroom(path: str | Path) -> VroomProblem:
         coords=_coords(jobs, fleet),
         objective=objective,
     )
-    from hqts.io.instance import matrix_convention
-
     # replace() rebuilds the arrays: say again that travel time is the distance matrix.
     timed = None if instance.timed_by_distance else instance.duration
     instance = replace(
@@ -613,14 +612,12 @@ def is_json(path: str | Path) -> bool:
     return head[:1] == b"{"
 
 
-def load_problem(path: str | Path, rounding: str = "auto") -> VroomProblem:
+def load_problem(path: str | Path, rounding: ReadRounding = "auto") -> VroomProblem:
     """Any instance file as a :class:`VroomProblem`: a VROOM JSON problem keeps its names,
     another layout (:func:`hqts.io.read_instance`) is named by customer number."""
     if is_json(path):
         return read_vroom(path)
-    from hqts.io.instance import read_instance
-
-    return VroomProblem.from_instance(read_instance(path, rounding))  # type: ignore[arg-type]
+    return VroomProblem.from_instance(read_instance(path, rounding))
 
 
 # --- the answer in VROOM's layout ----------------------------------------------------------

@@ -238,3 +238,16 @@ def test_rounding_auto_picks_round_for_cvrp(tmp_path: Path) -> None:
     assert main([*SOLVE, str(path), "--json", str(js), "--rounding", "dimacs"]) == 0
     assert json.loads(js.read_text())["rounding"] == "dimacs"
     assert np.isfinite(doc["distance"])
+
+
+def test_html_report_without_coordinates_lists_routes_and_schedules(tmp_path: Path) -> None:
+    pytest.importorskip("plotly")
+    doc = problem()
+    for v in doc["vehicles"]:
+        v["time_window"] = [0, 36000]
+    doc["jobs"][0]["time_windows"] = [[0, 20000]]
+    path, html = _json(tmp_path, doc), tmp_path / "r.html"
+    assert main([*SOLVE, str(path), "--html", str(html)]) == 0
+    page = html.read_text()
+    assert "The instance has no coordinates: the routes as lists." in page
+    assert "timeline" in page.lower()  # the schedules are drawn all the same
