@@ -301,3 +301,23 @@ def test_json_syntax_error_names_the_line(tmp_path: Path) -> None:
     with pytest.raises(InstanceError) as info:
         read_instance(path)
     assert info.value.line == 3
+
+
+def test_pyvroom_reads_our_problem_and_we_read_its_answer(tmp_path: Path) -> None:
+    """The written problem is one VROOM accepts, and VROOM's own answer is read back by job
+    id and passes the checker (travel time = distance here, so it holds with any timing)."""
+    vroom = pytest.importorskip("vroom")
+    from hqts.generator import generate_road_instance, travel_time_view
+
+    gen = generate_road_instance(25, rng=np.random.default_rng(3))
+    inst = travel_time_view(gen.instance)
+    path, answer = tmp_path / "p.json", tmp_path / "a.json"
+    write_vroom(path, inst)
+    solution = vroom.Input.from_json(str(path)).solve(exploration_level=1, nb_threads=1)
+    solution.to_json(str(answer))
+    pr = read_vroom(path)
+    sol = read_vroom_solution(answer, pr)
+    assert sorted(c for r in sol.routes for c in r) == list(range(1, 26))
+    report = hqts.check_solution(pr.instance, sol.routes)
+    assert report.feasible, report.violations
+    assert report.distance == json.loads(answer.read_text())["summary"]["cost"]
