@@ -48,7 +48,7 @@ from numpy.typing import NDArray
 
 from hqts.atomic import atomic_path
 from hqts.errors import InstanceError
-from hqts.instance import ROUNDINGS, Instance, distance_matrix
+from hqts.instance import Instance, distance_matrix
 from hqts.io._common import HEADER_RE, Line, Parsed, to_float, to_int
 
 logger = logging.getLogger(__name__)
@@ -652,9 +652,8 @@ def _edge_data(instance: Instance) -> dict[str, object]:
     """
     coords = instance.coords
     out: dict[str, object] = {}
-    derived = coords is not None and (
-        instance.rounding in ROUNDINGS
-        and np.array_equal(instance.distance, distance_matrix(coords, instance.rounding))
+    derived = coords is not None and np.array_equal(
+        instance.distance, distance_matrix(coords, instance.rounding)
     )
     if derived:
         out["EDGE_WEIGHT_TYPE"] = "EUC_2D"
