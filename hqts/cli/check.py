@@ -90,7 +90,9 @@ def run(args: argparse.Namespace) -> int:
     total = round_cost(instance, report.distance)
     out.print(f"Total distance {total}  routes {report.num_routes}/{instance.num_vehicles}")
     if sol.cost is not None and abs(sol.cost - total) > FEASIBILITY_TOL:
-        out.print(f"note: the file's Cost line says {sol.cost:g}, recomputed {total:g}")
+        # A VROOM answer's summary.cost is VROOM's own objective (travel time by default).
+        said = "summary.cost" if is_json(args.solution) else "Cost line"
+        out.print(f"note: the file's {said} says {sol.cost:g}, recomputed {total:g}")
     if report.feasible:
         out.print("FEASIBLE")
         return 0
