@@ -192,18 +192,6 @@ def test_cli_one_customer_instance_solves(tmp_path: Path) -> None:
 # --------------------------------------------------------------------------- --matrix
 
 
-def _checker_times_by_duration() -> bool:
-    """Whether hqts.evaluation times routes with the duration matrix (issue 15, a parallel
-    change); until then a plan timed in seconds is judged on metres."""
-    from hqts.instance import Instance
-
-    inst = Instance.from_arrays(
-        distance=[[0, 100], [100, 0]], duration=[[0, 1], [1, 0]], demand=[0, 1], ready=[0, 0],
-        due=[10, 10], service=[0, 0], capacity=1, num_vehicles=1,
-    )  # type: ignore[arg-type]  # fmt: skip
-    return check_solution(inst, [[1]]).feasible
-
-
 def _plain_check(problem: dict, routes: list[list[int]]) -> list[str]:
     """Re-simulate a plan on a VROOM JSON problem read as plain JSON (no hqts): job ``c`` is
     customer ``c``; waiting allowed, service starts by the due date, back by the vehicles'
@@ -283,11 +271,6 @@ def test_cli_generate_matrix_vrp_holds_the_travel_times(tmp_path: Path) -> None:
     assert read_solution(sol).cost == check_solution(written, read_solution(sol).routes).distance
 
 
-@pytest.mark.xfail(
-    not _checker_times_by_duration(),
-    reason="the checker times routes by distance until issue 15's duration change lands",
-    strict=False,
-)
 def test_cli_generate_matrix_json_plan_passes_hqts_check(tmp_path: Path) -> None:
     js, sol = tmp_path / "g.json", tmp_path / "g.sol"
     rc = main(["generate", "--matrix", "--customers", "50", "--seed", "2", "-o", str(js),
