@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from hqts.cli.solve import add_instance_rounding
+from hqts.cli.common import add_rounding
 from hqts.errors import InputError
 from hqts.tolerances import FEASIBILITY_TOL
 
@@ -24,7 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="K",
         help="print the schedule of the route labelled Route #K only (its position if unlabelled)",
     )
-    add_instance_rounding(p)
+    add_rounding(p)
     p.set_defaults(func=run)
 
 

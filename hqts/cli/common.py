@@ -14,7 +14,6 @@ from pathlib import Path
 from hqts import jsonio
 from hqts.atomic import check_writable
 from hqts.errors import InputError, Terminated
-from hqts.instance import ROUNDINGS
 
 
 def demo_path() -> Path:
@@ -25,12 +24,21 @@ def demo_path() -> Path:
 
 
 def add_rounding(p: argparse.ArgumentParser) -> None:
+    """``--rounding`` for commands that read a CVRPTW/CVRP instance: ``auto`` by default.
+
+    ``auto`` follows the file's benchmark set (:func:`hqts.io.read_instance`): DIMACS for a
+    CVRPTW, nearest integer for a VRPLIB ``TYPE : CVRP`` (CVRPLIB X); an explicit matrix is
+    taken as given.
+    """
+    from hqts.io.instance import READ_ROUNDINGS
+
     p.add_argument(
         "--rounding",
-        choices=ROUNDINGS,
-        default="dimacs",
-        help="distance convention: dimacs = Euclidean truncated to one decimal (default), "
-        "exact = double precision",
+        choices=READ_ROUNDINGS,
+        default="auto",
+        help="distances from coordinates: auto = the file's convention (default: dimacs for "
+        "CVRPTW, round for TYPE : CVRP), dimacs = truncated to one decimal, exact = double "
+        "precision, round = nearest integer; explicit matrices are taken as given",
     )
 
 

@@ -11,6 +11,7 @@ from typing import Any
 
 from hqts.bks import find_bks, gap_pct
 from hqts.cli.common import (
+    add_rounding,
     bks_value,
     demo_path,
     format_gap,
@@ -41,25 +42,6 @@ COMPILED_AFTER_S = 5.0
 
 #: Seconds of the time limit kept for what follows the search: results and exit.
 EXIT_MARGIN_S = 0.5
-
-
-def add_instance_rounding(p: argparse.ArgumentParser) -> None:
-    """``--rounding`` for commands that read a CVRPTW/CVRP instance: ``auto`` by default.
-
-    ``auto`` follows the file's benchmark set (:func:`hqts.io.read_instance`): DIMACS for a
-    CVRPTW, nearest integer for a VRPLIB ``TYPE : CVRP`` (CVRPLIB X); an explicit matrix is
-    taken as given.
-    """
-    from hqts.io.instance import READ_ROUNDINGS
-
-    p.add_argument(
-        "--rounding",
-        choices=READ_ROUNDINGS,
-        default="auto",
-        help="distances from coordinates: auto = the file's convention (default: dimacs for "
-        "CVRPTW, round for TYPE : CVRP), dimacs = truncated to one decimal, exact = double "
-        "precision, round = nearest integer; explicit matrices are taken as given",
-    )
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -136,7 +118,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="with --sampler leap: solve locally when the cloud cannot be reached",
     )
     p.add_argument("--quiet", action="store_true", help="no progress line")
-    add_instance_rounding(p)
+    add_rounding(p)
     p.set_defaults(func=run)
 
 
