@@ -16,51 +16,7 @@ from hqts.instance import Instance
 from hqts.search.kernels import NUM_MOVES, RELOCATE_EMPTY
 from hqts.search.tabu import TabuEngine, TabuParams
 from tests._asym import asymmetric_instance, objective, simulate
-
-Routes = tuple[list[int], ...]
-
-
-def _intra(mtype: int, r: list[int], i: int, j: int) -> list[int] | None:
-    """The route after an intra-route move of the stop at 1-based ``i`` towards ``j``."""
-    u, v = r[i - 1], r[j - 1]
-    if mtype in (0, 1):  # relocate u after / before v
-        if (mtype == 0 and j in (i - 1, i)) or (mtype == 1 and j in (i, i + 1)):
-            return None
-        rest = [c for c in r if c != u]
-        k = rest.index(v) + (1 if mtype == 0 else 0)
-        return rest[:k] + [u] + rest[k:]
-    if mtype == 2:
-        out = r.copy()
-        out[i - 1], out[j - 1] = v, u
-        return out
-    if mtype == 3:  # reverse the stops after u up to v: creates the arc u -> v
-        if j <= i + 1:
-            return None
-        return r[:i] + r[i:j][::-1] + r[j:]
-    if i + 1 > len(r) or j in (i - 1, i, i + 1):  # or-opt: u and its successor after v
-        return None
-    pair = r[i - 1 : i + 1]
-    rest = r[: i - 1] + r[i + 1 :]
-    k = rest.index(v) + 1
-    return rest[:k] + pair + rest[k:]
-
-
-def _inter(mtype: int, ra: list[int], i: int, rb: list[int], j: int) -> Routes | None:
-    i, j = i - 1, j - 1
-    u, rest = ra[i], ra[:i] + ra[i + 1 :]
-    if mtype == 0:
-        return rest, rb[: j + 1] + [u] + rb[j + 1 :]
-    if mtype == 1:
-        return rest, rb[:j] + [u] + rb[j:]
-    if mtype == 2:
-        return ra[:i] + [rb[j]] + ra[i + 1 :], rb[:j] + [u] + rb[j + 1 :]
-    if mtype == 3:
-        return ra[: i + 1] + rb[j:], rb[:j] + ra[i + 1 :]
-    if mtype == 4:
-        if i + 1 >= len(ra):
-            return None
-        return ra[:i] + ra[i + 2 :], rb[: j + 1] + ra[i : i + 2] + rb[j + 1 :]
-    return None
+from tests.search._moves import Routes, inter_move, intra_move
 
 
 def _totals(inst: Instance, routes: Routes) -> np.ndarray:
@@ -100,10 +56,10 @@ def test_every_cached_move_delta_is_the_from_scratch_change(objective_name: str)
                     continue
                 rb = [int(c) for c in start.routes[b, 1 : start.rlen[b] + 1]]
                 if a == b:
-                    want = {m: (r,) if (r := _intra(m, ra, i, j)) else None for m in range(5)}
+                    want = {m: (r,) if (r := intra_move(m, ra, i, j)) else None for m in range(5)}
                     base, kind = old, "intra"
                 else:
-                    want = {m: _inter(m, ra, i, rb, j) for m in range(5)}
+                    want = {m: inter_move(m, ra, i, rb, j) for m in range(5)}
                     base, kind = _totals(inst, (ra, rb)), "inter"
             for mtype in range(NUM_MOVES):
                 new = want.get(mtype)

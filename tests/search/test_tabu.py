@@ -9,6 +9,7 @@ from hqts.evaluation import check_solution
 from hqts.instance import Instance
 from hqts.search.state import granular_neighbours
 from hqts.search.tabu import TabuEngine, TabuParams
+from tests.search._moves import inter_move
 
 
 def _all_once(inst: Instance, routes: list[tuple[int, ...]]) -> bool:
@@ -89,18 +90,6 @@ def test_inter_route_moves_are_evaluated_exactly(hundred: Instance) -> None:
     after = eng.state.route_list()
     changed = {r for r, seq in enumerate(start.route_list()) if after[r] != seq}
 
-    def moved(mtype: int, ra: list[int], i: int, rb: list[int], j: int) -> tuple[list[int], ...]:
-        u, rest = ra[i], ra[:i] + ra[i + 1 :]
-        if mtype == 0:
-            return rest, rb[: j + 1] + [u] + rb[j + 1 :]
-        if mtype == 1:
-            return rest, rb[:j] + [u] + rb[j:]
-        if mtype == 2:
-            return ra[:i] + [rb[j]] + ra[i + 1 :], rb[:j] + [u] + rb[j + 1 :]
-        if mtype == 3:
-            return ra[: i + 1] + rb[j:], rb[:j] + ra[i + 1 :]
-        return ra[:i] + ra[i + 2 :], rb[: j + 1] + ra[i : i + 2] + rb[j + 1 :]
-
     def cost(routes: tuple[list[int], ...]) -> tuple[float, float, float]:
         return (
             sum(route_distance(r101, r) for r in routes if r),
@@ -122,7 +111,9 @@ def test_inter_route_moves_are_evaluated_exactly(hundred: Instance) -> None:
                 assert bool(eng.moves.valid[u, kk, mtype]) == valid
                 if not valid:
                     continue
-                new = cost(moved(mtype, ra, i, rb, j))
+                moved = inter_move(mtype, ra, i + 1, rb, j + 1)
+                assert moved is not None
+                new = cost(moved)
                 old = cost((ra, rb))
                 cached = (eng.moves.distance, eng.moves.excess, eng.moves.warp)
                 for field in range(3):
