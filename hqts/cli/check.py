@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from hqts.cli.common import add_rounding
+from hqts.cli.common import add_objective, add_rounding, with_objective
 from hqts.errors import InputError
 from hqts.tolerances import FEASIBILITY_TOL
 
@@ -25,6 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="print the schedule of the route labelled Route #K only (its position if unlabelled)",
     )
     add_rounding(p)
+    add_objective(p)
     p.set_defaults(func=run)
 
 
@@ -37,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     from hqts.io.vroom import is_json, load_problem, read_vroom_solution
 
     out = Console(highlight=False)
-    problem = load_problem(args.instance, rounding=args.rounding)
+    problem = with_objective(load_problem(args.instance, rounding=args.rounding), args.objective)
     instance = problem.instance
     # With the instance, a number that is no customer (999, 0, -3) is a malformed file:
     # exit 2 naming the line, as --initial does, rather than a verdict on the other routes.
@@ -68,8 +69,9 @@ def run(args: argparse.Namespace) -> int:
         if args.route is not None and k != args.route:
             continue
         flag = "ok" if rep.feasible else "INFEASIBLE"
+        timed = "" if instance.timed_by_distance else f"duration {rep.duration:.1f}  "
         out.print(
-            f"Route #{k}: {len(rep.customers)} stops  distance {rep.distance:.1f}  "
+            f"Route #{k}: {len(rep.customers)} stops  distance {rep.distance:.1f}  {timed}"
             f"load {rep.load:g}/{cap:g}  overload {rep.overload:g}  "
             f"lateness {rep.lateness:.1f}  {flag}"
         )
@@ -88,7 +90,14 @@ def run(args: argparse.Namespace) -> int:
             )  # fmt: skip
         out.print(table)
     total = round_cost(instance, report.distance)
-    out.print(f"Total distance {total}  routes {report.num_routes}/{instance.num_vehicles}")
+    duration = round_cost(instance, report.duration)
+    timed = "" if instance.timed_by_distance else f"  duration {duration}"
+    out.print(
+        f"Total distance {total}{timed}  routes {report.num_routes}/{instance.num_vehicles}"
+        + ("  (objective: duration)" if instance.objective == "duration" else "")
+    )
+    # The file's cost is compared with what the instance minimises.
+    total = round_cost(instance, report.cost)
     if sol.cost is not None and abs(sol.cost - total) > FEASIBILITY_TOL:
         # A VROOM answer's summary.cost is VROOM's own objective (travel time by default).
         said = "summary.cost" if is_json(args.solution) else "Cost line"

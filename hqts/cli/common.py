@@ -10,6 +10,7 @@ import signal
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
+from typing import Any
 
 from hqts import jsonio
 from hqts.atomic import check_writable
@@ -40,6 +41,26 @@ def add_rounding(p: argparse.ArgumentParser) -> None:
         "CVRPTW, round for TYPE : CVRP), dimacs = truncated to one decimal, exact = double "
         "precision, round = nearest integer; explicit matrices are taken as given",
     )
+
+
+def add_objective(p: argparse.ArgumentParser) -> None:
+    """``--objective``: minimise (or judge) total distance or total travel time."""
+    p.add_argument(
+        "--objective",
+        choices=("distance", "duration"),
+        help="total distance or total travel time (default: the instance's own; distance, "
+        "unless a VROOM problem says otherwise)",
+    )
+
+
+def with_objective(problem: Any, objective: str | None) -> Any:
+    """``problem`` (a :class:`hqts.io.vroom.VroomProblem`) with ``objective``, if one is given."""
+    import dataclasses
+
+    if not objective or objective == problem.instance.objective:
+        return problem
+    instance = dataclasses.replace(problem.instance, objective=objective)
+    return dataclasses.replace(problem, instance=instance)
 
 
 def positive_float(text: str) -> float:

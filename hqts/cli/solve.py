@@ -11,6 +11,7 @@ from typing import Any
 
 from hqts.bks import find_bks, gap_pct
 from hqts.cli.common import (
+    add_objective,
     add_rounding,
     bks_value,
     demo_path,
@@ -20,6 +21,7 @@ from hqts.cli.common import (
     positive_float,
     seed_value,
     terminate_as_interrupt,
+    with_objective,
     write_json,
     write_outputs,
 )
@@ -119,6 +121,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument("--quiet", action="store_true", help="no progress line")
     add_rounding(p)
+    add_objective(p)
     p.set_defaults(func=run)
 
 
@@ -179,7 +182,7 @@ def _run(args: argparse.Namespace) -> int:
     started += _warm_up(console)
     # VRPLIB, Solomon or a VROOM JSON problem, told by content; a VROOM problem keeps its
     # job and vehicle ids for --vroom-json.
-    problem = load_problem(path, rounding=args.rounding)
+    problem = with_objective(load_problem(path, rounding=args.rounding), args.objective)
     instance = problem.instance
     bks = find_bks(path, args.bks)
     stop = _stop(args, started)
@@ -196,7 +199,7 @@ def _run(args: argparse.Namespace) -> int:
     # The summary comes first: whatever happens to the files, the user sees the result.
     distance = round_cost(instance, result.distance)
     gap = gap_pct(distance, bks) if result.feasible else None
-    _print_summary(result, instance.name, distance, gap, bks)
+    _print_summary(result, instance.name, distance, gap, bks, instance.objective)
     writers = _writers(args, path, problem, router, result, distance, gap, bks)
     if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
         return 2
@@ -296,7 +299,12 @@ def _live_line(
 
 
 def _print_summary(
-    result: Any, name: str, distance: float, gap: float | None, bks: float | None
+    result: Any,
+    name: str,
+    distance: float,
+    gap: float | None,
+    bks: float | None,
+    objective: str = "distance",
 ) -> None:
     from rich.console import Console
 
@@ -304,7 +312,7 @@ def _print_summary(
     gtxt = f"  gap {format_gap(gap)}% (BKS {bks:g})" if gap is not None and bks else ""
     note = "  (interrupted)" if result.interrupted else ""
     Console().print(
-        f"{name}: distance {distance}  "
+        f"{name}: {objective} {distance}  "
         f"routes {result.num_routes}  {status}{gtxt}  "
         f"{result.runtime_s:.1f}s  {result.iterations} iterations  router {result.router}{note}",
         highlight=False,
@@ -325,7 +333,14 @@ def _writers(
     from hqts.routing.cqm_router import sampler_report
 
     instance = problem.instance
+    totals = check_solution(instance, result.routes)
     extra: dict[str, object] = {
+        # "distance" is the total distance, "cost" what was minimised (the same number
+        # unless the objective is duration).
+        "objective": instance.objective,
+        "cost": round(result.distance, 6),
+        "distance": round(totals.distance, 6),
+        "duration": round(totals.duration, 6),
         "rounding": instance.rounding,
         "source": str(path),
         "time_limit_s": args.time_limit,

@@ -251,3 +251,33 @@ def test_html_report_without_coordinates_lists_routes_and_schedules(tmp_path: Pa
     page = html.read_text()
     assert "The instance has no coordinates: the routes as lists." in page
     assert "timeline" in page.lower()  # the schedules are drawn all the same
+
+
+def test_objective_duration_is_minimised_reported_and_checked(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from hqts.generator import generate_road_instance
+    from hqts.io.vroom import write_vroom
+
+    gen = generate_road_instance(30, rng=np.random.default_rng(5))
+    path = tmp_path / "road.json"
+    write_vroom(path, gen.instance)
+    runs = {}
+    for objective in ("distance", "duration"):
+        out, sol = tmp_path / f"{objective}.json", tmp_path / f"{objective}.sol"
+        code = main([*SOLVE, str(path), "--objective", objective, "--json", str(out),
+                     "--sol", str(sol)])  # fmt: skip
+        assert code == 0
+        summary = capsys.readouterr().out
+        assert f"road: {objective} " in summary
+        doc = json.loads(out.read_text())
+        assert doc["objective"] == objective
+        assert doc["cost"] == pytest.approx(doc[objective])
+        runs[objective] = doc
+        # hqts check compares the .sol's Cost line with the same objective: no note.
+        assert main(["check", str(path), str(sol), "--summary", "--objective", objective]) == 0
+        checked = capsys.readouterr().out
+        assert "note:" not in checked and "duration " in checked
+    # Each run is at least as good as the other on its own objective.
+    assert runs["duration"]["duration"] <= runs["distance"]["duration"] + 1e-6
+    assert runs["distance"]["distance"] <= runs["duration"]["distance"] + 1e-6
