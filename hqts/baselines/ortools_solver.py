@@ -1,11 +1,13 @@
 """Google OR-Tools routing solver as a CVRPTW baseline (paper §V-C, Table VII).
 
-The model is the textbook OR-Tools CVRPTW model on the instance's own arrays, scaled to
-integers by :data:`hqts.baselines.SCALE`:
+The model is the textbook OR-Tools CVRPTW model on the instance's own arrays, as integers
+(:func:`hqts.baselines.integer_data`; ×10, exact, under the DIMACS convention):
 
-* arc cost = travel distance (×10, exact under the DIMACS convention): distance only is
-  minimised, no cost per vehicle, as for the best-known solutions;
-* a ``Time`` dimension whose transit ``i -> j`` is ``service(i) + travel(i, j)`` (×10), with
+* arc cost ``i -> j`` = the cost matrix (:attr:`hqts.instance.Instance.cost`: distance, or
+  duration when that is the objective), possibly asymmetric: only its total is minimised,
+  no cost per vehicle, as for the best-known solutions;
+* a ``Time`` dimension on its own transit callback, ``service(i) + duration(i, j)``
+  (:attr:`~hqts.instance.Instance.duration`, which need not equal the distance), with
   waiting allowed (slack up to the horizon), the window ``[ready_i, due_i]`` on the *start*
   of service at each customer, and the return to the depot by ``due_0``;
 * a ``Capacity`` dimension with the vehicle capacity;
@@ -25,7 +27,7 @@ import logging
 import time
 from typing import Any
 
-from hqts.baselines import BaselineResult, judged, scaled
+from hqts.baselines import BaselineResult, IntegerData, integer_data, judged
 from hqts.errors import SolverUnavailableError
 from hqts.instance import Instance
 
@@ -68,7 +70,8 @@ def solve_ortools(
     -------
     BaselineResult
         Distance and feasibility per :func:`hqts.evaluation.check_solution`; ``info`` holds
-        ``strategy``, ``attempts``, ``objective`` (the solver's own, unscaled) and ``status``.
+        ``strategy``, ``attempts``, ``objective`` (the solver's own total of the cost matrix,
+        unscaled), ``status`` and the integer factors (``scale``, ``scale_exact``).
 
     Raises
     ------
@@ -83,7 +86,8 @@ def solve_ortools(
         ) from exc
 
     t0 = time.perf_counter()
-    manager, routing, num_vehicles = _build_model(instance, pywrapcp)
+    ints = integer_data(instance)
+    manager, routing, num_vehicles = _build_model(instance.num_nodes, ints, pywrapcp)
 
     def search_params(strategy: str, seconds: float) -> Any:
         params = pywrapcp.DefaultRoutingSearchParameters()
@@ -103,33 +107,31 @@ def solve_ortools(
         "status": attempts[-1]["status"] if attempts else None,
         "seed_used": False,
         "num_vehicles": num_vehicles,
+        **ints.info(),
     }
     if solution is not None:
         routes = _read_routes(solution, manager, routing, num_vehicles)
-        info["objective"] = solution.ObjectiveValue() / 10.0
+        info["objective"] = solution.ObjectiveValue() / ints.cost_scale
     return judged("ortools", instance, routes, time.perf_counter() - t0, info)
 
 
-def _build_model(instance: Instance, pywrapcp: Any) -> tuple[Any, Any, int]:
-    """The routing model: distance arc costs, a Time and a Capacity dimension (×10 ints)."""
-    n1 = instance.num_nodes
-    num_vehicles = max(1, min(instance.num_vehicles, instance.num_customers))
-    dist = scaled(instance.distance)
-    service = scaled(instance.service)
-    ready = scaled(instance.ready)
-    due = scaled(instance.due)
-    demand = scaled(instance.demand)
-    capacity = int(scaled(instance.capacity))
+def _build_model(n1: int, d: IntegerData, pywrapcp: Any) -> tuple[Any, Any, int]:
+    """The routing model of ``n1`` nodes: cost-matrix arc costs, a Time dimension on the
+    durations and a Capacity dimension, all on the integers ``d``."""
+    num_vehicles = d.num_vehicles
+    ready, due, capacity = d.ready, d.due, d.capacity
     horizon = int(due[0])
-    # Transit of the time dimension: service at the origin, then the travel.
-    travel_time = dist + service[:, None]
+    # Transit of the time dimension: service at the origin, then the travel time, a callback
+    # of its own, since travel time need not be the arc cost.
+    travel_time = d.duration + d.service[:, None]
     for i in range(n1):
         travel_time[i, i] = 0
 
     manager = pywrapcp.RoutingIndexManager(n1, num_vehicles, 0)
     routing = pywrapcp.RoutingModel(manager)
-    dist_cb = routing.RegisterTransitMatrix(dist.tolist())
-    routing.SetArcCostEvaluatorOfAllVehicles(dist_cb)
+    # A transit matrix is read as matrix[from][to], so an asymmetric one keeps its direction.
+    cost_cb = routing.RegisterTransitMatrix(d.cost.tolist())
+    routing.SetArcCostEvaluatorOfAllVehicles(cost_cb)
 
     time_cb = routing.RegisterTransitMatrix(travel_time.tolist())
     routing.AddDimension(time_cb, horizon, horizon, False, "Time")
@@ -142,7 +144,7 @@ def _build_model(instance: Instance, pywrapcp: Any) -> tuple[Any, Any, int]:
         routing.AddVariableMinimizedByFinalizer(time_dim.CumulVar(routing.Start(v)))
         routing.AddVariableMinimizedByFinalizer(time_dim.CumulVar(routing.End(v)))
 
-    demand_cb = routing.RegisterUnaryTransitVector(demand.tolist())
+    demand_cb = routing.RegisterUnaryTransitVector(d.demand.tolist())
     routing.AddDimensionWithVehicleCapacity(
         demand_cb, 0, [capacity] * num_vehicles, True, "Capacity"
     )

@@ -1,12 +1,15 @@
 """PyVRP (hybrid genetic search / iterated local search) as a CVRPTW baseline.
 
-The instance's arrays are handed to :class:`pyvrp.ProblemData` as integers scaled by
-:data:`hqts.baselines.SCALE` (exact under the DIMACS convention): one location per node, the
-depot with window ``[ready_0, due_0]`` (the latest return), clients with their demand, service
-duration and window on the start of service, and one vehicle type with ``num_vehicles``
-vehicles of the instance's capacity. The duration matrix is the distance matrix (travel time
-equals distance); PyVRP adds the service durations itself and lets vehicles wait. Only
-distance is minimised (no fixed cost per vehicle).
+The instance's arrays are handed to :class:`pyvrp.ProblemData` as integers
+(:func:`hqts.baselines.integer_data`; ×10, exact, under the DIMACS convention): one location
+per node, the depot with window ``[ready_0, due_0]`` (the latest return), clients with their
+demand, service duration and window on the start of service, and one vehicle type with
+``num_vehicles`` vehicles of the instance's capacity. PyVRP's distance matrix is the
+instance's cost matrix (:attr:`hqts.instance.Instance.cost`: distance, or duration when that
+is the objective) and its duration matrix the travel times
+(:attr:`~hqts.instance.Instance.duration`); both may be asymmetric, row = from. PyVRP adds
+the service durations itself and lets vehicles wait. Only the cost matrix's total is
+minimised (unit distance cost 1, unit duration cost 0, no fixed cost per vehicle).
 """
 
 from __future__ import annotations
@@ -16,13 +19,20 @@ from typing import Any
 
 import numpy as np
 
-from hqts.baselines import SCALE, BaselineResult, judged, scaled
+from hqts.baselines import BaselineResult, IntegerData, integer_data, judged
 from hqts.errors import SolverUnavailableError
 from hqts.instance import Instance
 
 
-def build_problem_data(instance: Instance) -> Any:
-    """The :class:`pyvrp.ProblemData` of an instance (integer data ×10).
+def build_problem_data(instance: Instance, data: IntegerData | None = None) -> Any:
+    """The :class:`pyvrp.ProblemData` of an instance.
+
+    Parameters
+    ----------
+    instance
+        The problem.
+    data
+        Its integer form; default :func:`hqts.baselines.integer_data` of ``instance``.
 
     Raises
     ------
@@ -36,12 +46,10 @@ def build_problem_data(instance: Instance) -> Any:
             "PyVRP is not installed (pip install 'hqts[baselines]')"
         ) from exc
 
-    dist: Any = scaled(instance.distance)  # PyVRP's stubs want ndarray[int]
-    ready = scaled(instance.ready)
-    due = scaled(instance.due)
-    service = scaled(instance.service)
-    demand = scaled(instance.demand)
-    dur: Any = dist if instance.timed_by_distance else scaled(instance.duration)
+    d = integer_data(instance) if data is None else data
+    cost: Any = d.cost  # PyVRP's stubs want ndarray[int]
+    dur: Any = d.duration
+    ready, due, service, demand = d.ready, d.due, d.service, d.demand
     xy = instance.coords if instance.coords is not None else np.zeros((instance.num_nodes, 2))
     locations = [Location(float(x), float(y)) for x, y in xy]
     depots = [Depot(location=0, tw_early=int(ready[0]), tw_late=int(due[0]))]
@@ -57,13 +65,13 @@ def build_problem_data(instance: Instance) -> Any:
     ]
     vehicles = [
         VehicleType(
-            num_available=max(1, min(instance.num_vehicles, instance.num_customers)),
-            capacity=[int(scaled(instance.capacity))],
+            num_available=d.num_vehicles,
+            capacity=[d.capacity],
             tw_early=int(ready[0]),
             tw_late=int(due[0]),
         )
     ]
-    return ProblemData(locations, clients, depots, vehicles, [dist], [dur])
+    return ProblemData(locations, clients, depots, vehicles, [cost], [dur])
 
 
 def solve_pyvrp(instance: Instance, time_limit_s: float, seed: int = 0) -> BaselineResult:
@@ -82,7 +90,9 @@ def solve_pyvrp(instance: Instance, time_limit_s: float, seed: int = 0) -> Basel
     -------
     BaselineResult
         Distance and feasibility per :func:`hqts.evaluation.check_solution`; ``info`` holds
-        PyVRP's own ``objective`` (unscaled), ``pyvrp_feasible`` and ``iterations``.
+        PyVRP's own ``objective`` (the total of the cost matrix, unscaled),
+        ``pyvrp_feasible``, ``iterations`` and the integer factors (``scale``,
+        ``scale_exact``).
 
     Raises
     ------
@@ -90,7 +100,8 @@ def solve_pyvrp(instance: Instance, time_limit_s: float, seed: int = 0) -> Basel
         When ``pyvrp`` is not installed.
     """
     t0 = time.perf_counter()
-    data = build_problem_data(instance)
+    ints = integer_data(instance)
+    data = build_problem_data(instance, ints)
     import pyvrp
     from pyvrp.stop import MaxRuntime
 
@@ -98,10 +109,11 @@ def solve_pyvrp(instance: Instance, time_limit_s: float, seed: int = 0) -> Basel
     res = pyvrp.solve(data, MaxRuntime(remaining), seed=int(seed), display=False)
     best = res.best
     info: dict[str, Any] = {
-        "objective": best.distance() / SCALE,
+        "objective": best.distance() / ints.cost_scale,
         "pyvrp_feasible": bool(best.is_feasible()),
         "iterations": int(res.num_iterations),
         "seed_used": True,
+        **ints.info(),
     }
     routes: list[list[int]] | None = None
     if best.is_complete():
