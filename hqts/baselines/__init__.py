@@ -1,4 +1,4 @@
-"""Classical reference solvers with one interface: OR-Tools and PyVRP.
+"""Classical reference solvers with one interface: OR-Tools, PyVRP and VROOM.
 
 Every baseline is a function ``solve_x(instance, time_limit_s, seed=0) -> BaselineResult``.
 The solvers work on integer data (:func:`integer_data`): the cost matrix
@@ -31,6 +31,7 @@ from hqts.routes import Routes, normalize_routes
 if TYPE_CHECKING:
     from hqts.baselines.ortools_solver import solve_ortools
     from hqts.baselines.pyvrp_solver import solve_pyvrp
+    from hqts.baselines.vroom_solver import solve_vroom
 
 #: Integer scaling of times, distances, demands: DIMACS distances have one decimal, so
 #: ``round(SCALE * d)`` is exact and integer solvers see the very same instance.
@@ -52,6 +53,7 @@ WHOLE_TOL = 1e-6
 BASELINES: dict[str, str] = {
     "ortools": "hqts.baselines.ortools_solver:solve_ortools",
     "pyvrp": "hqts.baselines.pyvrp_solver:solve_pyvrp",
+    "vroom": "hqts.baselines.vroom_solver:solve_vroom",
 }
 
 BaselineSolver = Callable[[Instance, float, int], "BaselineResult"]
@@ -64,7 +66,7 @@ class BaselineResult:
     Attributes
     ----------
     solver
-        ``"ortools"`` or ``"pyvrp"``.
+        ``"ortools"``, ``"pyvrp"`` or ``"vroom"``.
     routes
         Non-empty routes, customer numbers ``1..n``.
     distance
@@ -273,8 +275,8 @@ def get_baseline(name: str) -> BaselineSolver:
 
 
 def __getattr__(name: str) -> Any:
-    # Lazy re-exports: importing hqts.baselines must not import ortools or pyvrp.
-    if name in ("solve_ortools", "solve_pyvrp"):
+    # Lazy re-exports: importing hqts.baselines must not import ortools, pyvrp or vroom.
+    if name in ("solve_ortools", "solve_pyvrp", "solve_vroom"):
         return get_baseline(name.removeprefix("solve_"))
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
@@ -294,4 +296,5 @@ __all__ = [
     "scaled",
     "solve_ortools",
     "solve_pyvrp",
+    "solve_vroom",
 ]

@@ -46,7 +46,7 @@ CSV_FIELDS = (
 )
 
 #: Solvers the harness knows (the keys of :data:`BENCH_SOLVERS`).
-SOLVERS = ("hqts", "ortools", "pyvrp")
+SOLVERS = ("hqts", "ortools", "pyvrp", "vroom")
 
 #: Solomon families in report order; ``all`` is every instance together.
 FAMILIES = ("C1", "C2", "R1", "R2", "RC1", "RC2")
@@ -69,11 +69,12 @@ class RunSpec:
         Path of the ``.vrp`` file (made absolute, so that remote workers find it on a shared
         file system).
     solver
-        ``"hqts"``, ``"ortools"`` or ``"pyvrp"``.
+        ``"hqts"``, ``"ortools"``, ``"pyvrp"`` or ``"vroom"``.
     seed
         The run's seed.
     time_limit
-        Wall-clock limit in seconds.
+        Wall-clock limit in seconds. VROOM takes none and stops on its own; its row's
+        ``runtime_s`` says how long it ran.
     router
         HQTS only: the router, ``name[:formulation[:sampler]]`` (e.g. ``"classical"``,
         ``"cqm:tsptw-arrival:highs"``); empty for the baselines.
@@ -119,7 +120,8 @@ class RunRow:
     gap_pct
         ``100 (distance - bks) / bks`` for a feasible answer, else ``None``.
     runtime_s
-        Seconds the solver took, as measured in the run's process.
+        Seconds the solver took, as measured in the run's process (for VROOM, which has no
+        time limit, this may be above or below ``time_limit``).
     error
         Empty on success; else what went wrong (exception, crash, time-out).
     solution
@@ -354,6 +356,8 @@ BENCH_SOLVERS: dict[str, BenchSolver] = {
     "hqts": BenchSolver("hqts.solver", _run_hqts),
     "ortools": BenchSolver("ortools", _run_baseline),
     "pyvrp": BenchSolver("pyvrp", _run_baseline),
+    # pyvroom's module is called vroom; the exploration level lands in the row's info.
+    "vroom": BenchSolver("vroom", _run_baseline),
 }
 
 

@@ -28,8 +28,9 @@ from hqts.instance import Instance
 
 pytest.importorskip("ortools")
 pytest.importorskip("pyvrp")
+pytest.importorskip("vroom")
 
-PEERS = ("ortools", "pyvrp")
+PEERS = ("ortools", "pyvrp", "vroom")
 
 
 def _asymmetric(tenths: bool, objective: str = "distance", n: int = 9) -> Instance:
