@@ -2,8 +2,11 @@
 
 Example::
 
-    hqts bench ../shared/instances/solomon/R1*.vrp --solvers hqts,ortools,pyvrp \\
+    hqts bench ../shared/instances/solomon/R1*.vrp --solvers hqts,ortools,pyvrp,vroom \\
         --time-limit 60 --seeds 1,2,3 --out results/bench.csv --jobs 2
+
+VROOM takes no time limit: it stops on its own, and the summary's runtime table shows how
+long it ran beside the limit the others had.
 """
 
 from __future__ import annotations
@@ -111,14 +114,16 @@ def register(subparsers: Any) -> None:
             "Run every solver on every instance with every seed, under the same time limit. "
             "One CSV row per run, appended as it finishes; rerunning the same command skips "
             "the runs already in the CSV. Writes <out>.md and <out>.png (mean gap per "
-            "Solomon family), <out>.html (an interactive report) and run.json beside the CSV."
+            "Solomon family; the .md also has each solver's runtime, since VROOM stops on its "
+            "own rather than at the limit), <out>.html (an interactive report) and run.json "
+            "beside the CSV."
         ),
     )
     p.add_argument("instances", nargs="+", help="instance files (.vrp) or directories of them")
     p.add_argument(
         "--solvers",
         default="hqts,ortools,pyvrp",
-        help="comma-separated: hqts, ortools, pyvrp (default all three)",
+        help="comma-separated: hqts, ortools, pyvrp, vroom (default hqts,ortools,pyvrp)",
     )
     p.add_argument(
         "--router",
@@ -219,6 +224,49 @@ def print_records(records: Sequence[dict[str, object]], title: str) -> None:
     Console().print(table)
 
 
+def print_runtimes(records: Sequence[dict[str, object]]) -> None:
+    """Print :func:`hqts.experiments.results.runtime_table` records as a rich table."""
+    print_records(records, "Runtime per run (s)")
+
+
+def add_runtime_section(markdown: Path, records: Sequence[dict[str, object]]) -> None:
+    """Append the runtime table to the summary ``<out>.md`` (rewritten atomically).
+
+    The mean gaps alone would hide that VROOM ran for its own time, not the limit.
+    """
+    from hqts.atomic import atomic_write_text
+    from hqts.experiments.reports import markdown_table
+
+    if not records:
+        return
+    text = markdown.read_text(encoding="utf-8")
+    section = (
+        "\n## Runtime\n\n"
+        "Seconds per run, as measured in the run's process (`runtime_s`), over runs without "
+        "error. OR-Tools, PyVRP and hqts stop at the time limit; VROOM takes none and stops "
+        "on its own.\n\n" + markdown_table(list(records))
+    )
+    atomic_write_text(markdown, text.rstrip("\n") + "\n" + section)
+
+
+def runtime_records(out: Path) -> list[dict[str, object]]:
+    """The runtime table of the CSV ``out``, with limits written as given (``10``, not
+    ``10.00``)."""
+    from hqts.experiments.results import ResultsCSV, runtime_table
+
+    records = runtime_table(ResultsCSV(out).latest())
+    return [{**rec, "time_limit": f"{float(str(rec['time_limit'])):g}"} for rec in records]
+
+
+def solver_versions(solvers: Sequence[str]) -> dict[str, str | None]:
+    """Versions of the solver packages asked for that ``run.json`` does not list itself."""
+    from hqts.experiments.runinfo import package_version
+
+    # pyvroom is imported as ``vroom`` but distributed as ``pyvroom``.
+    dists = {"vroom": "pyvroom"}
+    return {dists[s]: package_version(dists[s]) for s in solvers if s in dists}
+
+
 def write_bench_html_if_possible(csv_path: Path) -> Path | None:
     """Write ``<out>.html`` beside the CSV; without plotly, say so and write nothing."""
     from hqts.report import write_bench_html
@@ -284,6 +332,7 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
             "jobs": args.jobs,
             "scheduler": args.scheduler,
             "csv": str(out),
+            "solver_versions": solver_versions(solvers),
         },
     )
     try:
@@ -299,6 +348,9 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
             )
     finally:
         report = write_bench_report(out) if out.exists() else None
+        runtimes = runtime_records(out) if report is not None else []
+        if report is not None:
+            add_runtime_section(report.markdown, runtimes)
         html = write_bench_html_if_possible(out) if out.exists() else None
     failed = sum(not r.ok for r in rows)
     skipped = len(specs) - len(rows)
@@ -308,6 +360,7 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
     )
     if report is not None:
         print_summary(report.summary, f"Mean gap to BKS ({out.name})")
+        print_runtimes(runtimes)
         print(f"wrote {out}, {report.markdown}, {report.png}, {out.parent / 'run.json'}")
     if html is not None:
         print(f"wrote {html}")

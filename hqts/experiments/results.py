@@ -345,3 +345,37 @@ def _append_bytes(path: Path, data: bytes) -> None:
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+def runtime_table(rows: Sequence[RunRow]) -> list[dict[str, object]]:
+    """Per solver and time limit: runs, mean and max of the ``runtime_s`` column.
+
+    Most solvers stop at the limit, so their runtime is the limit give or take model
+    building; VROOM stops on its own, and this is where its real runtime shows beside the
+    limit the others had. Runs that ended in an error are left out.
+
+    Parameters
+    ----------
+    rows
+        Rows of a results CSV (:meth:`ResultsCSV.latest`).
+
+    Returns
+    -------
+    list of dict
+        One record per (solver label, time limit), in the order first seen: ``solver``,
+        ``time_limit``, ``runs``, ``mean_runtime_s``, ``max_runtime_s``.
+    """
+    groups: dict[tuple[str, float], list[float]] = {}
+    for r in rows:
+        if r.ok and r.runtime_s is not None:
+            groups.setdefault((r.label, r.time_limit), []).append(float(r.runtime_s))
+    return [
+        {
+            "solver": label,
+            "time_limit": limit,
+            "runs": len(times),
+            "mean_runtime_s": sum(times) / len(times),
+            "max_runtime_s": max(times),
+        }
+        for (label, limit), times in groups.items()
+    ]
