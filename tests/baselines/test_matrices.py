@@ -36,8 +36,9 @@ PEERS = ("ortools", "pyvrp", "vroom")
 def _asymmetric(tenths: bool, objective: str = "distance", n: int = 9) -> Instance:
     """``n`` customers; distance ≠ duration ≠ their transposes.
 
-    Durations are at least the distances (twice them plus a detour), so that a schedule on
-    time at the real durations is on time whichever matrix a checker takes for time.
+    Durations are at least twice the distances, plus a detour: a peer that took the
+    distances for travel times makes schedules that are late on the real durations (each
+    of the three did, when made to).
     """
     rng = np.random.default_rng(15)
     xy = rng.uniform(0, 50, size=(n + 1, 2))
@@ -95,7 +96,9 @@ def test_peer_uses_the_right_matrices(name: str) -> None:
     assert res.feasible, res.info.get("violations")
     # Whole tenths: ×10 is exact, and the solver's objective is the checker's distance.
     assert res.info["scale_exact"] is True
-    assert res.info["objective"] == pytest.approx(check_solution(inst, res.routes).distance)
+    report = check_solution(inst, res.routes)
+    assert res.info["objective"] == pytest.approx(report.distance)
+    assert res.info["objective"] == pytest.approx(report.cost)
     assert res.info["objective"] == pytest.approx(_total(inst.distance, res.routes))
 
 
@@ -104,6 +107,8 @@ def test_peer_minimises_duration_when_asked(name: str) -> None:
     inst = _asymmetric(tenths=True, objective="duration")
     res = get_baseline(name)(inst, 0.5, 1)
     assert _late(inst, res.routes) <= 1e-9
+    assert res.feasible, res.info.get("violations")
+    assert res.info["objective"] == pytest.approx(check_solution(inst, res.routes).cost)
     assert res.info["objective"] == pytest.approx(_total(inst.duration, res.routes))
 
 
