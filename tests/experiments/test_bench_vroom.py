@@ -63,3 +63,23 @@ def test_runtime_table_shows_the_real_runtime() -> None:
     assert table["vroom"]["mean_runtime_s"] == pytest.approx(9.0)
     assert table["vroom"]["max_runtime_s"] == pytest.approx(15.0)
     assert table["pyvrp"]["time_limit"] == 10.0
+
+
+def test_the_family_table_script() -> None:
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "vroom_table.py"
+    spec = importlib.util.spec_from_file_location("vroom_table", path)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    info = json.dumps({"exploration_level": 5, "threads": 1, "timeout_s": None, "unassigned": []})
+    rows = [
+        RunRow("C101", "vroom", "", 1, 10.0, feasible=True, gap_pct=1.0, runtime_s=2.0, info=info),
+        RunRow("R101", "vroom", "", 1, 10.0, feasible=False, runtime_s=6.0, info=info),
+        RunRow("C101", "pyvrp", "", 1, 10.0, feasible=True, gap_pct=0.0, runtime_s=10.0),
+    ]
+    table = mod.family_table(rows)
+    assert "| C1 | 0.00 (1/1) | 1.00 (1/1) | 2.0 / 2.0 |" in table
+    assert "| R1 | - (0/0) | - (0/1) | 6.0 / 6.0 |" in table
+    assert "exploration level [5]" in mod.vroom_settings(rows)
