@@ -415,7 +415,10 @@ def execute(spec: RunSpec) -> RunRow:
     -------
     RunRow
         Distance and feasibility per :func:`hqts.evaluation.check_solution` on the instance
-        read under the DIMACS convention.
+        read under its set's convention (``rounding="auto"`` of
+        :func:`hqts.io.read_instance`: DIMACS for Solomon and Gehring-Homberger, rounded
+        integers for CVRPLIB's X set, explicit matrices as given), the convention its
+        best-known costs use.
     """
     from hqts.evaluation import check_solution, round_cost
     from hqts.io import read_instance
@@ -427,7 +430,7 @@ def execute(spec: RunSpec) -> RunRow:
         logger.warning("%s: cannot read the BKS: %s", spec.name, exc)
     t0 = time.perf_counter()
     try:
-        instance = read_instance(spec.instance, "dimacs")
+        instance = read_instance(spec.instance, "auto")
         routes, runtime, info = _solve(spec, instance)
     except Exception as exc:  # noqa: BLE001 - recorded in the row, the sweep goes on
         row.runtime_s = time.perf_counter() - t0
