@@ -129,12 +129,15 @@ def choose_scale(*arrays: NDArray[np.float64] | float) -> tuple[int, bool]:
         The smallest factor at which every value is within :data:`WHOLE_TOL` of an integer,
         and ``True``; when there is none, the largest factor whose scaled values stay within
         :data:`MAX_SCALED`, and ``False`` (rounding then loses at most ``0.5 / factor`` per
-        value, 5e-7 at 10**6). The factor is never below :data:`SCALE`.
+        value, 5e-7 at 10**6). The factor is :data:`SCALE` or more, except for values so
+        large that ten times them would not fit: those get 1 (they are whole or rounded).
     """
     flat = [np.ravel(np.asarray(a, dtype=np.float64)) for a in arrays]
     values = np.concatenate(flat) if flat else np.zeros(1)
     biggest = float(np.max(np.abs(values))) if values.size else 0.0
-    fits = [s for s in SCALES if biggest * s <= MAX_SCALED] or [SCALE]
+    # Data in large whole units (metres over a continent, seconds over a year) stay exact at
+    # factor 1, where ×10 would overflow VROOM's uint32.
+    fits = [s for s in SCALES if biggest * s <= MAX_SCALED] or [1]
     for s in fits:
         x = values * s
         if np.all(np.abs(x - np.rint(x)) <= WHOLE_TOL):

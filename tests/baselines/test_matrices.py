@@ -132,6 +132,7 @@ def test_choose_scale() -> None:
     big = np.array([50_000.0 + 1 / 3])
     scale, exact = choose_scale(big)
     assert not exact and scale == 10**4 and big[0] * scale <= MAX_SCALED
+    assert choose_scale(np.array([3e8, 1.0])) == (1, True)
 
 
 def test_scaled_rounds_the_safe_way_only_when_it_must() -> None:
