@@ -46,7 +46,7 @@ CSV_FIELDS = (
 )
 
 #: Solvers the harness knows (the keys of :data:`BENCH_SOLVERS`).
-SOLVERS = ("hqts", "ortools", "pyvrp")
+SOLVERS = ("hqts", "ortools", "pyvrp", "vroom")
 
 #: Solomon families in report order; ``all`` is every instance together.
 FAMILIES = ("C1", "C2", "R1", "R2", "RC1", "RC2")
@@ -69,11 +69,12 @@ class RunSpec:
         Path of the ``.vrp`` file (made absolute, so that remote workers find it on a shared
         file system).
     solver
-        ``"hqts"``, ``"ortools"`` or ``"pyvrp"``.
+        ``"hqts"``, ``"ortools"``, ``"pyvrp"`` or ``"vroom"``.
     seed
         The run's seed.
     time_limit
-        Wall-clock limit in seconds.
+        Wall-clock limit in seconds. VROOM takes none and stops on its own; its row's
+        ``runtime_s`` says how long it ran.
     router
         HQTS only: the router, ``name[:formulation[:sampler]]`` (e.g. ``"classical"``,
         ``"cqm:tsptw-arrival:highs"``); empty for the baselines.
@@ -119,7 +120,8 @@ class RunRow:
     gap_pct
         ``100 (distance - bks) / bks`` for a feasible answer, else ``None``.
     runtime_s
-        Seconds the solver took, as measured in the run's process.
+        Seconds the solver took, as measured in the run's process (for VROOM, which has no
+        time limit, this may be above or below ``time_limit``).
     error
         Empty on success; else what went wrong (exception, crash, time-out).
     solution
@@ -354,6 +356,8 @@ BENCH_SOLVERS: dict[str, BenchSolver] = {
     "hqts": BenchSolver("hqts.solver", _run_hqts),
     "ortools": BenchSolver("ortools", _run_baseline),
     "pyvrp": BenchSolver("pyvrp", _run_baseline),
+    # pyvroom's module is called vroom; the exploration level lands in the row's info.
+    "vroom": BenchSolver("vroom", _run_baseline),
 }
 
 
@@ -411,7 +415,10 @@ def execute(spec: RunSpec) -> RunRow:
     -------
     RunRow
         Distance and feasibility per :func:`hqts.evaluation.check_solution` on the instance
-        read under the DIMACS convention.
+        read under its set's convention (``rounding="auto"`` of
+        :func:`hqts.io.read_instance`: DIMACS for Solomon and Gehring-Homberger, rounded
+        integers for CVRPLIB's X set, explicit matrices as given), the convention its
+        best-known costs use.
     """
     from hqts.evaluation import check_solution, round_cost
     from hqts.io import read_instance
@@ -423,7 +430,7 @@ def execute(spec: RunSpec) -> RunRow:
         logger.warning("%s: cannot read the BKS: %s", spec.name, exc)
     t0 = time.perf_counter()
     try:
-        instance = read_instance(spec.instance, "dimacs")
+        instance = read_instance(spec.instance, "auto")
         routes, runtime, info = _solve(spec, instance)
     except Exception as exc:  # noqa: BLE001 - recorded in the row, the sweep goes on
         row.runtime_s = time.perf_counter() - t0
