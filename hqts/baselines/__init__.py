@@ -70,8 +70,9 @@ class BaselineResult:
     routes
         Non-empty routes, customer numbers ``1..n``.
     distance
-        Total distance per :func:`hqts.evaluation.check_solution` on the unscaled instance,
-        rounded by :func:`hqts.evaluation.round_cost` (``inf`` when there is no solution).
+        The objective's total (the distance, or the travel time when the instance minimises
+        duration) per :func:`hqts.evaluation.check_solution` on the unscaled instance, rounded
+        by :func:`hqts.evaluation.round_cost` (``inf`` when there is no solution).
     feasible
         The checker's verdict (``False`` when the solver found nothing).
     runtime_s
@@ -250,7 +251,7 @@ def judged(
     return BaselineResult(
         solver=solver,
         routes=norm,
-        distance=round_cost(instance, report.distance),
+        distance=round_cost(instance, report.cost),
         feasible=report.feasible,
         runtime_s=runtime_s,
         info=out,

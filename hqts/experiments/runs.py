@@ -110,7 +110,8 @@ class RunRow:
     instance, solver, router, seed, time_limit
         The run (see :class:`RunSpec`).
     distance
-        Total distance per the project's checker (``None`` when there is no solution).
+        The objective's total per the project's checker: the distance, or the travel time
+        when the instance minimises duration (``None`` when there is no solution).
     routes
         Number of routes (vehicles).
     feasible
@@ -443,7 +444,7 @@ def execute(spec: RunSpec) -> RunRow:
         row.error = "no solution found"
         return row
     report = check_solution(instance, routes)
-    row.distance = round_cost(instance, report.distance)
+    row.distance = round_cost(instance, report.cost)
     row.routes = report.num_routes
     row.feasible = report.feasible
     row.solution = format_solution(routes)
