@@ -179,10 +179,11 @@ def _run(args: argparse.Namespace) -> int:
     console = Console(stderr=True)
     path = args.instance or str(demo_path())
     outputs = _plan_outputs(args, path)
-    started += _warm_up(console)
     # VRPLIB, Solomon or a VROOM JSON problem, told by content; a VROOM problem keeps its
-    # job and vehicle ids for --vroom-json.
+    # job and vehicle ids for --vroom-json. Read before the kernels are compiled, so that a
+    # bad file is reported at once, not after the one-time compile.
     problem = with_objective(load_problem(path, rounding=args.rounding), args.objective)
+    started += _warm_up(console)
     instance = problem.instance
     bks = find_bks(path, args.bks)
     stop = _stop(args, started)
