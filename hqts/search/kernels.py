@@ -296,59 +296,69 @@ def intra_sequence(mtype, sol, r, i, j, out):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
-def _inter_segments(problem, sol, mtype, a, i, b, j, u, pieces):  # type: ignore[no-untyped-def]
+def _arc(time, cost, i, j):  # type: ignore[no-untyped-def]
+    """:func:`hqts.segments.arc` from the two matrices (see :func:`_around`)."""
+    return (time[i, j], cost[i, j])
+
+
+@njit(cache=True, inline="always")
+def _around(routes, fw, bw, time, cost, a, i, b, j):  # type: ignore[no-untyped-def]
+    """What the inter-route moves of ``u`` (at ``i`` of ``a``) towards ``v`` (at ``j`` of
+    ``b``) read from the arrays: ``(segments, arcs)``, for :func:`_inter_segments`.
+
+    ``segments``: the prefix segments ``A[..i-1]``, ``A[..i]``, ``B[..j-1]``, ``B[..j]`` and
+    the suffixes ``A[i+1..]``, ``B[j..]``, ``B[j+1..]``; ``arcs``, with ``p``/``q`` the stops
+    before/after ``u`` in ``a`` and ``v`` in ``b``: ``v->u, u->qb, pb->u, u->v, pa->v,
+    v->qa, pb->qa, qa->qb``.
+
+    Why arrays in, values out, and no branch: this runs for every (customer, neighbour)
+    pair, and numba counts a reference to every array that a function binds: an atomic
+    increment and decrement per array, per call (per record: one per array it holds).
+    Numba prunes the pair in straight-line code, but not across the branches of a helper
+    such as :func:`_inter_segments`; reading the records there made the move evaluation
+    about twice as slow.
+    """
+    u, v = routes[a, i], routes[b, j]
+    pa, qa = routes[a, i - 1], routes[a, i + 1]
+    pb, qb = routes[b, j - 1], routes[b, j + 1]
+    segments = (
+        load(fw, a, i - 1), load(fw, a, i), load(fw, b, j - 1), load(fw, b, j),
+        load(bw, a, i + 1), load(bw, b, j), load(bw, b, j + 1),
+    )  # fmt: skip
+    arcs = (
+        _arc(time, cost, v, u), _arc(time, cost, u, qb), _arc(time, cost, pb, u),
+        _arc(time, cost, u, v), _arc(time, cost, pa, v), _arc(time, cost, v, qa),
+        _arc(time, cost, pb, qa), _arc(time, cost, qa, qb),
+    )  # fmt: skip
+    return segments, arcs
+
+
+@njit(cache=True, inline="always")
+def _inter_segments(mtype, pieces, nv, around):  # type: ignore[no-untyped-def]
     """New segments of routes ``a`` and ``b`` after an inter-route move (O(1)).
 
     ``pieces = (nu, rem1, pair, rem2)``: ``u``'s own segment, route ``a`` without ``u``, and
     the segment of ``u`` and its successor and route ``a`` without both (when ``u`` has a
-    successor). They depend on ``u`` only, so the caller computes them once for all of
-    ``u``'s neighbours.
+    successor; the caller skips or-opt otherwise). They depend on ``u`` only, so the caller
+    computes them once for all of ``u``'s neighbours; ``nv`` is ``v``'s own segment and
+    ``around`` what :func:`_around` read. Only values come in: see :func:`_around`.
+    Returns ``(valid, new a, new b)``.
     """
-    routes, fw, bw = sol.routes, sol.fw, sol.bw
     nu, rem1, pair, rem2 = pieces
-    v = routes[b, j]
+    (fa_p, fa, fb_p, fb, ba_q, bb, bb_q), arcs = around
+    vu, u_qb, pb_u, uv, pa_v, v_qa, pb_qa, qa_qb = arcs
     if mtype == RELOCATE_AFTER:
-        sb = cat(
-            cat(load(fw, b, j), nu, arc(problem, v, u)),
-            load(bw, b, j + 1),
-            arc(problem, u, routes[b, j + 1]),
-        )
-        return True, rem1, sb
+        return True, rem1, cat(cat(fb, nu, vu), bb_q, u_qb)
     if mtype == RELOCATE_BEFORE:
-        sb = cat(
-            cat(load(fw, b, j - 1), nu, arc(problem, routes[b, j - 1], u)),
-            load(bw, b, j),
-            arc(problem, u, v),
-        )
-        return True, rem1, sb
+        return True, rem1, cat(cat(fb_p, nu, pb_u), bb, uv)
     if mtype == SWAP:
-        nv = node_segment(problem, v)
-        pa, qa = routes[a, i - 1], routes[a, i + 1]
-        pb, qb = routes[b, j - 1], routes[b, j + 1]
-        sa = cat(
-            cat(load(fw, a, i - 1), nv, arc(problem, pa, v)),
-            load(bw, a, i + 1),
-            arc(problem, v, qa),
-        )
-        sb = cat(
-            cat(load(fw, b, j - 1), nu, arc(problem, pb, u)),
-            load(bw, b, j + 1),
-            arc(problem, u, qb),
-        )
+        sa = cat(cat(fa_p, nv, pa_v), ba_q, v_qa)
+        sb = cat(cat(fb_p, nu, pb_u), bb_q, u_qb)
         return True, sa, sb
     if mtype == TWO_OPT:  # 2-opt*: A[..u] + B[v..], B[..v-1] + A[u+1..]
-        sa = cat(load(fw, a, i), load(bw, b, j), arc(problem, u, v))
-        sb = cat(
-            load(fw, b, j - 1), load(bw, a, i + 1), arc(problem, routes[b, j - 1], routes[a, i + 1])
-        )
-        return True, sa, sb
+        return True, cat(fa, bb, uv), cat(fb_p, ba_q, pb_qa)
     if mtype == OR_OPT:  # u, succ(u) after v
-        if i + 1 > sol.rlen[a]:
-            return False, nu, nu
-        x = routes[a, i + 1]
-        after = arc(problem, x, routes[b, j + 1])
-        sb = cat(cat(load(fw, b, j), pair, arc(problem, v, u)), load(bw, b, j + 1), after)
-        return True, rem2, sb
+        return True, rem2, cat(cat(fb, pair, vu), bb_q, qa_qb)
     return False, nu, nu
 
 
@@ -415,19 +425,19 @@ def _store_inter(problem, moves, u, kk, mtype, old_a, old_b, ex_ab, na, nb):  # 
 
 
 @njit(cache=True, inline="always")
-def _fits(sol, mtype, a, i, b, j):  # type: ignore[no-untyped-def]
+def _fits(room, la, lb, mtype, i, j):  # type: ignore[no-untyped-def]
     """Whether both routes of an inter-route move still fit in a route slot.
 
-    A slot holds ``routes.shape[1] - 2`` customers (all of them up to 1,000 customers, see
-    :func:`hqts.construction.max_route_length`, where this never refuses a move).
+    ``room``: the customers a slot holds, ``routes.shape[1] - 2`` (all of them up to 1,000
+    customers, see :func:`hqts.construction.max_route_length`, where this never refuses a
+    move); ``la``, ``lb``: the lengths of routes ``a`` and ``b``.
     """
-    room = sol.routes.shape[1] - 2
     if mtype == RELOCATE_AFTER or mtype == RELOCATE_BEFORE:
-        return sol.rlen[b] + 1 <= room
+        return lb + 1 <= room
     if mtype == OR_OPT:
-        return sol.rlen[b] + 2 <= room
+        return lb + 2 <= room
     if mtype == TWO_OPT:  # A[..i] + B[j..] and B[..j-1] + A[i+1..]
-        return i + sol.rlen[b] - j + 1 <= room and j - 1 + sol.rlen[a] - i <= room
+        return i + lb - j + 1 <= room and j - 1 + la - i <= room
     return True
 
 
@@ -442,8 +452,13 @@ def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with
     a = sol.route_of[u]
     i = sol.pos_of[u]
     K = nbrs.shape[1]
-    old_a = load(sol.fw, a, sol.rlen[a] + 1)
+    la = sol.rlen[a]
+    old_a = load(sol.fw, a, la + 1)
     pieces = _removal_pieces(problem, sol, u, a, i)
+    # The arrays of the per-move helpers, bound once per customer (see _around).
+    routes, fw, bw = sol.routes, sol.fw, sol.bw
+    time, cost = problem.time, problem.cost
+    room = routes.shape[1] - 2
     for kk in range(K + 1):
         if kk < K:
             v = nbrs[u, kk]
@@ -471,12 +486,17 @@ def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with
         elif b == a:
             _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch)
         else:
-            old_b = load(sol.fw, b, sol.rlen[b] + 1)
+            lb = sol.rlen[b]
+            old_b = load(fw, b, lb + 1)
             ex_ab = _excess(problem, old_a, old_b)  # once per pair, not per move type
+            nv = node_segment(problem, v)
+            around = _around(routes, fw, bw, time, cost, a, i, b, j)
             for mtype in range(INTRA_MOVES):
-                if not _fits(sol, mtype, a, i, b, j):
+                if mtype == OR_OPT and i == la:
+                    continue  # u has no successor
+                if not _fits(room, la, lb, mtype, i, j):
                     continue
-                ok, na, nb = _inter_segments(problem, sol, mtype, a, i, b, j, u, pieces)
+                ok, na, nb = _inter_segments(mtype, pieces, nv, around)
                 if ok:
                     _store_inter(problem, moves, u, kk, mtype, old_a, old_b, ex_ab, na, nb)
 
