@@ -241,13 +241,13 @@ def _copy_run(routes, r, lo, hi, out, n):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def intra_sequence(mtype, sol, r, i, j, out):  # type: ignore[no-untyped-def]
+def intra_sequence(mtype, routes, r, i, j, out):  # type: ignore[no-untyped-def]
     """Write the new customer order of route ``r`` after an intra-route move into ``out``.
 
     Returns ``(lo, hi, nmid)``: positions ``lo..hi`` of the old route are replaced by
-    ``out[0:nmid]``; ``nmid == -1`` when the move is void.
+    ``out[0:nmid]``; ``nmid == -1`` when the move is void. It takes ``routes``, not the
+    :class:`Solution`, as the per-move helpers do (see :func:`_around`).
     """
-    routes = sol.routes
     if mtype == RELOCATE_AFTER:  # u (at i) right after v (at j)
         if j == i - 1 or j == i:
             return 0, 0, -1
@@ -282,7 +282,7 @@ def intra_sequence(mtype, sol, r, i, j, out):  # type: ignore[no-untyped-def]
             n += 1
         return i + 1, j, n
     if mtype == OR_OPT:  # u and its successor right after v
-        if i + 1 > sol.rlen[r] or j == i or j == i + 1 or j == i - 1:
+        if routes[r, i + 1] == 0 or j == i or j == i + 1 or j == i - 1:
             return 0, 0, -1
         if i < j:
             n = _copy_run(routes, r, i + 2, j + 1, out, 0)
@@ -394,8 +394,9 @@ def _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch):  # type: igno
     """Deltas of the intra-route moves of ``u`` (at ``i``) towards the stop at ``j``."""
     old = load(sol.fw, a, sol.rlen[a] + 1)
     ex_old = max(0.0, old[Q] - problem.capacity)
+    routes = sol.routes
     for mtype in range(INTRA_MOVES):
-        lo, hi, nmid = intra_sequence(mtype, sol, a, i, j, scratch)
+        lo, hi, nmid = intra_sequence(mtype, routes, a, i, j, scratch)
         if nmid < 0:
             continue
         s = _seq_with_middle(problem, sol, a, lo, hi, scratch, nmid)
@@ -704,7 +705,7 @@ def apply_move(problem, sol, memory, mtype, u, v, it, tenure, scratch):  # type:
     else:
         b, j = sol.route_of[v], sol.pos_of[v]
     if a == b:
-        lo, hi, nmid = intra_sequence(mtype, sol, a, i, j, scratch)
+        lo, hi, nmid = intra_sequence(mtype, sol.routes, a, i, j, scratch)
         for k in range(nmid):
             sol.routes[a, lo + k] = scratch[k]
         memory.tabu[u, a] = it + max(1, tenure // 2)
