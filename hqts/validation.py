@@ -123,15 +123,16 @@ def validate_instance(instance: Instance) -> None:
         raise InstanceError(problem.message, instance.source)
 
 
-def _matrix(name: str, value: object, n1: int) -> NDArray[np.float64]:
-    """A checked ``(n1, n1)`` matrix: square, the node count's size, finite, not negative."""
+def _matrix(name: str, value: object, n1: int | None) -> NDArray[np.float64]:
+    """A checked ``(n1, n1)`` matrix (any size when ``n1`` is ``None``): square, finite, not
+    negative, zero diagonal."""
     try:
         m = np.array(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise InstanceError(f"not a matrix of numbers ({exc})", field=name) from None
     if m.ndim != 2 or m.shape[0] != m.shape[1]:
         raise InstanceError(f"must be a square matrix, got shape {m.shape}", field=name)
-    if m.shape[0] != n1:
+    if n1 is not None and m.shape[0] != n1:
         raise InstanceError(
             f"is {m.shape[0]} x {m.shape[1]} but there are {n1} nodes (depot and customers)",
             field=name,
@@ -180,11 +181,11 @@ def check_arrays(
     not square, not of the node count's size, has a negative, NaN or infinite entry or a
     non-zero diagonal; per-node data of the wrong length; windows outside the depot's horizon.
     """
-    dist = np.array(distance, dtype=np.float64) if distance is not None else None
-    if dist is None:
+    if distance is None:
         raise InstanceError("is missing", field="distance")
-    n1 = dist.shape[0] if dist.ndim >= 1 else 0
-    out: dict[str, Any] = {"distance": _matrix("distance", distance, n1)}
+    # The distance matrix sets the node count the other fields are checked against.
+    out: dict[str, Any] = {"distance": _matrix("distance", distance, None)}
+    n1 = out["distance"].shape[0]
     out["duration"] = None if duration is None else _matrix("duration", duration, n1)
     for name, value in (("demand", demand), ("ready", ready), ("due", due), ("service", service)):
         out[name] = _vector(name, value, n1)
