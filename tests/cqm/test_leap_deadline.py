@@ -220,10 +220,15 @@ def test_solve_with_fallback_holds_the_time_limit_and_says_what_ran(
     assert code == 0
     assert elapsed < 4.0, elapsed  # limit 3 s (+ slack for a loaded machine)
     calls = doc["stats"]["calls"]  # type: ignore[index]
-    assert calls and all(c["sampler"] == "highs" for c in calls)
+    # Leap never ran. A call that starts when the run's time limit is all but spent has no
+    # time left for the fallback either: it keeps its route and says nothing ran (None).
+    ran = [c for c in calls if c["sampler"] is not None]
+    assert ran and all(c["sampler"] == "highs" for c in ran)
+    assert calls[: len(ran)] == ran  # routes kept only once the time is spent, at the end
+    assert doc["kept_calls"] == len(calls) - len(ran)
     assert doc["sampler"] == "highs" and doc["requested_sampler"] == "leap"
-    assert doc["fallback_used"] is True and doc["fallback_calls"] == len(calls)
-    assert doc["sampler_calls"] == {"highs": len(calls)}
+    assert doc["fallback_used"] is True and doc["fallback_calls"] == len(ran)
+    assert doc["sampler_calls"] == {"highs": len(ran)}
     assert "time limit" in str(doc["fallback_reason"]) or "retry" in str(doc["fallback_reason"])
 
 
