@@ -11,11 +11,13 @@ This module implements the route-removal step of Nagata and Bräysy's route mini
 heuristic in its simplest, ejection-free form (as in the first stage of their
 ``DeleteRoute`` procedure and of Bent and Van Hentenryck's route elimination): take a
 route out, and put each of its customers back at the position of least added distance
-among those that keep every time window and the capacity. When every customer finds such
-a position the route is gone; otherwise, or when the total distance grew by more than a
-tolerance, the solution is restored. The objective stays distance only: a removal is kept
-only when it does not lengthen the solution by more than ``tolerance`` (a fraction), so on
-tight-window families, where fewer routes are longer, it changes little.
+among those that keep every time window and the capacity (in the search, only in the
+routes of its granular neighbours, as every move of the tabu search is). When every
+customer finds such a position the route is gone; otherwise, or when the total distance
+grew by more than a tolerance, the solution is restored. The objective stays distance
+only: a removal is kept only when it does not lengthen the solution by more than
+``tolerance`` (a fraction), so on tight-window families, where fewer routes are longer, it
+changes little.
 
 References
 ----------
@@ -32,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from hqts.instance import Instance
 from hqts.search.kernels import Solution, insert_customer, update_route
@@ -46,22 +49,51 @@ def _violation(problem, s):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _best_feasible_position(problem, sol, c, skip):  # type: ignore[no-untyped-def]
+def _candidate_routes(sol, c, skip, nbrs, out):  # type: ignore[no-untyped-def]
+    """Write the routes ``c`` may go into to ``out``; return how many.
+
+    With neighbour lists (``nbrs.shape[1] > 0``): the distinct routes, other than ``skip``,
+    of ``c``'s granular neighbours, so that a pass of route elimination costs
+    ``O(n k L)`` rather than ``O(n^2)``; without: every non-empty route but ``skip``.
+    """
+    n = 0
+    if nbrs.shape[1] == 0:
+        for r in range(sol.rlen.shape[0]):
+            if sol.rlen[r] > 0 and r != skip:
+                out[n] = r
+                n += 1
+        return n
+    for kk in range(nbrs.shape[1]):
+        r = sol.route_of[nbrs[c, kk]]
+        if r < 0 or r == skip or sol.rlen[r] == 0:
+            continue
+        seen = False
+        for q in range(n):
+            if out[q] == r:
+                seen = True
+                break
+        if not seen:
+            out[n] = r
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def _best_feasible_position(problem, sol, c, skip, nbrs, cand):  # type: ignore[no-untyped-def]
     """``(added distance, route, position)`` of ``c``'s cheapest feasible insertion.
 
-    Only non-empty routes other than ``skip`` are considered, and a position is feasible when
-    it does not add time warp or capacity excess to its route. Route ``-1`` when there is
-    none.
+    Only the routes of :func:`_candidate_routes` are considered (``cand`` is its scratch
+    array), and a position is feasible when it does not add time warp or capacity excess
+    to its route. Route ``-1`` when there is none.
     """
     routes, rlen, fw, bw, cost = sol.routes, sol.rlen, sol.fw, sol.bw, problem.cost
     nc = node_segment(problem, c)
     best = 1e300
     br = -1
     bp = -1
-    for r in range(rlen.shape[0]):
+    for t in range(_candidate_routes(sol, c, skip, nbrs, cand)):
+        r = cand[t]
         m = rlen[r]
-        if m == 0 or r == skip:
-            continue
         old = load(fw, r, m + 1)
         if problem.demand[c] > 0.0 and old[Q] + problem.demand[c] > problem.capacity:
             continue  # every position of r would add capacity excess
@@ -101,7 +133,7 @@ def _remove_customers(problem, sol, r, marked):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def remove_route(problem, sol, victim, tolerance):  # type: ignore[no-untyped-def]
+def remove_route(problem, sol, victim, tolerance, nbrs):  # type: ignore[no-untyped-def]
     """Try to empty route ``victim`` by feasible cheapest reinsertion of its customers.
 
     Parameters
@@ -113,6 +145,9 @@ def remove_route(problem, sol, victim, tolerance):  # type: ignore[no-untyped-de
         The route slot to empty.
     tolerance
         Largest accepted growth of the total distance, as a fraction of it.
+    nbrs
+        Granular neighbour lists, shape ``(N, k)``: a customer goes back only into routes
+        of its neighbours; ``k == 0``: into any route.
 
     Returns
     -------
@@ -134,11 +169,12 @@ def remove_route(problem, sol, victim, tolerance):  # type: ignore[no-untyped-de
         width[k] = problem.due[c] - problem.ready[c]
     order = np.argsort(width, kind="mergesort")
     into = np.full(m, -1, dtype=np.int64)
+    cand = np.empty(sol.rlen.shape[0], dtype=np.int64)
     added = 0.0
     ok = True
     for k in range(m):
         c = customers[order[k]]
-        cost, r, p = _best_feasible_position(problem, sol, c, victim)
+        cost, r, p = _best_feasible_position(problem, sol, c, victim, nbrs, cand)
         if r < 0:
             ok = False
             break
@@ -168,7 +204,7 @@ def remove_route(problem, sol, victim, tolerance):  # type: ignore[no-untyped-de
 
 
 @njit(cache=True)
-def _eliminate(problem: Problem, sol: Solution, priority, tolerance, max_passes):  # type: ignore[no-untyped-def]
+def _eliminate(problem: Problem, sol: Solution, priority, tolerance, max_passes, nbrs):  # type: ignore[no-untyped-def]
     """Passes over the routes (by increasing ``priority``) until none can be removed."""
     removed = 0
     for _ in range(max_passes):
@@ -184,7 +220,7 @@ def _eliminate(problem: Problem, sol: Solution, priority, tolerance, max_passes)
                     used += 1
             if used < 2:
                 return removed
-            if remove_route(problem, sol, r, tolerance):
+            if remove_route(problem, sol, r, tolerance, nbrs):
                 removed += 1
                 progress = True
         if not progress:
@@ -216,15 +252,26 @@ class RouteElimination:
     tolerance: float = 0.0
     max_passes: int = 50
 
-    def __call__(self, state: SearchState, instance: Instance, rng: np.random.Generator) -> int:
+    def __call__(
+        self,
+        state: SearchState,
+        instance: Instance,
+        rng: np.random.Generator,
+        neighbours: NDArray[np.int64] | None = None,
+    ) -> int:
         """Remove as many routes of ``state`` as possible, in place; return how many.
 
         Routes are tried shortest first, ties broken at random (from ``rng``), so that two
-        trajectories from the same start may empty different routes.
+        trajectories from the same start may empty different routes. With ``neighbours``
+        (the search's granular lists, :func:`hqts.search.state.granular_neighbours`), a
+        customer goes back only into routes that hold one of its neighbours: a pass then
+        costs ``O(n k L)`` (``L`` the route length) instead of ``O(n^2)``. ``None``: into
+        any route.
         """
         slots = len(state.rlen)
         priority = state.rlen.astype(np.float64) + rng.random(slots) * 0.5
+        nbrs = np.zeros((instance.num_nodes, 0), np.int64) if neighbours is None else neighbours
         return int(
             _eliminate(problem_of(instance), state.arrays(), priority, self.tolerance,
-                       self.max_passes)
+                       self.max_passes, nbrs)
         )  # fmt: skip

@@ -48,12 +48,13 @@ class TabuParams:
         ``lambda`` of the long-term frequency penalty on non-improving moves.
     restart_after
         Iterations without a new best after which the search restarts from the best
-        solution (intensification); ``None`` gives ``max(300, min(5 n, 1000))``. Without
-        the cap of 1,000 (more than 200 customers), restarts, and with them route
-        elimination and dissolution, came every 3,000 iterations at 600 customers: a few
-        per minute (gh600, 10,000 iterations, seed 1: C2_6_1 3.54 % with 21 routes, capped
-        0.38 % with 18; C2_6_2 10.64 % -> 2.50 %; R1_6_1 4.18 % -> 2.81 %; R2 and RC2 0.2 to
-        0.45 points worse).
+        solution (intensification); ``None`` gives 400, at every size. Restarts bring route
+        elimination, dissolution and the ruin-and-recreate perturbation, and on
+        wide-window instances the search loses routes through them only: with the former
+        ``max(300, min(5 n, 1000))`` (1,000 from 200 customers), a search that keeps
+        finding small improvements restarted seldom and ended with far more routes than
+        the best known (gh400 ``_4_2``, 30 s: R2 25 routes where the best known has 18,
+        RC2 22 where it has 15).
     eliminate_routes
         Dissolve a short route at every ``dissolve_every``-th restart (see
         :meth:`TabuEngine.restart`).
@@ -144,11 +145,12 @@ class TabuEngine:
         n = instance.num_customers
         self.problem = problem_of(instance)
         self.state = SearchState.from_routes(instance, initial, slots)
+        self.nbrs = granular_neighbours(instance, params.neighbours)
         self.eliminate = RouteElimination() if params.route_elimination else None
         #: Routes removed by :attr:`eliminate` so far.
         self.routes_eliminated = 0
         if self.eliminate is not None:
-            self.routes_eliminated += self.eliminate(self.state, instance, rng)
+            self.routes_eliminated += self.eliminate(self.state, instance, rng, self.nbrs)
         # A best solution set outside the kernel (route elimination) counts as an
         # improvement of the next run() call, so that the routing phase sees it.
         self._pending = 1 if self.routes_eliminated else 0
@@ -161,7 +163,6 @@ class TabuEngine:
         self.walk = self.state.copy()
         self._cached_routes = np.zeros((0, 0), dtype=np.int64)  # the routes the move cache holds
         self._cached_rlen = np.zeros(0, dtype=np.int64)
-        self.nbrs = granular_neighbours(instance, params.neighbours)
         self.memory = Memory(
             np.zeros((instance.num_nodes, slots), dtype=np.int64),
             np.zeros((instance.num_nodes, slots)),
@@ -171,7 +172,7 @@ class TabuEngine:
             np.zeros(shape), np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=np.bool_)
         )
         self.tenure = params.tenure or max(5.0, 7.5 * math.log10(max(n, 2)))
-        self.restart_after = params.restart_after or max(300, min(5 * n, 1000))
+        self.restart_after = params.restart_after or 400
         self.penalties = Penalties(
             np.ones(2), params.penalty_step, params.diversification, math.sqrt(n * slots)
         )
@@ -315,7 +316,7 @@ class TabuEngine:
         self.penalties.weights[:] = 1.0
         self.restarts += 1
         if self.eliminate is not None:
-            emptied = self.eliminate(self.state, self.instance, self.rng)
+            emptied = self.eliminate(self.state, self.instance, self.rng, self.nbrs)
             if emptied:
                 self.routes_eliminated += emptied
                 self._offer_state()

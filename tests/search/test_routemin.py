@@ -59,7 +59,7 @@ def test_a_removal_that_is_refused_leaves_the_solution_as_it_was(small: Instance
     ref = st.copy()
     problem, sol = problem_of(small), st.arrays()
     for r in range(len(singles)):
-        assert not remove_route(problem, sol, r, -1.0)
+        assert not remove_route(problem, sol, r, -1.0, np.zeros((small.num_nodes, 0), np.int64))
         np.testing.assert_array_equal(st.routes, ref.routes)
         np.testing.assert_array_equal(st.rlen, ref.rlen)
         np.testing.assert_array_equal(st.route_of, ref.route_of)
@@ -91,3 +91,22 @@ def test_solve_with_route_elimination_is_reproducible(hundred: Instance) -> None
     assert runs[0].routes == runs[1].routes and runs[0].distance == runs[1].distance
     assert runs[0].feasible
     assert _all_once(hundred, [tuple(r) for r in runs[0].routes])
+
+
+def test_with_neighbour_lists_a_customer_goes_only_into_a_neighbours_route(loose: Instance) -> None:
+    from hqts.search.state import granular_neighbours
+
+    singles = [[c] for c in range(1, loose.num_customers + 1)]
+    nbrs = granular_neighbours(loose, 1)  # each customer's single most related one
+    problem = problem_of(loose)
+    moved = 0
+    for c in range(1, loose.num_customers + 1):
+        st = SearchState.from_routes(loose, singles, len(singles))
+        sol = st.arrays()
+        v = int(nbrs[c, 0])
+        assert remove_route(problem, sol, c - 1, 0.0, nbrs) or st.rlen[c - 1] == 1
+        if st.rlen[c - 1] == 0:  # removed: c is now on v's route, the only one it may join
+            moved += 1
+            assert st.route_of[c] == st.route_of[v] == v - 1
+            assert _all_once(loose, _used(st))
+    assert moved > 0
