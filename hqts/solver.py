@@ -262,19 +262,30 @@ def _search(
     progress: ProgressCallback | None,
     t_run: float,
 ) -> None:
-    """Alternate chunks of tabu iterations and routing phases until ``stop`` says so."""
+    """Alternate chunks of tabu iterations and routing phases until ``stop`` says so.
+
+    Under a time limit, a chunk is not started when the time left is shorter than the last
+    full chunk took: its iterations cannot be stopped midway, and at thousands of customers
+    a chunk (with a restart in it) takes a good part of a second, which would otherwise
+    come on top of the limit.
+    """
     stats = phase.stats
     last_report = -math.inf
+    chunk_s = 0.0  # how long the last full chunk of ROUTING_EVERY iterations took
     while True:
         budget = iteration_budget(stop, ROUTING_EVERY)
-        if budget <= 0 or stop.remaining_s() <= 0:
+        left = stop.remaining_s()
+        if budget <= 0 or left <= 0 or left < chunk_s:
             return
         # Chunks end at fixed iteration counts, where the routing phase runs: a run
         # with an iteration limit is the same whatever the machine's speed.
         n_it = min(ROUTING_EVERY - engine.iteration % ROUTING_EVERY, budget)
         t1 = time.perf_counter()
         improvements = engine.run(n_it)
-        stats.tabu_s += time.perf_counter() - t1
+        took = time.perf_counter() - t1
+        stats.tabu_s += took
+        if n_it == ROUTING_EVERY:
+            chunk_s = took
         done = False
         for _ in range(n_it):
             if stop(engine.best_distance):

@@ -158,3 +158,37 @@ def test_every_solution_written_on_asymmetric_data_passes_a_re_simulation(
     assert written.cost == pytest.approx(res.distance, abs=1e-3)
     if router == "cqm":
         assert res.stats.router_calls > 0
+
+
+class _SlowEngine:
+    """A search engine whose every chunk takes 0.3 s and finds nothing: how a large
+    instance's chunks look to the time limit."""
+
+    iteration = 0
+    best_distance = 1.0
+    best_routes: list[tuple[int, ...]] = []
+    trajectories = 1
+
+    def run(self, iterations: int) -> int:
+        import time
+
+        time.sleep(0.3)
+        self.iteration += iterations
+        return 0
+
+
+def test_a_timed_search_does_not_start_a_chunk_it_cannot_finish(small: Instance) -> None:
+    import time
+
+    from hqts.routing.classical import ClassicalRouter
+    from hqts.solver import RoutingPhase, _search
+
+    stop = MaxRuntime(1.0)
+    stop.start()
+    t0 = time.perf_counter()
+    engine = _SlowEngine()
+    phase = RoutingPhase(small, ClassicalRouter(), np.random.default_rng(0))
+    _search(engine, stop, phase, [], None, t0)  # type: ignore[arg-type]
+    # Chunks end at 0.3, 0.6 and 0.9 s; a fourth would end at 1.2 s, past the limit.
+    assert engine.iteration == 300
+    assert time.perf_counter() - t0 < 1.15  # the fourth chunk did not run (+ slack)
