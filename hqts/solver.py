@@ -265,9 +265,9 @@ def _search(
     """Alternate chunks of tabu iterations and routing phases until ``stop`` says so.
 
     Under a time limit, a chunk is not started when the time left is shorter than the last
-    full chunk took: its iterations cannot be stopped midway, and at thousands of customers
-    a chunk (with a restart in it) takes a good part of a second, which would otherwise
-    come on top of the limit.
+    full chunk took: its iterations cannot be stopped midway, and at 5,000 customers a
+    chunk takes about 0.15 s, more with a restart in it, which would otherwise come on top
+    of the limit.
     """
     stats = phase.stats
     last_report = -math.inf

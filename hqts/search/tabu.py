@@ -50,7 +50,7 @@ class TabuParams:
         Iterations without a new best after which the search restarts from the best
         solution (intensification); ``None`` gives 400, at every size. Restarts bring route
         elimination, dissolution and the ruin-and-recreate perturbation, and on
-        wide-window instances the search loses routes through them only: with the former
+        wide-window instances the search loses routes mostly through them: with the former
         ``max(300, min(5 n, 1000))`` (1,000 from 200 customers), a search that keeps
         finding small improvements restarted seldom and ended with far more routes than
         the best known (gh400 ``_4_2``, 30 s: R2 25 routes where the best known has 18,
