@@ -188,6 +188,22 @@ def _plan_windows(
     return ready, due, latest_return
 
 
+def _customers(
+    num_customers: int, kind: Kind, windows: Windows, capacity: float, rng: np.random.Generator
+) -> tuple[int, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Checked arguments, then ``(n, coords, demand, service)``, depot first: what both
+    generators draw before their matrices, in the same order from ``rng``."""
+    _check_arguments(num_customers, kind, windows, capacity)
+    n = int(num_customers)
+    coords = np.vstack([np.asarray([DEPOT], dtype=np.float64), _coordinates(n, kind, rng)])
+    max_demand = min(MAX_DEMAND, int(capacity))
+    demand = np.concatenate([[0.0], rng.integers(1, max_demand + 1, size=n).astype(np.float64)])
+    service_time = SERVICE_CLUSTERED if kind == "clustered" else SERVICE_RANDOM
+    service = np.full(n + 1, float(service_time))
+    service[0] = 0.0
+    return n, coords, demand, service
+
+
 def generate_instance(
     num_customers: int,
     kind: Kind = "mixed",
@@ -229,14 +245,7 @@ def generate_instance(
     ValueError
         For an unknown ``kind`` or ``windows``, ``num_customers < 1`` or ``capacity < 1``.
     """
-    _check_arguments(num_customers, kind, windows, capacity)
-    n = int(num_customers)
-    coords = np.vstack([np.asarray([DEPOT], dtype=np.float64), _coordinates(n, kind, rng)])
-    max_demand = min(MAX_DEMAND, int(capacity))
-    demand = np.concatenate([[0.0], rng.integers(1, max_demand + 1, size=n).astype(np.float64)])
-    service_time = SERVICE_CLUSTERED if kind == "clustered" else SERVICE_RANDOM
-    service = np.full(n + 1, float(service_time))
-    service[0] = 0.0
+    n, coords, demand, service = _customers(num_customers, kind, windows, capacity, rng)
 
     exact = distance_matrix(coords, "exact")
     plan = _nearest_neighbour_plan(exact, demand, float(capacity))
@@ -333,14 +342,8 @@ def generate_road_instance(
     GeneratedInstance
         The instance (distance and duration differ) and its feasible plan.
     """
-    _check_arguments(num_customers, kind, windows, capacity)
-    n = int(num_customers)
-    coords = np.vstack([np.asarray([DEPOT], dtype=np.float64), _coordinates(n, kind, rng)])
-    max_demand = min(MAX_DEMAND, int(capacity))
-    demand = np.concatenate([[0.0], rng.integers(1, max_demand + 1, size=n).astype(np.float64)])
-    base = SERVICE_CLUSTERED if kind == "clustered" else SERVICE_RANDOM
-    service = np.full(n + 1, float(base * SERVICE_SECONDS))
-    service[0] = 0.0
+    n, coords, demand, service = _customers(num_customers, kind, windows, capacity, rng)
+    service *= SERVICE_SECONDS
     distance, duration = road_matrices(coords, rng)
     plan = _nearest_neighbour_plan(duration, demand, float(capacity))
     lengths = [_route_times(r, duration, service, 0.0)[1] for r in plan]
