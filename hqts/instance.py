@@ -68,6 +68,23 @@ def distance_matrix(
     return dist
 
 
+def _frozen(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``matrix`` itself when it is a read-only float64 array, else a float64 copy.
+
+    The instance must not change under the caller's feet nor the caller's array under the
+    instance's, so a writeable array is copied; a read-only one (the readers freeze the
+    matrix they build) is taken as it is, which saves copying 200 MB at 5,000 customers.
+    """
+    if (
+        isinstance(matrix, np.ndarray)
+        and matrix.dtype == np.float64
+        and not matrix.flags.writeable
+        and matrix.base is None  # a read-only view may have a writeable base
+    ):
+        return matrix
+    return np.array(matrix, dtype=np.float64)
+
+
 @dataclass(frozen=True, eq=False)
 class Instance:
     """A CVRPTW instance; node 0 is the depot.
@@ -135,13 +152,13 @@ class Instance:
                 raise ValueError(f"{self.name}: an instance needs coordinates or a distance matrix")
             dist = distance_matrix(self.coords, self.rounding)
         else:
-            dist = np.array(self.distance, dtype=np.float64)
+            dist = _frozen(self.distance)
         dist.setflags(write=False)
         object.__setattr__(self, "distance", dist)
         if self.duration is None:
             dur = dist  # the same array: code may test ``duration is distance``
         else:
-            dur = np.array(self.duration, dtype=np.float64)
+            dur = _frozen(self.duration)
             dur.setflags(write=False)
         object.__setattr__(self, "duration", dur)
         object.__setattr__(self, "capacity", float(self.capacity))

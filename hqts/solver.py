@@ -221,14 +221,16 @@ def solve(
     try:
         t0 = time.perf_counter()
         start_routes = _start_routes(instance, initial)
+        # The start is the run's first answer (an interrupt from here on returns it), so
+        # it enters the history before the search is built, which at 5,000 customers
+        # takes longer than the construction.
+        start = check_solution(instance, start_routes)
+        if start.feasible:
+            history.append((time.perf_counter() - t_run, 0, start.cost))
         engine = _build_engine(instance, start_routes, params, rng, stop)
         stats.construction_s = time.perf_counter() - t0
-        if engine is None:
-            start = check_solution(instance, start_routes)
-            if start.feasible:
-                history.append((time.perf_counter() - t_run, 0, start.cost))
-        else:
-            if math.isfinite(engine.best_distance):
+        if engine is not None:
+            if engine.best_distance < (start.cost if start.feasible else math.inf):
                 history.append((time.perf_counter() - t_run, 0, engine.best_distance))
             _search(engine, stop, phase, history, progress, t_run)
     except KeyboardInterrupt:

@@ -192,3 +192,19 @@ def test_a_timed_search_does_not_start_a_chunk_it_cannot_finish(small: Instance)
     # Chunks end at 0.3, 0.6 and 0.9 s; a fourth would end at 1.2 s, past the limit.
     assert engine.iteration == 300
     assert time.perf_counter() - t0 < 1.15  # the fourth chunk did not run (+ slack)
+
+
+def test_a_feasible_start_is_the_first_entry_of_the_history(small: Instance) -> None:
+    # The start is the run's answer from the moment it exists (an interrupt returns it),
+    # before the search is built; every later entry is a strictly shorter solution.
+    from hqts.construction import clarke_wright
+
+    start = check_solution(small, fit_to_fleet(small, clarke_wright(small)))
+    assert start.feasible
+    res = solve(small, MaxIterations(300), seed=1)
+    assert res.history[0][1:] == (0, start.cost)
+    times = [t for t, _, _ in res.history]
+    dists = [d for _, _, d in res.history]
+    assert times == sorted(times)
+    assert all(b < a for a, b in zip(dists, dists[1:], strict=False))
+    assert dists[-1] == pytest.approx(res.distance)

@@ -10,7 +10,7 @@ from hqts.errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    from hqts.cqm.models import MODELS
+    from hqts.routing.registry import MODELS
 
     p = sub.add_parser(
         "cqm",

@@ -31,12 +31,11 @@ from numpy.typing import NDArray
 from hqts.errors import InputError
 from hqts.instance import Instance
 from hqts.routing.registry import FORMULATIONS, Formulation
+from hqts.routing.registry import MODELS as MODELS  # re-exported; the CLI reads it there
 from hqts.tolerances import FEASIBILITY_TOL
 
 #: The TSPTW formulations :func:`build_tsptw_cqm` knows.
 TSPTW_FORMULATIONS: tuple[Formulation, ...] = FORMULATIONS
-#: Every model of this module, ``cvrptw`` included (for ``hqts cqm export``).
-MODELS: tuple[str, ...] = (*TSPTW_FORMULATIONS, "cvrptw")
 
 #: Two times closer than this are equal: the conditions that drop arcs or add precedences must
 #: never cut off a route that is feasible up to float noise.

@@ -155,6 +155,7 @@ def _build(parsed: Parsed, rounding: Rounding, path: Path) -> Instance:
     elif coords is not None:
         distance = distance_matrix(coords, rounding)
     assert distance is not None  # a parser gives coordinates or a matrix
+    distance.setflags(write=False)  # ours alone: the Instance takes it without a copy
     service = np.asarray(parsed.service, dtype=np.float64)
     ready = np.asarray(parsed.ready, dtype=np.float64)
     due = np.asarray(parsed.due, dtype=np.float64)

@@ -19,6 +19,9 @@ ROUTERS: tuple[str, ...] = ("classical", "cqm", "qubo", "nl")
 Formulation = Literal["tsptw-paper", "tsptw-corrected", "tsptw-arrival"]
 #: Formulations of the ``cqm`` router, in the paper's order.
 FORMULATIONS: tuple[Formulation, ...] = get_args(Formulation)
+#: Every model of :mod:`hqts.cqm.models`, ``cvrptw`` included (for ``hqts cqm export``);
+#: named here so that the CLI's choices do not import dimod.
+MODELS: tuple[str, ...] = (*FORMULATIONS, "cvrptw")
 #: Every sampler name; which router takes which is in :data:`ROUTER_SAMPLERS`.
 SAMPLERS: tuple[str, ...] = ("highs", "leap", "anneal", "qpu", "nl")
 #: Samplers accepted per router, the first being the default.

@@ -608,3 +608,29 @@ def test_shuffled_rows_change_no_solve_or_check_result(
     rc, total = checked["shuffled.txt"]
     assert rc == (0 if want.feasible else 1)
     assert float(total[0].split()[2]) == want.tenths / 10
+
+
+def test_the_instance_shares_only_a_frozen_matrix_and_copies_a_writeable_one() -> None:
+    # A writeable matrix is the caller's: the instance keeps its own copy. A read-only one
+    # (what the readers build) is taken as it is, so that 5,000 customers do not copy 200 MB.
+    rng = np.random.default_rng(0)
+    mine = np.round(rng.uniform(1, 9, (4, 4)), 1)
+    np.fill_diagonal(mine, 0.0)
+    kw = dict(demand=[0, 1, 1, 1], ready=[0] * 4, due=[100] * 4, service=[0] * 4,
+              capacity=5, num_vehicles=2)  # fmt: skip
+    copied = Instance("w", None, distance=mine, **kw)  # type: ignore[arg-type]
+    mine[1, 2] = 99.0
+    assert copied.distance[1, 2] != 99.0 and not copied.distance.flags.writeable
+    frozen = mine.copy()
+    frozen.setflags(write=False)
+    assert Instance("r", None, distance=frozen, **kw).distance is frozen  # type: ignore[arg-type]
+    view = frozen[:, :]
+    assert Instance("v", None, distance=view, **kw).distance is not view  # type: ignore[arg-type]
+
+
+def test_a_read_instance_holds_the_matrix_it_built_once() -> None:
+    from hqts.generator import demo_instance_path
+
+    inst = read_instance(demo_instance_path())
+    assert inst.distance.base is None and not inst.distance.flags.writeable
+    assert inst.duration is inst.distance
