@@ -42,7 +42,9 @@ def warmup() -> float:
     inst = _tiny()
     solve(inst, MaxIterations(3), seed=0)
     clarke_wright(inst, neighbours=3)  # the sparse savings of large instances
-    engine = TabuEngine(inst, [tuple(range(1, 13))], TabuParams(), np.random.default_rng(0), 4)
+    # The fixed schedule, not the adaptive draw, so that both perturbations surely run.
+    params = TabuParams(adaptive_dissolve=False)
+    engine = TabuEngine(inst, [tuple(range(1, 13))], params, np.random.default_rng(0), 4)
     engine.restart()  # ruin and recreate
     engine.restart()  # route dissolution
     router = ClassicalRouter()

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -30,6 +31,57 @@ _BLINK = 0.01
 # unit of violation, so that a feasible position always wins when there is one.
 _PENALTY = 100.0
 _INFEASIBLE = 1e9
+
+
+@dataclass
+class AdaptiveChoice:
+    """Whether a restart dissolves a route or ruins and recreates: dissolve while it pays.
+
+    Each restart applies one of the two. When the next restart comes, a dissolution is
+    credited with whether the best solution improved in between, in a smoothed success
+    rate; the next restart dissolves with that rate as its probability, kept within
+    ``[floor, cap]``, and ruins and recreates otherwise.
+
+    Why: dissolving routes is what brings a wide-window instance from the construction's
+    route count down to the best-known one, and there it pays at almost every try. Once
+    the count is right, a dissolution seldom pays, but when a repaired solution with one
+    route fewer happens to be shorter than the best it becomes the best, and the search
+    goes on in a basin it explores less well: at a fixed dissolution every second restart,
+    gh400 R2 and RC2 ended below the best-known route count and further from its
+    distance, while the clustered C2 needs the dissolutions to lose the construction's
+    surplus routes (``benchmarks/results/adaptive-dissolve/``).
+
+    Attributes
+    ----------
+    success
+        Smoothed success rate of dissolutions.
+    rate
+        Smoothing factor (weight of the newest outcome).
+    floor, cap
+        Least and largest probability of a dissolution.
+    last
+        What the last restart did (:attr:`DISSOLVE`, :attr:`RUIN`; -1 before the first).
+    """
+
+    success: float = 0.5
+    rate: float = 0.2
+    floor: float = 0.05
+    cap: float = 0.5
+    last: int = -1
+
+    DISSOLVE = 0
+    RUIN = 1
+
+    def credit(self, improved: bool) -> None:
+        """Credit the last restart's dissolution, if it was one, with its interval's outcome."""
+        if self.last == self.DISSOLVE:
+            self.success = (1 - self.rate) * self.success + self.rate * float(improved)
+
+    def choose(self, rng: np.random.Generator) -> int:
+        """Draw the next perturbation (:attr:`DISSOLVE` or :attr:`RUIN`) and remember it."""
+        p = min(max(self.success, self.floor), self.cap)
+        self.last = self.DISSOLVE if rng.random() < p else self.RUIN
+        return self.last
 
 
 @njit(cache=True)

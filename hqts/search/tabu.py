@@ -23,7 +23,7 @@ from hqts.search.kernels import (
     Schedule,
     tabu_iterations,
 )
-from hqts.search.perturb import closest_customers, recreate, string_removal
+from hqts.search.perturb import AdaptiveChoice, closest_customers, recreate, string_removal
 from hqts.search.routemin import RouteElimination
 from hqts.search.state import SearchState, granular_neighbours
 from hqts.segments import problem_of
@@ -56,13 +56,16 @@ class TabuParams:
         the best known (gh400 ``_4_2``, 30 s: R2 25 routes where the best known has 18,
         RC2 22 where it has 15).
     eliminate_routes
-        Dissolve a short route at every ``dissolve_every``-th restart (see
-        :meth:`TabuEngine.restart`).
+        Let restarts dissolve a short route (see :meth:`TabuEngine.restart`).
     ruin
         Mean number of customers that a restart removes and reinserts
         (:mod:`hqts.search.perturb`); 0 restarts from the best solution unchanged.
     dissolve_every
-        How often (in restarts) a short route is dissolved.
+        With ``adaptive_dissolve=False``: dissolve a route at every ``dissolve_every``-th
+        restart, and ruin and recreate at the others.
+    adaptive_dissolve
+        Choose between dissolving a route and ruin-and-recreate at each restart by how
+        often each one led to a new best (:class:`hqts.search.perturb.AdaptiveChoice`).
     accept
         Acceptance threshold of a restart: it continues from the best solution found since
         the previous restart when that one is within ``accept`` (a fraction) of the best
@@ -94,6 +97,7 @@ class TabuParams:
     trajectories: int = 2
     stall_restarts: int = 10
     route_elimination: bool = True
+    adaptive_dissolve: bool = True
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -181,6 +185,8 @@ class TabuEngine:
         #: Iteration at the end of the last ``run`` call that improved the best.
         self.best_iteration = 0
         self.restarts = 0
+        self.choice = AdaptiveChoice()
+        self._best_at_restart = self.best_distance
         self.close = closest_customers(instance) if params.ruin > 0 else None
         lo = max(1, int(round(self.tenure / 2)))
         self._tenure_range = (lo, max(lo + 1, int(round(1.5 * self.tenure)) + 1))
@@ -295,9 +301,13 @@ class TabuEngine:
         solution's basin (on long-route instances, for example, a different number of
         routes) while never drifting far from the best distance.
 
-        Every other restart also dissolves one of the shortest routes of the best solution
-        into the others (cheapest insertion, windows and capacity relaxed): the penalized
-        search then either repairs a solution with one route fewer or drifts elsewhere.
+        The restart then perturbs the solution, in one of two ways. It dissolves one of
+        the shortest routes into the others (cheapest insertion, windows and capacity
+        relaxed): the penalized search then either repairs a solution with one route fewer
+        or drifts elsewhere. Or it ruins and recreates strings of close customers
+        (:mod:`hqts.search.perturb`). Which one is drawn by how often each led to a new
+        best so far (:class:`hqts.search.perturb.AdaptiveChoice`), or, with
+        ``adaptive_dissolve=False``, dissolution comes every ``dissolve_every``-th restart.
         Tabu search alone seldom empties a route, since that takes several worsening moves
         in a row, and on loose-window instances the solutions with fewer routes are the
         short ones.
@@ -307,6 +317,7 @@ class TabuEngine:
         the result as the new best when it is shorter.
         """
         best, walk = self.best_distance, float(self._walk_cost[0])
+        self.choice.credit(best < self._best_at_restart)
         if math.isfinite(walk) and best < walk <= best * (1 + self.params.accept):
             self.walk.refresh_all(self.instance)
             self.state = self.walk.copy()
@@ -320,14 +331,24 @@ class TabuEngine:
             if emptied:
                 self.routes_eliminated += emptied
                 self._offer_state()
-        if self.params.eliminate_routes and self.restarts % self.params.dissolve_every == 0:
+        if self._dissolve_now():
             self._dissolve_route()
         elif self.close is not None:
             removed = string_removal(
                 self.state, self.instance, self.rng, self.close, self.params.ruin
             )
             recreate(self.state, self.instance, self.rng, removed)
+        self._best_at_restart = self.best_distance
         self.last_improvement = self.iteration
+
+    def _dissolve_now(self) -> bool:
+        """Whether this restart dissolves a route (else it ruins and recreates)."""
+        p = self.params
+        if not p.eliminate_routes:
+            return False
+        if p.adaptive_dissolve and self.close is not None:
+            return self.choice.choose(self.rng) == AdaptiveChoice.DISSOLVE
+        return self.restarts % p.dissolve_every == 0
 
     def _offer_state(self) -> None:
         """Make the current state the best when it is feasible and shorter."""

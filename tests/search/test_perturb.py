@@ -12,7 +12,7 @@ from hqts.construction import clarke_wright
 from hqts.evaluation import check_solution
 from hqts.instance import Instance
 from hqts.io import SolutionFile
-from hqts.search.perturb import closest_customers, recreate, string_removal
+from hqts.search.perturb import AdaptiveChoice, closest_customers, recreate, string_removal
 from hqts.search.state import SearchState
 from hqts.search.tabu import TabuEngine, TabuParams
 
@@ -131,6 +131,53 @@ def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
         # With no feasible best yet, a restart stays where the search is.
         eng.run(60)
     assert continued > 0
+
+
+def _dissolve_share(choice: AdaptiveChoice, dissolve_pays: bool, rounds: int, seed: int) -> float:
+    rng = np.random.default_rng(seed)
+    dissolved = 0
+    for _ in range(rounds):
+        kind = choice.choose(rng)
+        dissolved += kind == AdaptiveChoice.DISSOLVE
+        choice.credit((kind == AdaptiveChoice.DISSOLVE) == dissolve_pays)
+    return dissolved / rounds
+
+
+def test_the_restart_dissolves_while_it_pays_and_never_stops_for_good() -> None:
+    # Dissolving pays for 300 restarts (a construction with too many routes), then stops
+    # paying: the share falls from the cap to the floor, and stays there.
+    choice = AdaptiveChoice()
+    assert 0.42 < _dissolve_share(choice, True, 300, 1) < 0.58  # the cap is 0.5
+    _dissolve_share(choice, False, 300, 2)
+    late = _dissolve_share(choice, False, 3000, 3)
+    assert 0.035 < late < 0.065  # the floor is 0.05
+    assert choice.success < 0.01
+
+
+def test_a_restart_credits_the_perturbation_it_chose_last(small: Instance) -> None:
+    eng = TabuEngine(
+        small,
+        list(clarke_wright(small)),
+        TabuParams(restart_after=50),
+        np.random.default_rng(2),
+        25,
+    )
+    kinds = []
+    for _ in range(12):
+        eng.run(50)
+        kinds.append(eng.choice.last)
+    assert eng.restarts >= 5
+    assert set(kinds[-6:]) <= {AdaptiveChoice.DISSOLVE, AdaptiveChoice.RUIN}
+    # A dissolution was credited with its outcome: the rate moved off its start.
+    assert AdaptiveChoice.DISSOLVE in kinds and eng.choice.success != 0.5
+
+
+def test_without_adaptive_dissolution_every_second_restart_dissolves(small: Instance) -> None:
+    params = TabuParams(restart_after=50, adaptive_dissolve=False)
+    eng = TabuEngine(small, list(clarke_wright(small)), params, np.random.default_rng(2), 25)
+    for _ in range(6):
+        eng.run(50)
+    assert eng.choice.last == -1  # never drawn
 
 
 @pytest.mark.parametrize(
