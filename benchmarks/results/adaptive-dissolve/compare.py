@@ -2,29 +2,54 @@
 
 Each FILE holds the JSON lines of ``../restart-interval/run_params.py``; CONFIG_JSON picks
 the runs of one ``TabuParams`` override. Only instances in every column are compared;
-``-v`` also prints each instance (gap/routes)."""
-import json,sys,collections
-args=[a for a in sys.argv[1:] if a!='-v']; verbose='-v' in sys.argv
-cols=[]
-for a in args:
-    lab,rest=a.split('=',1)
-    if ':' in rest: f,c=rest.split(':',1); c=json.dumps(json.loads(c),sort_keys=True)
-    else: f,c=rest,None
-    d={}
-    for l in open(f):
-        r=json.loads(l)
-        if c is None or json.dumps(r['cfg'],sort_keys=True)==c: d[r['inst']]=r
-    cols.append((lab,d))
-common=set.intersection(*[set(d) for _,d in cols])
-def family(i):
-    if '_' in i: return i.split('_')[0]
-    if i.startswith('RC'): return 'RC'+i[2]
-    return i[0]+i[1]
-F=collections.defaultdict(lambda: collections.defaultdict(list))
-for i in sorted(common):
-    if verbose: print(f"{i:10s}", ' '.join(f"{d[i]['gap']:6.2f}/{d[i]['routes']:<3d}" for _,d in cols))
-    for lab,d in cols: F[family(i)][lab].append(d[i]['gap']); F['all'][lab].append(d[i]['gap'])
-print(f"{'family':8s} n  "+' '.join(f"{lab:>9s}" for lab,_ in cols))
-for f in sorted(F, key=lambda x:(x=='all',x)):
-    n=len(F[f][cols[0][0]])
-    print(f"{f:8s}{n:3d}  "+' '.join(f"{sum(F[f][lab])/n:9.3f}" for lab,_ in cols))
+``-v`` also prints each instance (gap/routes).
+"""
+
+import collections
+import json
+import sys
+
+
+def family(name: str) -> str:
+    """``R2_4_1`` -> ``R2``; Solomon ``RC101`` -> ``RC1``, ``R201`` -> ``R2``."""
+    if "_" in name:
+        return name.split("_")[0]
+    return name[:3] if name.startswith("RC") else name[:2]
+
+
+def load(spec: str) -> tuple[str, dict[str, dict]]:
+    label, rest = spec.split("=", 1)
+    path, _, config = rest.partition(":")
+    want = json.dumps(json.loads(config), sort_keys=True) if config else None
+    runs = {}
+    with open(path) as fh:
+        for line in fh:
+            r = json.loads(line)
+            if want is None or json.dumps(r["cfg"], sort_keys=True) == want:
+                runs[r["inst"]] = r
+    return label, runs
+
+
+def main(argv: list[str]) -> None:
+    verbose = "-v" in argv
+    cols = [load(a) for a in argv if a != "-v"]
+    common = set.intersection(*(set(runs) for _, runs in cols))
+    gaps: dict[str, dict[str, list[float]]] = collections.defaultdict(
+        lambda: collections.defaultdict(list)
+    )
+    for inst in sorted(common):
+        if verbose:
+            cells = " ".join(f"{r[inst]['gap']:6.2f}/{r[inst]['routes']:<3d}" for _, r in cols)
+            print(f"{inst:10s} {cells}")
+        for label, runs in cols:
+            for key in (family(inst), "all"):
+                gaps[key][label].append(runs[inst]["gap"])
+    print(f"{'family':8s} n  " + " ".join(f"{label:>9s}" for label, _ in cols))
+    for key in sorted(gaps, key=lambda k: (k == "all", k)):
+        n = len(gaps[key][cols[0][0]])
+        means = " ".join(f"{sum(gaps[key][label]) / n:9.3f}" for label, _ in cols)
+        print(f"{key:8s}{n:3d}  {means}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
