@@ -64,8 +64,10 @@ class TabuParams:
         With ``adaptive_dissolve=False``: dissolve a route at every ``dissolve_every``-th
         restart, and ruin and recreate at the others.
     adaptive_dissolve
-        Choose between dissolving a route and ruin-and-recreate at each restart by how
-        often each one led to a new best (:class:`hqts.search.perturb.AdaptiveChoice`).
+        Dissolve with a probability that follows how often dissolutions were followed by
+        a new best, within [0.05, 0.5], and ruin and recreate otherwise
+        (:class:`hqts.search.perturb.AdaptiveChoice`). Without ruin (``ruin=0``) the
+        fixed schedule of ``dissolve_every`` applies.
     accept
         Acceptance threshold of a restart: it continues from the best solution found since
         the previous restart when that one is within ``accept`` (a fraction) of the best
@@ -305,9 +307,9 @@ class TabuEngine:
         the shortest routes into the others (cheapest insertion, windows and capacity
         relaxed): the penalized search then either repairs a solution with one route fewer
         or drifts elsewhere. Or it ruins and recreates strings of close customers
-        (:mod:`hqts.search.perturb`). Which one is drawn by how often each led to a new
-        best so far (:class:`hqts.search.perturb.AdaptiveChoice`), or, with
-        ``adaptive_dissolve=False``, dissolution comes every ``dissolve_every``-th restart.
+        (:mod:`hqts.search.perturb`). It dissolves while dissolutions are followed by new
+        bests (:class:`hqts.search.perturb.AdaptiveChoice`), or, with
+        ``adaptive_dissolve=False``, every ``dissolve_every``-th restart.
         Tabu search alone seldom empties a route, since that takes several worsening moves
         in a row, and on loose-window instances the solutions with fewer routes are the
         short ones.
@@ -346,6 +348,8 @@ class TabuEngine:
         p = self.params
         if not p.eliminate_routes:
             return False
+        # Without ruin the alternative to a dissolution is no perturbation at all, which
+        # the adaptive draw would mistake for a second operator: keep the fixed schedule.
         if p.adaptive_dissolve and self.close is not None:
             return self.choice.choose(self.rng) == AdaptiveChoice.DISSOLVE
         return self.restarts % p.dissolve_every == 0
