@@ -26,6 +26,7 @@ from hqts.search.kernels import (
 from hqts.search.perturb import AdaptiveChoice, closest_customers, recreate, string_removal
 from hqts.search.routemin import RouteElimination
 from hqts.search.state import SearchState, granular_neighbours
+from hqts.search.swapstar import swap_star_descent
 from hqts.segments import problem_of
 from hqts.tolerances import FEASIBILITY_TOL
 
@@ -85,6 +86,9 @@ class TabuParams:
         (:class:`hqts.search.routemin.RouteElimination`, Nagata & Bräysy 2009) on the start
         and at every restart, before the perturbation; a removal is kept only when it does
         not lengthen the solution. ``False`` is the search without it.
+    swap_star
+        Run a SWAP* descent (:mod:`hqts.search.swapstar`, Vidal 2022) on the solution each
+        restart continues from, before its perturbation.
     """
 
     neighbours: int = 20
@@ -100,6 +104,7 @@ class TabuParams:
     stall_restarts: int = 10
     route_elimination: bool = True
     adaptive_dissolve: bool = True
+    swap_star: bool = True
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -136,6 +141,8 @@ class TabuEngine:
     """
 
     _TENURE_BLOCK = 4096
+    #: Bound on the passes of a SWAP* descent over the route pairs.
+    _STAR_PASSES = 10
 
     def __init__(
         self,
@@ -188,6 +195,10 @@ class TabuEngine:
         self.best_iteration = 0
         self.restarts = 0
         self.choice = AdaptiveChoice()
+        #: Exchanges applied by the SWAP* descents of restarts.
+        self.swap_star_moves = 0
+        self._starred_routes = np.zeros((0, 0), dtype=np.int64)  # what the last descent left
+        self._starred_rlen = np.zeros(0, dtype=np.int64)
         self._best_at_restart = self.best_distance
         self.close = closest_customers(instance) if params.ruin > 0 else None
         lo = max(1, int(round(self.tenure / 2)))
@@ -333,6 +344,8 @@ class TabuEngine:
             if emptied:
                 self.routes_eliminated += emptied
                 self._offer_state()
+        if self.params.swap_star:
+            self._swap_star()
         if self._dissolve_now():
             self._dissolve_route()
         elif self.close is not None:
@@ -342,6 +355,24 @@ class TabuEngine:
             recreate(self.state, self.instance, self.rng, removed)
         self._best_at_restart = self.best_distance
         self.last_improvement = self.iteration
+
+    def _swap_star(self) -> None:
+        """SWAP* descent on the state; a shorter feasible result becomes the best.
+
+        Restarts often go back to the same best solution, which is already a SWAP* local
+        optimum: the descent is skipped when the state is the one it last left.
+        """
+        st = self.state
+        if np.array_equal(st.rlen, self._starred_rlen) and np.array_equal(
+            st.routes, self._starred_routes
+        ):
+            return
+        moves, _ = swap_star_descent(self.problem, self.nbrs, st.arrays(), self._STAR_PASSES)
+        self.swap_star_moves += moves
+        if moves:
+            self._offer_state()
+        self._starred_routes = st.routes.copy()
+        self._starred_rlen = st.rlen.copy()
 
     def _dissolve_now(self) -> bool:
         """Whether this restart dissolves a route (else it ruins and recreates)."""

@@ -57,12 +57,14 @@ def test_a_challenger_starts_only_after_the_stall(small: Instance) -> None:
 def test_stalled_challengers_are_replaced_and_the_incumbent_holds_the_best(
     solomon_dir: Path,
 ) -> None:
-    # On RC101's first 40 customers, with seed 0, without route elimination and with the
-    # fixed dissolution rule (a trajectory-specific fact), a challenger takes the lead twice.
+    # On RC101's first 40 customers, with seed 0, without route elimination and SWAP* and
+    # with the fixed dissolution rule (a trajectory-specific fact), a challenger takes the
+    # lead twice.
     inst = read_instance(solomon_dir / "RC101.vrp").subset(list(range(1, 41)))
     params = TabuParams(
-        restart_after=50, stall_restarts=2, route_elimination=False, adaptive_dissolve=False
-    )
+        restart_after=50, stall_restarts=2, route_elimination=False, adaptive_dissolve=False,
+        swap_star=False,
+    )  # fmt: skip
     ms = _multistart(inst, params, 0)
     incumbents = set()
     for _ in range(60):

@@ -105,7 +105,11 @@ def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
     small: Instance,
 ) -> None:
     routes = list(clarke_wright(small))
-    params = TabuParams(ruin=0.0, eliminate_routes=False, accept=0.05, route_elimination=False)
+    # Without SWAP*, whose descent would change the state after the choice this test checks
+    # (tests/search/test_swapstar.py checks the descent at a restart).
+    params = TabuParams(
+        ruin=0.0, eliminate_routes=False, accept=0.05, route_elimination=False, swap_star=False
+    )
     eng = TabuEngine(small, routes, params, np.random.default_rng(2), 25)
     eng.run(300)
     continued = 0
