@@ -46,25 +46,16 @@ def distance_matrix(
     """
     if rounding not in ROUNDINGS:
         raise ValueError(f"unknown rounding {rounding!r}; choose from {ROUNDINGS}")
+    # Imported here: the CLI's parser imports this module, and numba takes a while to load.
+    from hqts.distances import fill_distances
+
     coords = np.asarray(coords, dtype=np.float64)
-    x, y = coords[:, 0], coords[:, 1]
     n = len(coords)
     dist = np.empty((n, n))
-    # In blocks of rows: the result is the only N x N array (no N x N x 2 difference).
-    step = max(1, (1 << 20) // max(1, n))
-    for lo in range(0, n, step):
-        hi = min(n, lo + step)
-        dx = x[lo:hi, None] - x[None, :]
-        dy = y[lo:hi, None] - y[None, :]
-        block = np.sqrt(dx * dx + dy * dy)
-        if rounding == "dimacs":
-            # The tiny epsilon keeps values such as 12.3 (stored as 12.29999...) from
-            # truncating one tenth too low; with integer coordinates an exact tenth only
-            # occurs for integers.
-            block = np.floor(block * 10.0 + 1e-7) / 10.0
-        elif rounding == "round":
-            block = np.floor(block + 0.5)
-        dist[lo:hi] = block
+    fill_distances(
+        np.ascontiguousarray(coords[:, 0]), np.ascontiguousarray(coords[:, 1]),
+        ROUNDINGS.index(rounding), dist,
+    )  # fmt: skip
     return dist
 
 

@@ -1,6 +1,6 @@
 """The k nearest / most related nodes without N x N temporaries (hqts.nearest and its users).
 
-The granular neighbour lists, the SISR adjacency lists and the blocked distance matrix must
+The granular neighbour lists, the SISR adjacency lists and the compiled distance matrix must
 be exactly what the full ``N x N`` computation with a stable sort gives, with shape
 ``(N, k)``.
 """
@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from hqts.construction import savings_pairs
 from hqts.generator import generate_instance
@@ -69,10 +70,17 @@ def test_ties_go_to_the_lower_node() -> None:
     assert len(near[0]) > 0
 
 
-def test_distance_matrix_in_blocks_equals_the_direct_formula() -> None:
+@pytest.mark.parametrize("kind", ["integer", "real"])
+def test_distance_matrix_equals_numpy_s_direct_formula_to_the_bit(kind: str) -> None:
     rng = np.random.default_rng(3)
     coords = rng.integers(0, 100, size=(1500, 2)).astype(float)
+    if kind == "real":
+        coords = rng.uniform(-1e3, 1e3, size=(700, 2))
     diff = coords[:, None, :] - coords[None, :, :]
     direct = np.sqrt((diff**2).sum(axis=-1))
     assert np.array_equal(distance_matrix(coords, "exact"), direct)
     assert np.array_equal(distance_matrix(coords, "dimacs"), np.floor(direct * 10.0 + 1e-7) / 10.0)
+    assert np.array_equal(distance_matrix(coords, "round"), np.floor(direct + 0.5))
+    # Non-contiguous coordinates (a column slice of a wider table) give the same matrix.
+    wide = np.column_stack([coords, np.zeros(len(coords))])
+    assert np.array_equal(distance_matrix(wide[:, :2], "exact"), direct)

@@ -205,8 +205,12 @@ def _apply(problem, sol, a, i, pv, b, j, pu, seq_a, seq_b):  # type: ignore[no-u
 
 
 @njit(cache=True)
-def _related_routes(sol, nbrs, rel):  # type: ignore[no-untyped-def]
-    """``rel[a, b]``: some customer of ``a`` has a granular neighbour in ``b`` (or back)."""
+def _related_routes(sol, nbrs, index, rel):  # type: ignore[no-untyped-def]
+    """``rel[x, y]``: a customer of the ``x``-th used route has a granular neighbour in the
+    ``y``-th (or back); ``index[r]`` is the rank of slot ``r`` among the used slots.
+
+    Over the used routes only, not the slots: a 5,000-customer instance has 5,000 slots.
+    """
     rel[:, :] = False
     route_of = sol.route_of
     for u in range(1, nbrs.shape[0]):
@@ -216,8 +220,8 @@ def _related_routes(sol, nbrs, rel):  # type: ignore[no-untyped-def]
         for k in range(nbrs.shape[1]):
             b = route_of[nbrs[u, k]]
             if b >= 0 and b != a:
-                rel[a, b] = True
-                rel[b, a] = True
+                rel[index[a], index[b]] = True
+                rel[index[b], index[a]] = True
 
 
 @njit(cache=True)
@@ -244,7 +248,6 @@ def swap_star_descent(problem: Problem, nbrs, sol: Solution, max_passes: int):  
     gain : float
         Distance saved.
     """
-    slots = sol.rlen.shape[0]
     width = sol.routes.shape[1]
     work = (
         np.empty((width, TOP)), np.empty((width, TOP), dtype=np.int64),
@@ -252,26 +255,30 @@ def swap_star_descent(problem: Problem, nbrs, sol: Solution, max_passes: int):  
         np.empty(CANDIDATES), np.empty((CANDIDATES, 4), dtype=np.int64),
         np.empty(width + 1, dtype=np.int64), np.empty(width + 1, dtype=np.int64),
     )  # fmt: skip
-    rel = np.zeros((slots, slots), dtype=np.bool_)
+    # An exchange empties no route: the used slots stay the same throughout.
+    used = np.flatnonzero(sol.rlen > 0)
+    m = used.shape[0]
+    index = np.full(sol.rlen.shape[0], -1, dtype=np.int64)
+    for x in range(m):
+        index[used[x]] = x
+    rel = np.zeros((m, m), dtype=np.bool_)
     # A pair is tried again only when one of its routes changed since it was last tried.
-    changed = np.ones(slots, dtype=np.bool_)
+    changed = np.ones(m, dtype=np.bool_)
     moves = 0
     gain = 0.0
     for _ in range(max_passes):
-        _related_routes(sol, nbrs, rel)
-        now = np.zeros(slots, dtype=np.bool_)
-        for a in range(slots):
-            if sol.rlen[a] == 0:
-                continue
-            for b in range(a + 1, slots):
-                fresh = changed[a] or changed[b] or now[a] or now[b]
-                if sol.rlen[b] == 0 or not rel[a, b] or not fresh:
+        _related_routes(sol, nbrs, index, rel)
+        now = np.zeros(m, dtype=np.bool_)
+        for x in range(m):
+            for y in range(x + 1, m):
+                if not rel[x, y] or not (changed[x] or changed[y] or now[x] or now[y]):
                     continue
+                a, b = used[x], used[y]
                 d, i, pv, j, pu = best_exchange(problem, sol, a, b, work)
                 if i >= 0:
                     _apply(problem, sol, a, i, pv, b, j, pu, work[6], work[7])
-                    now[a] = True
-                    now[b] = True
+                    now[x] = True
+                    now[y] = True
                     moves += 1
                     gain -= d
         if not now.any():
