@@ -28,6 +28,9 @@ class RunStats:
     trajectories
         Tabu trajectories started: 1, plus one per challenger
         (:mod:`hqts.search.multistart`).
+    swap_star_moves
+        Exchanges applied by the SWAP* descents of restarts (:mod:`hqts.search.swapstar`),
+        over all trajectories.
     calls
         One record per router call: router, formulation, sampler, solve time,
         time-window-feasible before repair, repair step, cache hit.
@@ -44,6 +47,7 @@ class RunStats:
     )
     routing_improvements: int = 0
     trajectories: int = 1
+    swap_star_moves: int = 0
     calls: list[dict[str, object]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, object]:

@@ -238,6 +238,7 @@ def solve(
         log.warning("interrupted: returning the best solution found so far")
     if engine is not None:
         stats.trajectories = engine.trajectories
+        stats.swap_star_moves = engine.swap_star_moves
     routes = _final_routes(engine, start_routes)
     report = check_solution(instance, routes)  # the independent checker has the last word
     return Result(

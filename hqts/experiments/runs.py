@@ -331,6 +331,7 @@ def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
         "router_calls": stats.router_calls,
         "cache_hits": stats.cache_hits,
         "trajectories": stats.trajectories,
+        "swap_star_moves": stats.swap_star_moves,
         "repairs": dict(stats.repairs),
         "solver_distance": res.distance,
         "interrupted": res.interrupted,

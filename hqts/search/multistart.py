@@ -73,6 +73,7 @@ class MultiStart:
         self.started = 1
         self.stall = params.stall_restarts * self.engines[0].restart_after
         self._last_global = 0
+        self._retired_star_moves = 0  # of the trajectories replaced so far
 
     # hqts.search.protocol.SearchEngine: the incumbent's best solution.
     @property
@@ -90,6 +91,10 @@ class MultiStart:
     @property
     def trajectories(self) -> int:
         return self.started
+
+    @property
+    def swap_star_moves(self) -> int:
+        return self._retired_star_moves + sum(e.swap_star_moves for e in self.engines)
 
     def best_slots(self) -> list[tuple[int, tuple[int, ...]]]:
         return self.engines[self.incumbent].best_slots()
@@ -141,6 +146,7 @@ class MultiStart:
             return
         for k, engine in enumerate(self.engines):
             if k != self.incumbent and engine.iteration - engine.best_iteration >= self.stall:
+                self._retired_star_moves += engine.swap_star_moves
                 self.engines[k] = self._fresh()
 
     def _fresh(self) -> TabuEngine:

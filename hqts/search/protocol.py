@@ -32,6 +32,11 @@ class SearchEngine(Protocol):
         """How many search trajectories were started."""
         ...
 
+    @property
+    def swap_star_moves(self) -> int:
+        """Exchanges applied by SWAP* descents so far, over all trajectories."""
+        ...
+
     def best_slots(self) -> list[tuple[int, tuple[int, ...]]]:
         """``(slot, customers)`` of every non-empty route of the best solution."""
         ...

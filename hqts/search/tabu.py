@@ -195,8 +195,7 @@ class TabuEngine:
         self.best_iteration = 0
         self.restarts = 0
         self.choice = AdaptiveChoice()
-        #: Exchanges applied by the SWAP* descents of restarts.
-        self.swap_star_moves = 0
+        self._swap_star_moves = 0
         self._starred_routes = np.zeros((0, 0), dtype=np.int64)  # what the last descent left
         self._starred_rlen = np.zeros(0, dtype=np.int64)
         self._best_at_restart = self.best_distance
@@ -231,6 +230,11 @@ class TabuEngine:
     def trajectories(self) -> int:
         """Trajectories started (always 1 for a single engine)."""
         return 1
+
+    @property
+    def swap_star_moves(self) -> int:
+        """Exchanges applied by the SWAP* descents of restarts so far."""
+        return self._swap_star_moves
 
     def run(self, iterations: int) -> int:
         """Run ``iterations`` iterations, restarting where due; returns how many improved the best.
@@ -368,7 +372,7 @@ class TabuEngine:
         ):
             return
         moves, _ = swap_star_descent(self.problem, self.nbrs, st.arrays(), self._STAR_PASSES)
-        self.swap_star_moves += moves
+        self._swap_star_moves += moves
         if moves:
             self._offer_state()
         self._starred_routes = st.routes.copy()

@@ -17,6 +17,8 @@ from hqts.search.state import SearchState, granular_neighbours
 from hqts.search.swapstar import swap_star_descent
 from hqts.search.tabu import TabuEngine, TabuParams
 from hqts.segments import problem_of
+from hqts.solver import solve
+from hqts.stop import MaxIterations
 
 
 def _used(st: SearchState) -> list[tuple[int, ...]]:
@@ -128,3 +130,13 @@ def test_a_restart_keeps_the_descent_result_as_the_best(swap_star: bool) -> None
         )
     else:
         assert engine.swap_star_moves == 0 and engine.best_distance == begin
+
+
+@pytest.mark.parametrize("swap_star", [True, False])
+def test_a_run_reports_the_exchanges_its_restarts_applied(swap_star: bool) -> None:
+    inst = _generated("loose")
+    params = TabuParams(swap_star=swap_star, restart_after=50)
+    res = solve(inst, MaxIterations(3000), seed=0, params=params)
+    assert res.feasible
+    moves = res.stats.to_dict()["swap_star_moves"]
+    assert (moves > 0) if swap_star else (moves == 0)
