@@ -112,13 +112,20 @@ def _build(routes, r, lr, skip, at, c, out):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _exact(problem, sol, a, i, pv, b, j, pu, seq_a, seq_b):  # type: ignore[no-untyped-def]
-    """Distance delta of the exchange when both new routes are feasible, else ``_INF``."""
+def _exchanged(sol, a, i, pv, b, j, pu, seq_a, seq_b):  # type: ignore[no-untyped-def]
+    """Write both routes after the exchange into ``seq_a``/``seq_b``; return their lengths."""
     routes = sol.routes
     u = routes[a, i]
     v = routes[b, j]
     na = _build(routes, a, sol.rlen[a], i, pv, v, seq_a)
     nb = _build(routes, b, sol.rlen[b], j, pu, u, seq_b)
+    return na, nb
+
+
+@njit(cache=True)
+def _exact(problem, sol, a, i, pv, b, j, pu, seq_a, seq_b):  # type: ignore[no-untyped-def]
+    """Distance delta of the exchange when both new routes are feasible, else ``_INF``."""
+    na, nb = _exchanged(sol, a, i, pv, b, j, pu, seq_a, seq_b)
     sa = sequence_segment(problem, seq_a, na)
     sb = sequence_segment(problem, seq_b, nb)
     cap = problem.capacity + FEASIBILITY_TOL
@@ -192,10 +199,7 @@ def best_exchange(problem, sol, a, b, work):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def _apply(problem, sol, a, i, pv, b, j, pu, seq_a, seq_b):  # type: ignore[no-untyped-def]
     routes = sol.routes
-    u = routes[a, i]
-    v = routes[b, j]
-    na = _build(routes, a, sol.rlen[a], i, pv, v, seq_a)
-    nb = _build(routes, b, sol.rlen[b], j, pu, u, seq_b)
+    na, nb = _exchanged(sol, a, i, pv, b, j, pu, seq_a, seq_b)
     for p in range(na):
         routes[a, p] = seq_a[p]
     for p in range(nb):
