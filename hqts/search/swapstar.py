@@ -32,6 +32,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from hqts.nearest import push_top
 from hqts.search.kernels import Solution, update_route
 from hqts.segments import TW, C, Problem, Q, arc, cat, load, node_segment, sequence_segment
 from hqts.tolerances import FEASIBILITY_TOL
@@ -55,6 +56,7 @@ def _top_insertions(problem, sol, u, b, tc, tp):  # type: ignore[no-untyped-def]
         tc[k] = _INF
         tp[k] = -1
     nu = node_segment(problem, u)
+    m = 0
     for p in range(sol.rlen[b] + 1):
         x = routes[b, p]
         y = routes[b, p + 1]
@@ -65,13 +67,7 @@ def _top_insertions(problem, sol, u, b, tc, tp):  # type: ignore[no-untyped-def]
                 arc(problem, u, y))  # fmt: skip
         if s[TW] > FEASIBILITY_TOL:
             continue
-        k = TOP - 1
-        while k > 0 and tc[k - 1] > d:
-            tc[k] = tc[k - 1]
-            tp[k] = tp[k - 1]
-            k -= 1
-        tc[k] = d
-        tp[k] = p
+        m = push_top(tc, tp, m, TOP, d, p)
 
 
 @njit(cache=True, inline="always")

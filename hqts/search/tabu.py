@@ -123,6 +123,11 @@ class TabuParams:
             raise ValueError("stall_restarts must be >= 0")
 
 
+def _same_routes(st: SearchState, routes: np.ndarray, rlen: np.ndarray) -> bool:
+    """Whether ``st`` holds exactly the node sequences ``routes``/``rlen`` (a snapshot)."""
+    return np.array_equal(st.rlen, rlen) and np.array_equal(st.routes, routes)
+
+
 class TabuEngine:
     """Runs tabu iterations on one solution, in compiled chunks.
 
@@ -251,9 +256,7 @@ class TabuEngine:
             st = self.state
             # The move cache is still exact when nothing changed the solution since the last
             # chunk (a restart or a ruin does): the first iteration then skips a full scan.
-            cached = np.array_equal(self._cached_rlen, st.rlen) and np.array_equal(
-                self._cached_routes, st.routes
-            )
+            cached = _same_routes(st, self._cached_routes, self._cached_rlen)
             schedule = Schedule(
                 self.iteration + 1,
                 n_it,
@@ -367,9 +370,7 @@ class TabuEngine:
         optimum: the descent is skipped when the state is the one it last left.
         """
         st = self.state
-        if np.array_equal(st.rlen, self._starred_rlen) and np.array_equal(
-            st.routes, self._starred_routes
-        ):
+        if _same_routes(st, self._starred_routes, self._starred_rlen):
             return
         moves, _ = swap_star_descent(self.problem, self.nbrs, st.arrays(), self._STAR_PASSES)
         self._swap_star_moves += moves
