@@ -31,6 +31,9 @@ class RunStats:
     swap_star_moves
         Exchanges applied by the SWAP* descents of restarts (:mod:`hqts.search.swapstar`),
         over all trajectories.
+    crossovers
+        Trajectories started from an SREX crossover of two best solutions
+        (:mod:`hqts.search.crossover`) rather than from the construction.
     calls
         One record per router call: router, formulation, sampler, solve time,
         time-window-feasible before repair, repair step, cache hit.
@@ -48,6 +51,7 @@ class RunStats:
     routing_improvements: int = 0
     trajectories: int = 1
     swap_star_moves: int = 0
+    crossovers: int = 0
     calls: list[dict[str, object]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, object]:

@@ -239,6 +239,7 @@ def solve(
     if engine is not None:
         stats.trajectories = engine.trajectories
         stats.swap_star_moves = engine.swap_star_moves
+        stats.crossovers = engine.crossovers
     routes = _final_routes(engine, start_routes)
     report = check_solution(instance, routes)  # the independent checker has the last word
     return Result(

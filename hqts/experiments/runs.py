@@ -332,6 +332,7 @@ def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
         "cache_hits": stats.cache_hits,
         "trajectories": stats.trajectories,
         "swap_star_moves": stats.swap_star_moves,
+        "crossovers": stats.crossovers,
         "repairs": dict(stats.repairs),
         "solver_distance": res.distance,
         "interrupted": res.interrupted,

@@ -13,6 +13,12 @@ iterations between the two in turn:
   incumbent: the routing phase then works on its routes, and the old incumbent is the
   challenger.
 
+A replaced challenger starts from the construction only while there is nothing better to
+start from: with ``TabuParams(crossover=True)`` (the default) it starts from an SREX
+offspring (:mod:`hqts.search.crossover`) of the incumbent's best solution and the stalled
+challenger's, so that its iterations go to the region between two good solutions rather
+than to climbing back from the construction.
+
 This is our addition to the paper's assignment phase (§IV), which has a single tabu
 search; each trajectory is that tabu search unchanged. A run that never stalls, such as a
 large instance under a short time limit, runs the incumbent alone and is the same as a
@@ -21,9 +27,12 @@ single trajectory.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from hqts.instance import Instance
+from hqts.search.crossover import srex
 from hqts.search.state import SearchState
 from hqts.search.tabu import TabuEngine, TabuParams
 
@@ -74,6 +83,8 @@ class MultiStart:
         self.stall = params.stall_restarts * self.engines[0].restart_after
         self._last_global = 0
         self._retired_star_moves = 0  # of the trajectories replaced so far
+        #: Trajectories started from a crossover (see :meth:`_fresh`).
+        self.crossovers = 0
 
     # hqts.search.protocol.SearchEngine: the incumbent's best solution.
     @property
@@ -132,24 +143,52 @@ class MultiStart:
                 self._last_global = self.iteration
                 improved += 1
             if self.iteration % self.turn == 0:
-                self._renew()
+                improved += self._renew()
         return improved
 
-    def _renew(self) -> None:
-        """At a turn's end: start a challenger when the search stalls, or replace a stalled one."""
+    def _renew(self) -> int:
+        """At a turn's end: start a challenger when the search stalls, or replace a stalled one.
+
+        Returns 1 when a new trajectory's start is shorter than the incumbent's best (a
+        crossover can be better than both parents): it is then the incumbent.
+        """
         if self.params.trajectories < 2:
-            return
+            return 0
         if len(self.engines) < self.params.trajectories:
             if self.iteration - self._last_global >= self.stall:
                 self.engines.append(self._fresh())
                 self._last_global = self.iteration
-            return
+            return 0
+        led = 0
         for k, engine in enumerate(self.engines):
             if k != self.incumbent and engine.iteration - engine.best_iteration >= self.stall:
                 self._retired_star_moves += engine.swap_star_moves
-                self.engines[k] = self._fresh()
+                self.engines[k] = fresh = self._fresh(engine)
+                if fresh.best_distance < self.best_distance:
+                    self.incumbent = k
+                    self._last_global = self.iteration
+                    led = 1
+        return led
 
-    def _fresh(self) -> TabuEngine:
+    def _fresh(self, retired: TabuEngine | None = None) -> TabuEngine:
+        """A new trajectory: from the start, or from a crossover of two best solutions.
+
+        With ``params.crossover``, a trajectory that replaces the stalled ``retired`` starts
+        from an SREX offspring (:func:`hqts.search.crossover.srex`) of the incumbent's best
+        solution and the retired one's, when both are feasible and differ; else from the
+        run's start, as the first challenger always does.
+        """
         self.started += 1
         child = self.rng.spawn(1)[0]
-        return TabuEngine(self.instance, self._initial, self.params, child, self.slots)
+        start = self._initial
+        best = self.engines[self.incumbent]
+        if (
+            self.params.crossover
+            and retired is not None
+            and math.isfinite(best.best_distance)
+            and math.isfinite(retired.best_distance)
+            and sorted(best.best_routes) != sorted(retired.best_routes)
+        ):
+            start = srex(self.instance, best.best_routes, retired.best_routes, child)
+            self.crossovers += 1
+        return TabuEngine(self.instance, start, self.params, child, self.slots)

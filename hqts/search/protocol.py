@@ -37,6 +37,11 @@ class SearchEngine(Protocol):
         """Exchanges applied by SWAP* descents so far, over all trajectories."""
         ...
 
+    @property
+    def crossovers(self) -> int:
+        """Trajectories started from a crossover of two best solutions."""
+        ...
+
     def best_slots(self) -> list[tuple[int, tuple[int, ...]]]:
         """``(slot, customers)`` of every non-empty route of the best solution."""
         ...

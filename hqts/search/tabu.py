@@ -89,6 +89,11 @@ class TabuParams:
     swap_star
         Run a SWAP* descent (:mod:`hqts.search.swapstar`, Vidal 2022) on the solution each
         restart continues from, before its perturbation.
+    crossover
+        Start a trajectory that replaces a stalled challenger from an SREX crossover of
+        the incumbent's best solution and the challenger's
+        (:meth:`hqts.search.multistart.MultiStart._fresh`), instead of from the
+        construction.
     """
 
     neighbours: int = 20
@@ -105,6 +110,7 @@ class TabuParams:
     route_elimination: bool = True
     adaptive_dissolve: bool = True
     swap_star: bool = True
+    crossover: bool = True
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -240,6 +246,11 @@ class TabuEngine:
     def swap_star_moves(self) -> int:
         """Exchanges applied by the SWAP* descents of restarts so far."""
         return self._swap_star_moves
+
+    @property
+    def crossovers(self) -> int:
+        """Trajectories started from a crossover (never, for a single engine)."""
+        return 0
 
     def run(self, iterations: int) -> int:
         """Run ``iterations`` iterations, restarting where due; returns how many improved the best.
