@@ -315,12 +315,17 @@ class BenchSolver:
 
 
 def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
+    from hqts.cli.warmup import warmup
     from hqts.routing.cqm_router import sampler_report
     from hqts.routing.registry import RouterSpec
     from hqts.solver import solve
     from hqts.stop import MaxRuntime
 
     router = RouterSpec.parse(spec.router or "classical").build()
+    # As `hqts solve` does: a compilation (the first run after installation or a kernel
+    # change) is not the search's time. Without this, the first rows of a sweep on a cold
+    # numba cache ran out of time before their first iteration (C101 at 10 s: 0 iterations).
+    warmup()
     t0 = time.perf_counter()
     res = solve(instance, MaxRuntime(spec.time_limit), seed=spec.seed, router=router)
     runtime = time.perf_counter() - t0

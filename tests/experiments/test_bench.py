@@ -223,3 +223,27 @@ def test_cli_bench_rejects_unknown_solver(tmp_path: Path) -> None:
 
     argv = ["bench", str(tmp_path), "--solvers", "cplex", "--out", str(tmp_path / "r.csv")]
     assert main(argv) == 2
+
+
+def test_the_kernels_are_compiled_before_an_hqts_runs_clock(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # A cold numba cache costs seconds to compile: a bench row must not count them.
+    import time
+
+    import hqts.cli.warmup
+    from hqts.experiments.runs import execute
+    from hqts.generator import demo_instance_path
+
+    calls = []
+
+    def slow_warmup() -> float:
+        calls.append(time.perf_counter())
+        time.sleep(2.0)
+        return 2.0
+
+    monkeypatch.setattr(hqts.cli.warmup, "warmup", slow_warmup)
+    row = execute(RunSpec(str(demo_instance_path()), "hqts", 1, 0.5, "classical"))
+    assert row.ok, row.error
+    assert len(calls) == 1
+    assert row.runtime_s is not None and row.runtime_s < 2.0
