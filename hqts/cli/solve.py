@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from collections.abc import Callable
@@ -183,10 +184,14 @@ def _run(args: argparse.Namespace) -> int:
     # job and vehicle ids for --vroom-json. Read before the kernels are compiled, so that a
     # bad file is reported at once, not after the one-time compile.
     problem = with_objective(load_problem(path, rounding=args.rounding), args.objective)
-    started += _warm_up(console)
+    try:
+        started += _warm_up(console)
+        early = False
+    except KeyboardInterrupt:
+        early = True  # Ctrl-C while compiling: return the start, as a later Ctrl-C would
     instance = problem.instance
     bks = find_bks(path, args.bks)
-    stop = _stop(args, started)
+    stop = MaxIterations(0) if early else _stop(args, started)
     router = _make_router(args, None)
     initial = _warm_start(args.initial, problem, console) if args.initial else None
     live, callback = _live_line(args, console, instance, bks)
@@ -197,6 +202,8 @@ def _run(args: argparse.Namespace) -> int:
     finally:
         if live is not None:
             live.stop()
+    if early:
+        result = dataclasses.replace(result, interrupted=True)
     # The summary comes first: whatever happens to the files, the user sees the result.
     distance = round_cost(instance, result.distance)
     gap = gap_pct(distance, bks) if result.feasible else None

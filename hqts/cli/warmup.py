@@ -40,7 +40,10 @@ def warmup() -> float:
 
     t0 = time.perf_counter()
     inst = _tiny()
-    solve(inst, MaxIterations(3), seed=0)
+    if solve(inst, MaxIterations(3), seed=0).interrupted:
+        # solve() turns Ctrl-C into an early return; here it must reach the caller, or a
+        # Ctrl-C during the one-time compile would be lost and the real run go on.
+        raise KeyboardInterrupt
     clarke_wright(inst, neighbours=3)  # the sparse savings of large instances
     # The fixed schedule, not the adaptive draw, so that both perturbations surely run.
     params = TabuParams(adaptive_dissolve=False)
