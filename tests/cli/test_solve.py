@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -393,3 +394,35 @@ def test_json_gives_each_stops_schedule_as_a_plain_simulation_does(tmp_path: Pat
             assert s["departure"] == pytest.approx(s["start"] + service)
             t10, prev = start10 + 10 * service, c
         assert stops[-1]["on_board"] == pytest.approx(0.0)
+
+
+def test_ctrl_c_during_the_warmup_returns_the_start_marked_interrupted(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import hqts.cli.warmup
+
+    def interrupted() -> float:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(hqts.cli.warmup, "warmup", interrupted)
+    js, sol = tmp_path / "w.json", tmp_path / "w.sol"
+    rc = main(["solve", "--time-limit", "60", "--quiet", "--json", str(js), "--sol", str(sol)])
+    doc = json.loads(js.read_text())
+    assert rc == 0 and doc["interrupted"] and doc["feasible"] and doc["iterations"] == 0
+    assert sol.exists()
+
+
+def test_the_warmup_passes_a_ctrl_c_on(monkeypatch: pytest.MonkeyPatch) -> None:
+    # solve() returns early on Ctrl-C; the warmup's tiny solve must not swallow it.
+    import hqts.solver
+    from hqts.cli.warmup import warmup
+
+    real = hqts.solver.solve
+
+    def interrupted_solve(*args: object, **kwargs: object) -> object:
+        res = real(*args, **kwargs)  # type: ignore[arg-type]
+        return dataclasses.replace(res, interrupted=True)
+
+    monkeypatch.setattr(hqts.solver, "solve", interrupted_solve)
+    with pytest.raises(KeyboardInterrupt):
+        warmup()
