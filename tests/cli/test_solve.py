@@ -99,6 +99,11 @@ def test_warm_start_from_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]
 def test_ctrl_c_still_writes_the_best_solution(tmp_path: Path) -> None:
     sol, js = tmp_path / "int.sol", tmp_path / "int.json"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    # Compile the kernels first (a fresh clone has no cache, and compiling takes longer
+    # than the 6 s below), so that the signal lands in the search, the case under test; a
+    # Ctrl-C during the warmup has a test of its own.
+    subprocess.run([sys.executable, "-c", "from hqts.cli.warmup import warmup; warmup()"],
+                   check=True, timeout=600, env=env)  # fmt: skip
     proc = subprocess.Popen(
         [sys.executable, "-m", "hqts", "solve", str(solomon("R101.vrp")), "--time-limit", "60",
          "--quiet", "--sol", str(sol), "--json", str(js)],
