@@ -72,12 +72,11 @@ def srex(
     second = [list(r) for r in kept] + [[c for c in r if c not in only_b] for r in moved]
     best: Routes = []
     best_cost = np.inf
-    for child in (first, second):
-        child = [r for r in child if r]
+    for child in ([r for r in first if r], [r for r in second if r]):
         cheapest_insertion(instance, child, only_a)
         cost = sum(relaxed_cost(instance, r) for r in child)
         if cost < best_cost:
-            best, best_cost = [tuple(r) for r in child if r], cost
+            best, best_cost = [tuple(r) for r in child], cost
     return best
 
 

@@ -187,8 +187,9 @@ class MultiStart:
             and retired is not None
             and math.isfinite(best.best_distance)
             and math.isfinite(retired.best_distance)
-            and sorted(best.best_routes) != sorted(retired.best_routes)
         ):
-            start = srex(self.instance, best.best_routes, retired.best_routes, child)
-            self.crossovers += 1
+            mine, theirs = best.best_routes, retired.best_routes  # each property builds a list
+            if sorted(mine) != sorted(theirs):
+                start = srex(self.instance, mine, theirs, child)
+                self.crossovers += 1
         return TabuEngine(self.instance, start, self.params, child, self.slots)
