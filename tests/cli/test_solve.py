@@ -95,12 +95,11 @@ def test_warm_start_from_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert json.loads(js.read_text())["distance"] <= 1637.7 + 1e-6
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
-@pytest.mark.xfail(
-    reason="clean-clone CI since e562247: the run did not end within 30 s of its SIGINT "
-    "(passes on a developer checkout); under investigation, see issue 14's note",
-    strict=False,
-)
 def test_ctrl_c_still_writes_the_best_solution(tmp_path: Path) -> None:
     sol, js = tmp_path / "int.sol", tmp_path / "int.json"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
@@ -113,6 +112,11 @@ def test_ctrl_c_still_writes_the_best_solution(tmp_path: Path) -> None:
         [sys.executable, "-m", "hqts", "solve", str(solomon("R101.vrp")), "--time-limit", "60",
          "--quiet", "--sol", str(sol), "--json", str(js)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+        # A shell without job control starts background commands with SIGINT ignored, and
+        # the ignore is inherited (Python then installs no Ctrl-C handler): a suite run as
+        # `.ci/run &` would send a signal the child never sees. A terminal's Ctrl-C
+        # reaches a handler, so the child gets one.
+        preexec_fn=_default_sigint,
     )  # fmt: skip
     time.sleep(6.0)
     proc.send_signal(signal.SIGINT)
