@@ -32,8 +32,15 @@ code  name                effect
 3     2-opt*              ``A[..u] + B[v..]`` and ``B[..v-1] + A[u+1..]`` (inter-route)
                           or the reversal of ``A[i+1..j]`` (intra-route 2-opt)
 4     or-opt-after        ``u`` and its successor move right after ``v``
-5     relocate-empty      ``u`` opens an empty route ``v`` (``v`` is a route slot)
+5     or-opt-3            ``u`` and its two successors move right after ``v``
+6     swap-2-1            ``u`` and its successor take ``v``'s place, ``v`` theirs
+                          (inter-route only; void within a route)
+7     relocate-empty      ``u`` opens an empty route ``v`` (``v`` is a route slot)
 ====  ==================  =====================================================
+
+Codes 5 and 6 are the string moves of PyVRP's and HGS's exchange neighbourhoods
+(``(3, 0)`` and ``(2, 1)`` in Vidal's notation); ``Schedule.pair_moves`` turns them off
+(``TabuParams(string_moves=False)``), leaving codes 0-4 and 7.
 
 Infeasible solutions are allowed and penalized (capacity excess times ``alpha``, time warp
 times ``beta``), with weights adapted every iteration as in Cordeau, Laporte and Mercier's
@@ -57,10 +64,13 @@ from hqts.tolerances import FEASIBILITY_TOL
 
 _INF = 1e300
 
-RELOCATE_AFTER, RELOCATE_BEFORE, SWAP, TWO_OPT, OR_OPT, RELOCATE_EMPTY = 0, 1, 2, 3, 4, 5
-#: Number of move codes; the intra-route moves are the first ``INTRA_MOVES``.
-NUM_MOVES = 6
-INTRA_MOVES = 5
+RELOCATE_AFTER, RELOCATE_BEFORE, SWAP, TWO_OPT, OR_OPT, OR_OPT3, SWAP21, RELOCATE_EMPTY = range(8)
+#: Number of move codes; the moves of a (customer, neighbour) pair are the first
+#: ``INTRA_MOVES`` (the name is historical: they are also the inter-route ones).
+NUM_MOVES = 8
+INTRA_MOVES = 7
+#: ``Schedule.pair_moves`` without the string moves (codes 5 and 6).
+BASIC_PAIR_MOVES = 5
 
 
 class Solution(NamedTuple):
@@ -152,6 +162,9 @@ class Schedule(NamedTuple):
     cached
         The move cache holds the deltas of the current solution (it has not changed since
         the previous call returned): the first iteration then re-evaluates nothing.
+    pair_moves
+        How many of the pair move codes (0 to ``INTRA_MOVES - 1``) are evaluated:
+        ``INTRA_MOVES`` for all, ``BASIC_PAIR_MOVES`` without the string moves.
     """
 
     first: int
@@ -160,6 +173,7 @@ class Schedule(NamedTuple):
     last_improvement: int
     restart_after: int
     cached: bool = False
+    pair_moves: int = INTRA_MOVES
 
 
 @njit(cache=True)
@@ -281,17 +295,18 @@ def intra_sequence(mtype, routes, r, i, j, out):  # type: ignore[no-untyped-def]
             out[n] = routes[r, p]
             n += 1
         return i + 1, j, n
-    if mtype == OR_OPT:  # u and its successor right after v
-        if routes[r, i + 1] == 0 or j == i or j == i + 1 or j == i - 1:
+    if mtype == OR_OPT or mtype == OR_OPT3:  # u and its successor(s) right after v
+        cnt = 2 if mtype == OR_OPT else 3
+        if routes[r, i + 1] == 0 or (cnt == 3 and routes[r, i + 2] == 0):
+            return 0, 0, -1
+        if i - 1 <= j <= i + cnt - 1:
             return 0, 0, -1
         if i < j:
-            n = _copy_run(routes, r, i + 2, j + 1, out, 0)
-            out[n] = routes[r, i]
-            out[n + 1] = routes[r, i + 1]
-            return i, j, n + 2
-        out[0] = routes[r, i]
-        out[1] = routes[r, i + 1]
-        return j + 1, i + 1, _copy_run(routes, r, j + 1, i, out, 2)
+            n = _copy_run(routes, r, i + cnt, j + 1, out, 0)
+            _copy_run(routes, r, i, i + cnt, out, n)
+            return i, j, n + cnt
+        _copy_run(routes, r, i, i + cnt, out, 0)
+        return j + 1, i + cnt - 1, _copy_run(routes, r, j + 1, i, out, cnt)
     return 0, 0, -1
 
 
@@ -334,19 +349,23 @@ def _around(routes, fw, bw, time, cost, a, i, b, j):  # type: ignore[no-untyped-
 
 
 @njit(cache=True, inline="always")
-def _inter_segments(mtype, pieces, nv, around):  # type: ignore[no-untyped-def]
+def _inter_segments(mtype, pieces, nv, around, extra):  # type: ignore[no-untyped-def]
     """New segments of routes ``a`` and ``b`` after an inter-route move (O(1)).
 
-    ``pieces = (nu, rem1, pair, rem2)``: ``u``'s own segment, route ``a`` without ``u``, and
-    the segment of ``u`` and its successor and route ``a`` without both (when ``u`` has a
-    successor; the caller skips or-opt otherwise). They depend on ``u`` only, so the caller
-    computes them once for all of ``u``'s neighbours; ``nv`` is ``v``'s own segment and
-    ``around`` what :func:`_around` read. Only values come in: see :func:`_around`.
+    ``pieces = (nu, rem1, pair, rem2, triple, rem3, tail2)``: ``u``'s own segment, route
+    ``a`` without ``u``; the segment of ``u`` and its successor and route ``a`` without
+    both; the same for ``u`` and its two successors; and ``a``'s suffix after ``u``'s
+    successor (valid only when ``u`` has that many successors; the caller skips the move
+    otherwise). They depend on ``u`` only, so the caller computes them once for all of
+    ``u``'s neighbours; ``nv`` is ``v``'s own segment and ``around`` what :func:`_around`
+    read. ``extra``: the arcs ``z -> qb`` and ``v -> z``, with ``z`` the stop two after
+    ``u`` in ``a``. Only values come in: see :func:`_around`.
     Returns ``(valid, new a, new b)``.
     """
-    nu, rem1, pair, rem2 = pieces
+    nu, rem1, pair, rem2, triple, rem3, tail2 = pieces
     (fa_p, fa, fb_p, fb, ba_q, bb, bb_q), arcs = around
     vu, u_qb, pb_u, uv, pa_v, v_qa, pb_qa, qa_qb = arcs
+    z_qb, v_z = extra
     if mtype == RELOCATE_AFTER:
         return True, rem1, cat(cat(fb, nu, vu), bb_q, u_qb)
     if mtype == RELOCATE_BEFORE:
@@ -359,26 +378,35 @@ def _inter_segments(mtype, pieces, nv, around):  # type: ignore[no-untyped-def]
         return True, cat(fa, bb, uv), cat(fb_p, ba_q, pb_qa)
     if mtype == OR_OPT:  # u, succ(u) after v
         return True, rem2, cat(cat(fb, pair, vu), bb_q, qa_qb)
+    if mtype == OR_OPT3:  # u and two successors (the last is z) after v
+        return True, rem3, cat(cat(fb, triple, vu), bb_q, z_qb)
+    if mtype == SWAP21:  # A[..u-1] + v + A[z..], B[..v-1] + u succ(u) + B[v+1..]
+        sa = cat(cat(fa_p, nv, pa_v), tail2, v_z)
+        sb = cat(cat(fb_p, pair, pb_u), bb_q, qa_qb)
+        return True, sa, sb
     return False, nu, nu
 
 
 @njit(cache=True, inline="always")
 def _removal_pieces(problem, sol, u, a, i):  # type: ignore[no-untyped-def]
-    """``(nu, rem1, pair, rem2)`` of :func:`_inter_segments` for ``u`` at ``i`` of ``a``."""
+    """The ``pieces`` of :func:`_inter_segments` for ``u`` at ``i`` of ``a``."""
     routes, fw, bw = sol.routes, sol.fw, sol.bw
+    la = sol.rlen[a]
+    pa = routes[a, i - 1]
+    fa_p = load(fw, a, i - 1)
     nu = node_segment(problem, u)
-    rem1 = cat(
-        load(fw, a, i - 1), load(bw, a, i + 1), arc(problem, routes[a, i - 1], routes[a, i + 1])
-    )
-    pair = nu
-    rem2 = nu
-    if i + 1 <= sol.rlen[a]:
+    rem1 = cat(fa_p, load(bw, a, i + 1), arc(problem, pa, routes[a, i + 1]))
+    pair = rem2 = triple = rem3 = tail2 = nu
+    if i + 1 <= la:
         x = routes[a, i + 1]
         pair = cat(nu, node_segment(problem, x), arc(problem, u, x))
-        rem2 = cat(
-            load(fw, a, i - 1), load(bw, a, i + 2), arc(problem, routes[a, i - 1], routes[a, i + 2])
-        )
-    return nu, rem1, pair, rem2
+        tail2 = load(bw, a, i + 2)
+        rem2 = cat(fa_p, tail2, arc(problem, pa, routes[a, i + 2]))
+        if i + 2 <= la:
+            y = routes[a, i + 2]
+            triple = cat(pair, node_segment(problem, y), arc(problem, x, y))
+            rem3 = cat(fa_p, load(bw, a, i + 3), arc(problem, pa, routes[a, i + 3]))
+    return nu, rem1, pair, rem2, triple, rem3, tail2
 
 
 @njit(cache=True, inline="always")
@@ -390,12 +418,12 @@ def _store_move(moves, u, kk, mtype, dc, dex, dtw):  # type: ignore[no-untyped-d
 
 
 @njit(cache=True)
-def _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch):  # type: ignore[no-untyped-def]
+def _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch, n_pair):  # type: ignore[no-untyped-def]
     """Deltas of the intra-route moves of ``u`` (at ``i``) towards the stop at ``j``."""
     old = load(sol.fw, a, sol.rlen[a] + 1)
     ex_old = max(0.0, old[Q] - problem.capacity)
     routes = sol.routes
-    for mtype in range(INTRA_MOVES):
+    for mtype in range(n_pair):
         lo, hi, nmid = intra_sequence(mtype, routes, a, i, j, scratch)
         if nmid < 0:
             continue
@@ -433,18 +461,22 @@ def _fits(room, la, lb, mtype, i, j):  # type: ignore[no-untyped-def]
     customers, see :func:`hqts.construction.max_route_length`, where this never refuses a
     move); ``la``, ``lb``: the lengths of routes ``a`` and ``b``.
     """
-    if mtype == RELOCATE_AFTER or mtype == RELOCATE_BEFORE:
+    if mtype == RELOCATE_AFTER or mtype == RELOCATE_BEFORE or mtype == SWAP21:
         return lb + 1 <= room
     if mtype == OR_OPT:
         return lb + 2 <= room
+    if mtype == OR_OPT3:
+        return lb + 3 <= room
     if mtype == TWO_OPT:  # A[..i] + B[j..] and B[..j-1] + A[i+1..]
         return i + lb - j + 1 <= room and j - 1 + la - i <= room
     return True
 
 
 @njit(cache=True, inline="always")
-def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty):  # type: ignore[no-untyped-def]
+def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty, n_pair):  # type: ignore[no-untyped-def]
     """Re-evaluate the moves of ``u`` that touch a route changed by the last move.
+
+    ``n_pair``: the pair move codes evaluated (``Schedule.pair_moves``).
 
     The move onto the empty route is re-evaluated when ``u``'s route changed or when
     ``with_empty`` is set (whether there is an empty route changed): its deltas do not
@@ -485,19 +517,23 @@ def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with
             _store_inter(problem, moves, u, kk, RELOCATE_EMPTY, old_a, old_b, ex_ab, pieces[1],
                          alone)  # fmt: skip
         elif b == a:
-            _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch)
+            _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch, n_pair)
         else:
             lb = sol.rlen[b]
             old_b = load(fw, b, lb + 1)
             ex_ab = _excess(problem, old_a, old_b)  # once per pair, not per move type
             nv = node_segment(problem, v)
             around = _around(routes, fw, bw, time, cost, a, i, b, j)
-            for mtype in range(INTRA_MOVES):
-                if mtype == OR_OPT and i == la:
+            z = routes[a, min(i + 2, la + 1)]
+            extra = (_arc(time, cost, z, routes[b, j + 1]), _arc(time, cost, v, z))
+            for mtype in range(n_pair):
+                if (mtype == OR_OPT or mtype == SWAP21) and i == la:
                     continue  # u has no successor
+                if mtype == OR_OPT3 and i + 2 > la:
+                    continue  # u has fewer than two successors
                 if not _fits(room, la, lb, mtype, i, j):
                     continue
-                ok, na, nb = _inter_segments(mtype, pieces, nv, around)
+                ok, na, nb = _inter_segments(mtype, pieces, nv, around, extra)
                 if ok:
                     _store_inter(problem, moves, u, kk, mtype, old_a, old_b, ex_ab, na, nb)
 
@@ -520,14 +556,14 @@ def _bound_customer(moves, bound, u):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty):  # type: ignore[no-untyped-def]
+def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty, n_pair):  # type: ignore[no-untyped-def]
     """Phase 1: re-evaluate every move that touches a route marked ``dirty``.
 
     The cached deltas of all other moves are still exact; only their weighting changes,
     which :func:`select_move` applies. ``bound[u]`` gets the smallest (distance, excess,
     warp) delta over the moves of each re-evaluated ``u``; ``with_empty``: re-evaluate
     every customer's move onto an empty route (needed when one appeared or the last
-    disappeared).
+    disappeared); ``n_pair``: see ``Schedule.pair_moves``.
     """
     route_of = sol.route_of
     K = nbrs.shape[1]
@@ -540,7 +576,9 @@ def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with
             touched = dirty[route_of[nbrs[u, kk]]]
             kk += 1
         if touched:
-            _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty)
+            _evaluate_customer(
+                problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty, n_pair
+            )
             _bound_customer(moves, bound, u)
 
 
@@ -551,7 +589,7 @@ def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with
 def _attribute(sol, memory, mtype, u, v, a, b, it):  # type: ignore[no-untyped-def]
     """(is tabu, frequency) of the (customer, route) attributes an inter-route move adds."""
     tabu, freq = memory.tabu, memory.freq
-    if mtype == SWAP:
+    if mtype == SWAP or mtype == SWAP21:
         return tabu[u, b] > it or tabu[v, a] > it, freq[u, b] + freq[v, a]
     if mtype == TWO_OPT:
         x = sol.routes[a, sol.pos_of[u] + 1]
@@ -624,13 +662,13 @@ def _relocate(sol, memory, mtype, a, i, b, j, it, tenure, newa, newb):  # type: 
     """Sequences after moving ``u`` (or ``u`` and its successor) from ``a`` into ``b``."""
     routes = sol.routes
     la, lb = sol.rlen[a], sol.rlen[b]
-    cnt = 2 if mtype == OR_OPT else 1
+    cnt = 2 if mtype == OR_OPT else 3 if mtype == OR_OPT3 else 1
     na = 0
     for p in range(0, la + 2):
         if p < i or p >= i + cnt:
             newa[na] = routes[a, p]
             na += 1
-    if mtype == RELOCATE_AFTER or mtype == OR_OPT:
+    if mtype == RELOCATE_AFTER or mtype == OR_OPT or mtype == OR_OPT3:
         ins = j + 1
     elif mtype == RELOCATE_BEFORE:
         ins = j
@@ -663,6 +701,27 @@ def _swap(sol, memory, a, i, b, j, it, tenure, newa, newb):  # type: ignore[no-u
     memory.tabu[u, a] = it + tenure
     memory.tabu[v, b] = it + tenure
     memory.freq[u, b] += 1.0
+    memory.freq[v, a] += 1.0
+    return na, nb
+
+
+@njit(cache=True)
+def _swap21(sol, memory, a, i, b, j, it, tenure, newa, newb):  # type: ignore[no-untyped-def]
+    """Sequences after ``u`` and its successor (at ``i``, ``i + 1`` of ``a``) and ``v`` (at
+    ``j`` of ``b``) exchange places."""
+    routes = sol.routes
+    u, x, v = routes[a, i], routes[a, i + 1], routes[b, j]
+    na = _copy_run(routes, a, 0, i, newa, 0)
+    newa[na] = v
+    na = _copy_run(routes, a, i + 2, sol.rlen[a] + 2, newa, na + 1)
+    nb = _copy_run(routes, b, 0, j, newb, 0)
+    newb[nb] = u
+    newb[nb + 1] = x
+    nb = _copy_run(routes, b, j + 1, sol.rlen[b] + 2, newb, nb + 2)
+    for c in (u, x):
+        memory.tabu[c, a] = it + tenure
+        memory.freq[c, b] += 1.0
+    memory.tabu[v, b] = it + tenure
     memory.freq[v, a] += 1.0
     return na, nb
 
@@ -718,6 +777,8 @@ def apply_move(problem, sol, memory, mtype, u, v, it, tenure, scratch):  # type:
         na, nb = _swap(sol, memory, a, i, b, j, it, tenure, newa, newb)
     elif mtype == TWO_OPT:
         na, nb = _two_opt_star(sol, memory, a, i, b, j, it, tenure, newa, newb)
+    elif mtype == SWAP21:
+        na, nb = _swap21(sol, memory, a, i, b, j, it, tenure, newa, newb)
     else:
         na, nb = _relocate(sol, memory, mtype, a, i, b, j, it, tenure, newa, newb)
     _write_route(sol, a, newa, na)
@@ -794,6 +855,7 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
         restarts.
     """
     scratch = np.empty(sol.routes.shape[1], dtype=np.int64)
+    n_pair = schedule.pair_moves
     dirty = np.full(sol.rlen.shape[0], not schedule.cached, dtype=np.bool_)
     bound = np.full((sol.route_of.shape[0], 3), _INF)
     if schedule.cached:
@@ -809,7 +871,9 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
         dist, excess, warp, empty, _ = totals(problem, sol)
         with_empty = step == 0 or (empty >= 0) != had_empty
         had_empty = empty >= 0
-        evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty)
+        evaluate_moves(
+            problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty, n_pair
+        )
         mtype, u, v = select_move(
             problem, nbrs, sol, record, memory, moves, penalties, (dist, excess, warp), empty,
             it, bound,
@@ -831,5 +895,5 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
     # from it (``schedule.cached``) instead of re-evaluating every move.
     # (The next call re-evaluates the moves onto an empty route at its first step anyway.)
     empty = totals(problem, sol)[3]
-    evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, False)
+    evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, False, n_pair)
     return improvements, steps, last

@@ -15,6 +15,8 @@ import numpy as np
 from hqts.construction import cheapest_insertion
 from hqts.instance import Instance
 from hqts.search.kernels import (
+    BASIC_PAIR_MOVES,
+    INTRA_MOVES,
     NUM_MOVES,
     Memory,
     MoveCache,
@@ -94,6 +96,11 @@ class TabuParams:
         the incumbent's best solution and the challenger's
         (:meth:`hqts.search.multistart.MultiStart._fresh`), instead of from the
         construction.
+    string_moves
+        Add the string moves or-opt-3 (three consecutive customers move after a
+        neighbour) and swap-2-1 (two consecutive customers exchange places with one) to the
+        tabu neighbourhood (:mod:`hqts.search.kernels`, codes 5 and 6), as in the exchange
+        neighbourhoods of HGS and PyVRP.
     """
 
     neighbours: int = 20
@@ -111,6 +118,7 @@ class TabuParams:
     adaptive_dissolve: bool = True
     swap_star: bool = True
     crossover: bool = True
+    string_moves: bool = True
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -275,6 +283,7 @@ class TabuEngine:
                 self.last_improvement,
                 self.restart_after,
                 cached,
+                INTRA_MOVES if self.params.string_moves else BASIC_PAIR_MOVES,
             )
             improvements, steps, last = tabu_iterations(
                 self.problem, self.nbrs, self.state.arrays(), self._record(), self.memory,

@@ -1,8 +1,9 @@
 """The moves of the tabu kernel, written from their definitions on plain lists.
 
 Codes as in :mod:`hqts.search.kernels`: 0 relocate after, 1 relocate before, 2 swap,
-3 2-opt* (intra-route: reversal), 4 or-opt. Positions are 1-based, as in the kernel's
-route arrays; ``None`` is a move the kernel treats as void.
+3 2-opt* (intra-route: reversal), 4 or-opt, 5 or-opt of three, 6 swap of two with one
+(inter-route only). Positions are 1-based, as in the kernel's route arrays; ``None`` is a
+move the kernel treats as void.
 """
 
 from __future__ import annotations
@@ -27,12 +28,15 @@ def intra_move(mtype: int, r: list[int], i: int, j: int) -> list[int] | None:
         if j <= i + 1:
             return None
         return r[:i] + r[i:j][::-1] + r[j:]
-    if i + 1 > len(r) or j in (i - 1, i, i + 1):  # or-opt: u and its successor after v
+    if mtype == 6:
         return None
-    pair = r[i - 1 : i + 1]
-    rest = r[: i - 1] + r[i + 1 :]
+    cnt = 2 if mtype == 4 else 3  # or-opt: u and its successor(s) after v
+    if i + cnt - 1 > len(r) or i - 1 <= j <= i + cnt - 1:
+        return None
+    string = r[i - 1 : i - 1 + cnt]
+    rest = r[: i - 1] + r[i - 1 + cnt :]
     k = rest.index(v) + 1
-    return rest[:k] + pair + rest[k:]
+    return rest[:k] + string + rest[k:]
 
 
 def inter_move(mtype: int, ra: list[int], i: int, rb: list[int], j: int) -> Routes | None:
@@ -47,8 +51,13 @@ def inter_move(mtype: int, ra: list[int], i: int, rb: list[int], j: int) -> Rout
         return ra[:i] + [rb[j]] + ra[i + 1 :], rb[:j] + [u] + rb[j + 1 :]
     if mtype == 3:
         return ra[: i + 1] + rb[j:], rb[:j] + ra[i + 1 :]
-    if mtype == 4:
-        if i + 1 >= len(ra):
+    if mtype in (4, 5):
+        cnt = mtype - 2
+        if i + cnt > len(ra):
             return None
-        return ra[:i] + ra[i + 2 :], rb[: j + 1] + ra[i : i + 2] + rb[j + 1 :]
+        return ra[:i] + ra[i + cnt :], rb[: j + 1] + ra[i : i + cnt] + rb[j + 1 :]
+    if mtype == 6:
+        if i + 2 > len(ra):
+            return None
+        return ra[:i] + [rb[j]] + ra[i + 2 :], rb[:j] + ra[i : i + 2] + rb[j + 1 :]
     return None

@@ -13,7 +13,7 @@ import pytest
 
 from hqts.construction import clarke_wright
 from hqts.instance import Instance
-from hqts.search.kernels import NUM_MOVES, RELOCATE_EMPTY
+from hqts.search.kernels import INTRA_MOVES, NUM_MOVES, RELOCATE_EMPTY
 from hqts.search.tabu import TabuEngine, TabuParams
 from tests._asym import asymmetric_instance, objective, simulate
 from tests.search._moves import Routes, inter_move, intra_move
@@ -56,10 +56,13 @@ def test_every_cached_move_delta_is_the_from_scratch_change(objective_name: str)
                     continue
                 rb = [int(c) for c in start.routes[b, 1 : start.rlen[b] + 1]]
                 if a == b:
-                    want = {m: (r,) if (r := intra_move(m, ra, i, j)) else None for m in range(5)}
+                    want = {
+                        m: (r,) if (r := intra_move(m, ra, i, j)) else None
+                        for m in range(INTRA_MOVES)
+                    }
                     base, kind = old, "intra"
                 else:
-                    want = {m: inter_move(m, ra, i, rb, j) for m in range(5)}
+                    want = {m: inter_move(m, ra, i, rb, j) for m in range(INTRA_MOVES)}
                     base, kind = _totals(inst, (ra, rb)), "inter"
             for mtype in range(NUM_MOVES):
                 new = want.get(mtype)

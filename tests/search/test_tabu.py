@@ -7,9 +7,10 @@ import numpy as np
 from hqts.construction import clarke_wright
 from hqts.evaluation import check_solution
 from hqts.instance import Instance
+from hqts.search.kernels import INTRA_MOVES, OR_OPT3, SWAP21, apply_move
 from hqts.search.state import granular_neighbours
 from hqts.search.tabu import TabuEngine, TabuParams
-from tests.search._moves import inter_move
+from tests.search._moves import inter_move, intra_move
 
 
 def _all_once(inst: Instance, routes: list[tuple[int, ...]]) -> bool:
@@ -106,13 +107,11 @@ def test_inter_route_moves_are_evaluated_exactly(hundred: Instance) -> None:
             i, j = int(start.pos_of[u]) - 1, int(start.pos_of[v]) - 1
             ra = [int(c) for c in start.routes[a, 1 : start.rlen[a] + 1]]
             rb = [int(c) for c in start.routes[b, 1 : start.rlen[b] + 1]]
-            for mtype in range(5):
-                valid = mtype != 4 or i + 1 < len(ra)
-                assert bool(eng.moves.valid[u, kk, mtype]) == valid
-                if not valid:
-                    continue
+            for mtype in range(INTRA_MOVES):
                 moved = inter_move(mtype, ra, i + 1, rb, j + 1)
-                assert moved is not None
+                assert bool(eng.moves.valid[u, kk, mtype]) == (moved is not None)
+                if moved is None:
+                    continue
                 new = cost(moved)
                 old = cost((ra, rb))
                 cached = (eng.moves.distance, eng.moves.excess, eng.moves.warp)
@@ -124,3 +123,53 @@ def test_inter_route_moves_are_evaluated_exactly(hundred: Instance) -> None:
     eng.run(1500)
     _assert_whole_and_exact(r101, eng)
     assert check_solution(r101, eng.best_routes).feasible
+
+
+def test_applied_string_moves_give_the_routes_of_their_definition(hundred: Instance) -> None:
+    # Every valid or-opt-3 and swap-2-1 of the savings start, applied on a copy of the
+    # state, must give the routes written from the moves' definitions, with exact segments.
+    start_routes = list(clarke_wright(hundred))
+    eng = TabuEngine(hundred, start_routes, TabuParams(), np.random.default_rng(0),
+                     len(start_routes) + 1)  # fmt: skip
+    eng.run(1)  # fills the move cache of the state after one move
+    base = eng.state.copy()
+    applied = {OR_OPT3: 0, SWAP21: 0}
+    intra = 0
+    for u in range(1, hundred.num_nodes):
+        for kk, v in enumerate(eng.nbrs[u]):
+            for mtype in (OR_OPT3, SWAP21):
+                if not eng.moves.valid[u, kk, mtype]:
+                    continue
+                a, b = int(base.route_of[u]), int(base.route_of[v])
+                i, j = int(base.pos_of[u]), int(base.pos_of[v])
+                ra = [int(c) for c in base.routes[a, 1 : base.rlen[a] + 1]]
+                rb = [int(c) for c in base.routes[b, 1 : base.rlen[b] + 1]]
+                st = base.copy()
+                scratch = np.empty(st.routes.shape[1], dtype=np.int64)
+                apply_move(eng.problem, st.arrays(), eng.memory, mtype, u, int(v), 1, 3, scratch)
+                got = st.route_list()
+                if a == b:
+                    assert list(got[a]) == intra_move(mtype, ra, i, j)
+                    intra += 1
+                else:
+                    assert (list(got[a]), list(got[b])) == inter_move(mtype, ra, i, rb, j)
+                routes = [r for r in got if r]
+                assert _all_once(hundred, routes)
+                dist, _, _ = st.totals(hundred.capacity)
+                report = check_solution(hundred, routes)
+                assert abs(dist - report.distance) < 1e-6
+                applied[mtype] += 1
+    assert min(applied.values()) > 100 and intra > 10, (applied, intra)
+
+
+def test_without_string_moves_their_codes_are_never_valid(hundred: Instance) -> None:
+    start_routes = list(clarke_wright(hundred))
+    on = TabuEngine(hundred, start_routes, TabuParams(), np.random.default_rng(0),
+                    len(start_routes) + 1)  # fmt: skip
+    off = TabuEngine(hundred, start_routes, TabuParams(string_moves=False),
+                     np.random.default_rng(0), len(start_routes) + 1)  # fmt: skip
+    on.run(1)
+    off.run(1)
+    assert on.moves.valid[:, :, OR_OPT3].any() and on.moves.valid[:, :, SWAP21].any()
+    assert not off.moves.valid[:, :, OR_OPT3].any() and not off.moves.valid[:, :, SWAP21].any()
+    assert off.moves.valid[:, :, : INTRA_MOVES - 2].any()
