@@ -871,9 +871,7 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
         dist, excess, warp, empty, _ = totals(problem, sol)
         with_empty = step == 0 or (empty >= 0) != had_empty
         had_empty = empty >= 0
-        evaluate_moves(
-            problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty, n_pair
-        )
+        evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty, n_pair)
         mtype, u, v = select_move(
             problem, nbrs, sol, record, memory, moves, penalties, (dist, excess, warp), empty,
             it, bound,
