@@ -36,8 +36,10 @@ def test_one_trajectory_is_the_single_tabu_search(small: Instance) -> None:
 
 
 def test_a_challenger_starts_only_after_the_stall(small: Instance) -> None:
-    # stall = 3 * 60 = 180 iterations without a new best overall.
-    ms = _multistart(small, TabuParams(restart_after=60, stall_restarts=3), 2)
+    # stall = 3 * 60 = 180 iterations without a new best overall. Without the string
+    # moves: with them, the challenger of this seed stalls within the 400 iterations below
+    # and is replaced (a trajectory-specific fact).
+    ms = _multistart(small, TabuParams(restart_after=60, stall_restarts=3, string_moves=False), 2)
     last_best = 0
     while len(ms.engines) == 1:
         assert ms.iteration < 20_000, "the search never stalled"
@@ -57,13 +59,13 @@ def test_a_challenger_starts_only_after_the_stall(small: Instance) -> None:
 def test_stalled_challengers_are_replaced_and_the_incumbent_holds_the_best(
     solomon_dir: Path,
 ) -> None:
-    # On RC101's first 40 customers, with seed 0, without route elimination and SWAP* and
-    # with the fixed dissolution rule (a trajectory-specific fact), a challenger takes the
-    # lead twice.
+    # On RC101's first 40 customers, with seed 0, without route elimination, SWAP* and the
+    # string moves and with the fixed dissolution rule (a trajectory-specific fact), a
+    # challenger takes the lead twice.
     inst = read_instance(solomon_dir / "RC101.vrp").subset(list(range(1, 41)))
     params = TabuParams(
         restart_after=50, stall_restarts=2, route_elimination=False, adaptive_dissolve=False,
-        swap_star=False,
+        swap_star=False, string_moves=False,
     )  # fmt: skip
     ms = _multistart(inst, params, 0)
     incumbents = set()

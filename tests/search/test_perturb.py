@@ -92,7 +92,12 @@ def test_restart_perturbs_the_best_and_ruin_zero_does_not(small: Instance) -> No
     routes = list(clarke_wright(small))
     for ruin, changed in ((0.0, False), (15.0, True)):
         eng = TabuEngine(
-            small, routes, TabuParams(ruin=ruin, eliminate_routes=False, route_elimination=False),
+            # Without the string moves: with them, this seed's walk on the demo stays at 6
+            # routes for a 5-vehicle fleet, so there is no feasible best to go back to
+            # after 200 iterations (a trajectory-specific fact).
+            small, routes,
+            TabuParams(ruin=ruin, eliminate_routes=False, route_elimination=False,
+                       string_moves=False),
             np.random.default_rng(5), 25,
         )  # fmt: skip
         eng.run(200)
@@ -106,9 +111,16 @@ def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
 ) -> None:
     routes = list(clarke_wright(small))
     # Without SWAP*, whose descent would change the state after the choice this test checks
-    # (tests/search/test_swapstar.py checks the descent at a restart).
+    # (tests/search/test_swapstar.py checks the descent at a restart); without the string
+    # moves, with which these 8 restarts never find the walk within the threshold (a
+    # trajectory-specific fact).
     params = TabuParams(
-        ruin=0.0, eliminate_routes=False, accept=0.05, route_elimination=False, swap_star=False
+        ruin=0.0,
+        eliminate_routes=False,
+        accept=0.05,
+        route_elimination=False,
+        swap_star=False,
+        string_moves=False,
     )
     eng = TabuEngine(small, routes, params, np.random.default_rng(2), 25)
     eng.run(300)
