@@ -254,6 +254,12 @@ def _copy_run(routes, r, lo, hi, out, n):  # type: ignore[no-untyped-def]
     return n
 
 
+@njit(cache=True, inline="always")
+def _string_length(mtype):  # type: ignore[no-untyped-def]
+    """How many consecutive customers, from ``u`` on, move under ``mtype`` (or-opt: 2 or 3)."""
+    return 2 if mtype == OR_OPT else 3 if mtype == OR_OPT3 else 1
+
+
 @njit(cache=True)
 def intra_sequence(mtype, routes, r, i, j, out):  # type: ignore[no-untyped-def]
     """Write the new customer order of route ``r`` after an intra-route move into ``out``.
@@ -296,7 +302,7 @@ def intra_sequence(mtype, routes, r, i, j, out):  # type: ignore[no-untyped-def]
             n += 1
         return i + 1, j, n
     if mtype == OR_OPT or mtype == OR_OPT3:  # u and its successor(s) right after v
-        cnt = 2 if mtype == OR_OPT else 3
+        cnt = _string_length(mtype)
         if routes[r, i + 1] == 0 or (cnt == 3 and routes[r, i + 2] == 0):
             return 0, 0, -1
         if i - 1 <= j <= i + cnt - 1:
@@ -662,7 +668,7 @@ def _relocate(sol, memory, mtype, a, i, b, j, it, tenure, newa, newb):  # type: 
     """Sequences after moving ``u`` (or ``u`` and its successor) from ``a`` into ``b``."""
     routes = sol.routes
     la, lb = sol.rlen[a], sol.rlen[b]
-    cnt = 2 if mtype == OR_OPT else 3 if mtype == OR_OPT3 else 1
+    cnt = _string_length(mtype)
     na = 0
     for p in range(0, la + 2):
         if p < i or p >= i + cnt:
