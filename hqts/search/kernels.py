@@ -42,6 +42,9 @@ Codes 5 and 6 are the string moves of PyVRP's and HGS's exchange neighbourhoods
 (``(3, 0)`` and ``(2, 1)`` in Vidal's notation); ``Schedule.pair_moves`` turns them off
 (``TabuParams(string_moves=False)``), leaving codes 0-4 and 7.
 
+Moves within a route are taken only when they improve (``Schedule.intra_descent``): the
+tabu walk is over the assignment, as in the paper, and the order within a route descends.
+
 Infeasible solutions are allowed and penalized (capacity excess times ``alpha``, time warp
 times ``beta``), with weights adapted every iteration as in Cordeau, Laporte and Mercier's
 unified tabu search (2001); attributes are (customer, route) pairs.
@@ -165,6 +168,9 @@ class Schedule(NamedTuple):
     pair_moves
         How many of the pair move codes (0 to ``INTRA_MOVES - 1``) are evaluated:
         ``INTRA_MOVES`` for all, ``BASIC_PAIR_MOVES`` without the string moves.
+    intra_descent
+        A move within a route is admissible only when it lowers the penalized objective
+        (``TabuParams(intra_descent=...)``).
     """
 
     first: int
@@ -174,6 +180,7 @@ class Schedule(NamedTuple):
     restart_after: int
     cached: bool = False
     pair_moves: int = INTRA_MOVES
+    intra_descent: bool = False
 
 
 @njit(cache=True)
@@ -606,13 +613,17 @@ def _attribute(sol, memory, mtype, u, v, a, b, it):  # type: ignore[no-untyped-d
 
 
 @njit(cache=True)
-def select_move(problem, nbrs, sol, record, memory, moves, penalties, current, empty, it, bound):  # type: ignore[no-untyped-def]
+def select_move(  # type: ignore[no-untyped-def]
+    problem, nbrs, sol, record, memory, moves, penalties, current, empty, it, bound, intra_descent
+):
     """Phase 2: the best admissible move under the current weights.
 
     ``current`` is the (distance, excess, warp) of the solution. A tabu move is admissible
     when it gives a new best feasible solution (aspiration); non-improving inter-route
-    moves pay the frequency penalty. Returns ``(code, u, v)``, code ``-1`` when every move
-    is tabu or void. A customer whose ``bound`` (the smallest deltas over its moves, see
+    moves pay the frequency penalty. With ``intra_descent``, a move within a route is
+    admissible only when it improves: the walk's non-improving steps are assignment
+    changes. Returns ``(code, u, v)``, code ``-1`` when every move is tabu or void. A
+    customer whose ``bound`` (the smallest deltas over its moves, see
     :func:`evaluate_moves`) cannot beat the best value so far is skipped: with
     non-negative weights no move of it could, so the choice is the one of the full scan.
     """
@@ -646,6 +657,8 @@ def select_move(problem, nbrs, sol, record, memory, moves, penalties, current, e
                 feas = tot_ex + dex <= FEASIBILITY_TOL and tot_tw + dtw <= FEASIBILITY_TOL
                 aspired = feas and tot_c + dc < record.best_cost[0] - FEASIBILITY_TOL
                 if b == a:
+                    if intra_descent and d >= -FEASIBILITY_TOL:
+                        continue
                     if memory.tabu[u, a] > it and not aspired:
                         continue
                 else:
@@ -880,7 +893,7 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
         evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty, n_pair)
         mtype, u, v = select_move(
             problem, nbrs, sol, record, memory, moves, penalties, (dist, excess, warp), empty,
-            it, bound,
+            it, bound, schedule.intra_descent,
         )  # fmt: skip
         if mtype < 0:
             return improvements, steps, it - schedule.restart_after

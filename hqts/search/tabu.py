@@ -101,6 +101,15 @@ class TabuParams:
         neighbour) and swap-2-1 (two consecutive customers exchange places with one) to the
         tabu neighbourhood (:mod:`hqts.search.kernels`, codes 5 and 6), as in the exchange
         neighbourhoods of HGS and PyVRP.
+    intra_descent
+        Take a move within a route only when it lowers the penalized objective: the tabu
+        walk's non-improving steps all change the assignment (paper §IV: tabu search on
+        which customers ride on which route), and the order within a route only descends.
+        A worsening move within a route changes no (customer, route) attribute and pays no
+        frequency penalty, so without this the walk spent most of its iterations there,
+        undoing such moves through other moves of the same route: in a walk without
+        restarts, 94 % of the iterations on Solomon R205 and gh400 R2_4_3, with most of
+        them closing a cycle of 2 to 12 iterations. ``False`` is the earlier walk.
     """
 
     neighbours: int = 20
@@ -119,6 +128,7 @@ class TabuParams:
     swap_star: bool = True
     crossover: bool = True
     string_moves: bool = True
+    intra_descent: bool = True
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -284,6 +294,7 @@ class TabuEngine:
                 self.restart_after,
                 cached,
                 INTRA_MOVES if self.params.string_moves else BASIC_PAIR_MOVES,
+                self.params.intra_descent,
             )
             improvements, steps, last = tabu_iterations(
                 self.problem, self.nbrs, self.state.arrays(), self._record(), self.memory,

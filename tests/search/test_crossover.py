@@ -90,7 +90,8 @@ def test_replaced_challengers_start_from_crossovers(gen100: Instance) -> None:
 @pytest.mark.parametrize("crossover", [True, False])
 def test_a_run_reports_its_crossovers(gen100: Instance, crossover: bool) -> None:
     params = TabuParams(restart_after=50, stall_restarts=1, crossover=crossover)
-    res = solve(gen100, MaxIterations(1500), seed=0, params=params)
+    # 2,500 iterations: with seed 0, the first challenger is replaced after about 2,000.
+    res = solve(gen100, MaxIterations(2500), seed=0, params=params)
     assert res.feasible
     count = res.stats.crossovers
     assert (count >= 1) if crossover else (count == 0)

@@ -112,8 +112,8 @@ def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
     routes = list(clarke_wright(small))
     # Without SWAP*, whose descent would change the state after the choice this test checks
     # (tests/search/test_swapstar.py checks the descent at a restart); without the string
-    # moves, with which these 8 restarts never find the walk within the threshold (a
-    # trajectory-specific fact).
+    # moves and with the earlier walk within routes, with either of which these 8 restarts
+    # never find the walk within the threshold (a trajectory-specific fact).
     params = TabuParams(
         ruin=0.0,
         eliminate_routes=False,
@@ -121,6 +121,7 @@ def test_restart_continues_from_the_walk_when_it_is_within_the_threshold(
         route_elimination=False,
         swap_star=False,
         string_moves=False,
+        intra_descent=False,
     )
     eng = TabuEngine(small, routes, params, np.random.default_rng(2), 25)
     eng.run(300)

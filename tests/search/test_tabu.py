@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
+import pytest
 
 from hqts.construction import clarke_wright
 from hqts.evaluation import check_solution
 from hqts.instance import Instance
+from hqts.io import read_instance
 from hqts.search.kernels import INTRA_MOVES, OR_OPT3, SWAP21, apply_move
 from hqts.search.state import granular_neighbours
 from hqts.search.tabu import TabuEngine, TabuParams
@@ -173,3 +177,39 @@ def test_without_string_moves_their_codes_are_never_valid(hundred: Instance) -> 
     assert on.moves.valid[:, :, OR_OPT3].any() and on.moves.valid[:, :, SWAP21].any()
     assert not off.moves.valid[:, :, OR_OPT3].any() and not off.moves.valid[:, :, SWAP21].any()
     assert off.moves.valid[:, :, : INTRA_MOVES - 2].any()
+
+
+def _intra_steps(inst: Instance, params: TabuParams, steps: int) -> list[float]:
+    """Change of the penalized objective, under the weights that chose it, of each step of
+    a walk without restarts from the savings start that changed one route only."""
+    start_routes = list(clarke_wright(inst))
+    eng = TabuEngine(inst, start_routes, replace(params, restart_after=10**9, trajectories=1),
+                     np.random.default_rng(2), len(start_routes))  # fmt: skip
+    deltas = []
+    for _ in range(steps):
+        before = eng.state.route_list()
+        alpha, beta = eng.penalties.weights  # the weights the next selection uses
+        c0, e0, w0 = eng.state.totals(inst.capacity)
+        eng.run(1)
+        after = eng.state.route_list()
+        c1, e1, w1 = eng.state.totals(inst.capacity)
+        if sum(a != b for a, b in zip(after, before, strict=True)) == 1:
+            deltas.append(c1 + alpha * e1 + beta * w1 - (c0 + alpha * e0 + beta * w0))
+    return deltas
+
+
+@pytest.mark.parametrize("name", ["gen100", "r201"])
+def test_a_move_within_a_route_is_taken_only_when_it_improves(
+    name: str, request: pytest.FixtureRequest
+) -> None:
+    # Not R101: its short routes with tight windows see no move within a route at all.
+    if name == "gen100":
+        inst = request.getfixturevalue("gen100")
+    else:
+        inst = read_instance(request.getfixturevalue("solomon_dir") / "R201.vrp")
+    deltas = _intra_steps(inst, TabuParams(), 400)
+    assert len(deltas) > 10
+    assert max(deltas) < -1e-9
+    # The earlier walk also took worsening moves within a route (and then mostly undid
+    # them through other moves of the same route).
+    assert max(_intra_steps(inst, TabuParams(intra_descent=False), 400)) > 0
