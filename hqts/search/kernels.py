@@ -180,7 +180,7 @@ class Schedule(NamedTuple):
     restart_after: int
     cached: bool = False
     pair_moves: int = INTRA_MOVES
-    intra_descent: bool = False
+    intra_descent: bool = True
 
 
 @njit(cache=True)
@@ -654,11 +654,11 @@ def select_move(  # type: ignore[no-untyped-def]
                 d = dc + alpha * dex + beta * dtw
                 if d >= best_val:
                     continue  # the diversification term only adds: it cannot win
+                if b == a and intra_descent and d >= -FEASIBILITY_TOL:
+                    continue  # within a route only descents, whatever the aspiration
                 feas = tot_ex + dex <= FEASIBILITY_TOL and tot_tw + dtw <= FEASIBILITY_TOL
                 aspired = feas and tot_c + dc < record.best_cost[0] - FEASIBILITY_TOL
                 if b == a:
-                    if intra_descent and d >= -FEASIBILITY_TOL:
-                        continue
                     if memory.tabu[u, a] > it and not aspired:
                         continue
                 else:

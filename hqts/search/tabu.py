@@ -108,7 +108,7 @@ class TabuParams:
         A worsening move within a route changes no (customer, route) attribute and pays no
         frequency penalty, so without this the walk spent most of its iterations there,
         undoing such moves through other moves of the same route: in a walk without
-        restarts, 94 % of the iterations on Solomon R205 and gh400 R2_4_3, with most of
+        restarts, 97 % and 94 % of the iterations on Solomon R205 and gh400 R2_4_3, many of
         them closing a cycle of 2 to 12 iterations. ``False`` is the earlier walk.
     """
 
