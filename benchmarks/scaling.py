@@ -50,6 +50,11 @@ ROOT = Path(__file__).resolve().parents[1]
 _HQTS_CHILD = """
 import time
 t0 = time.perf_counter()
+# hqts.cli first, as the `hqts` console script does: its import starts the clock of
+# --time-limit. Imported after hqts.solver (numpy, numba: about 0.5 s), the clock would
+# start late, and the return time measured here would hold 0.5 s that a user's run spends
+# inside its limit.
+from hqts.cli import main
 import json, resource, sys
 import hqts
 import hqts.solver
@@ -59,7 +64,6 @@ def solve(*args, **kwargs):
     started.append(time.perf_counter() - t0)
     return _solve(*args, **kwargs)
 hqts.solver.solve = solve
-from hqts.cli import main
 sys.argv = ["hqts", *sys.argv[1:]]
 try:
     code = main()

@@ -338,7 +338,7 @@ def _writers(
     bks: float | None,
 ) -> dict[str, Callable[[Path], None]]:
     """One writer per output option; each writes its file atomically."""
-    from hqts.routing.cqm_router import sampler_report
+    from hqts.routing.usage import sampler_report
 
     instance = problem.instance
     totals = check_solution(instance, result.routes)

@@ -316,8 +316,8 @@ class BenchSolver:
 
 def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
     from hqts.cli.warmup import warmup
-    from hqts.routing.cqm_router import sampler_report
     from hqts.routing.registry import RouterSpec
+    from hqts.routing.usage import sampler_report
     from hqts.solver import solve
     from hqts.stop import MaxRuntime
 

@@ -440,3 +440,20 @@ def test_the_warmup_passes_a_ctrl_c_on(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(hqts.solver, "solve", interrupted_solve)
     with pytest.raises(KeyboardInterrupt):
         warmup()
+
+
+def test_a_classical_run_and_its_report_import_no_cqm_code(tmp_path: Path) -> None:
+    # Everything after the search counts in the time limit: writing the JSON of a classical
+    # run once imported dimod and the CQM router only to say "sampler: null" (0.13 s).
+    js = tmp_path / "c.json"
+    code = (
+        "import sys\n"
+        "from hqts.cli import main\n"
+        f"assert main(['solve', '--iterations', '5', '--quiet', '--json', {str(js)!r}]) == 0\n"
+        "print(sorted(m for m in ('dimod', 'hqts.routing.cqm_router') if m in sys.modules))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=600
+    ).stdout
+    assert out.strip().splitlines()[-1] == "[]"
+    assert json.loads(js.read_text())["sampler"] is None
