@@ -36,6 +36,8 @@ code  name                effect
 6     swap-2-1            ``u`` and its successor take ``v``'s place, ``v`` theirs
                           (inter-route only; void within a route)
 7     relocate-empty      ``u`` opens an empty route ``v`` (``v`` is a route slot)
+8     split               ``A[..u]`` stays, ``A[u+1..]`` becomes the empty route ``v``
+                          (2-opt* with an empty route; ``Schedule.split_moves``)
 ====  ==================  =====================================================
 
 Codes 5 and 6 are the string moves of PyVRP's and HGS's exchange neighbourhoods
@@ -67,10 +69,12 @@ from hqts.tolerances import FEASIBILITY_TOL
 
 _INF = 1e300
 
-RELOCATE_AFTER, RELOCATE_BEFORE, SWAP, TWO_OPT, OR_OPT, OR_OPT3, SWAP21, RELOCATE_EMPTY = range(8)
+(RELOCATE_AFTER, RELOCATE_BEFORE, SWAP, TWO_OPT, OR_OPT, OR_OPT3, SWAP21, RELOCATE_EMPTY,
+ SPLIT) = range(9)  # fmt: skip
 #: Number of move codes; the moves of a (customer, neighbour) pair are the first
-#: ``INTRA_MOVES`` (the name is historical: they are also the inter-route ones).
-NUM_MOVES = 8
+#: ``INTRA_MOVES`` (the name is historical: they are also the inter-route ones), and those
+#: onto an empty route the last two.
+NUM_MOVES = 9
 INTRA_MOVES = 7
 #: ``Schedule.pair_moves`` without the string moves (codes 5 and 6).
 BASIC_PAIR_MOVES = 5
@@ -171,6 +175,8 @@ class Schedule(NamedTuple):
     intra_descent
         A move within a route is admissible only when it lowers the penalized objective
         (``TabuParams(intra_descent=...)``).
+    split_moves
+        Evaluate the split of a route into two (code 8, ``TabuParams(split_moves=...)``).
     """
 
     first: int
@@ -181,6 +187,7 @@ class Schedule(NamedTuple):
     cached: bool = False
     pair_moves: int = INTRA_MOVES
     intra_descent: bool = True
+    split_moves: bool = False
 
 
 @njit(cache=True)
@@ -486,13 +493,16 @@ def _fits(room, la, lb, mtype, i, j):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
-def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty, n_pair):  # type: ignore[no-untyped-def]
+def _evaluate_customer(  # type: ignore[no-untyped-def]
+    problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty, n_pair, split
+):
     """Re-evaluate the moves of ``u`` that touch a route changed by the last move.
 
-    ``n_pair``: the pair move codes evaluated (``Schedule.pair_moves``).
+    ``n_pair``: the pair move codes evaluated (``Schedule.pair_moves``); ``split``: whether
+    the split after ``u`` is (``Schedule.split_moves``).
 
-    The move onto the empty route is re-evaluated when ``u``'s route changed or when
-    ``with_empty`` is set (whether there is an empty route changed): its deltas do not
+    The moves onto the empty route are re-evaluated when ``u``'s route changed or when
+    ``with_empty`` is set (whether there is an empty route changed): their deltas do not
     depend on which slot is empty.
     """
     a = sol.route_of[u]
@@ -529,6 +539,14 @@ def _evaluate_customer(problem, nbrs, sol, moves, dirty, empty, scratch, u, with
             ex_ab = _excess(problem, old_a, old_b)
             _store_inter(problem, moves, u, kk, RELOCATE_EMPTY, old_a, old_b, ex_ab, pieces[1],
                          alone)  # fmt: skip
+            if split and i < la:
+                # A[..u] -> depot, and depot -> A[u+1..] on the empty route. In distance
+                # it never gains (triangle inequality), but it can remove time warp and
+                # opens a route where the walk can gather customers: relocate-empty opens
+                # one with a single customer only.
+                head = cat(load(fw, a, i), depot, arc(problem, u, 0))
+                tail = cat(depot, load(bw, a, i + 1), arc(problem, 0, routes[a, i + 1]))
+                _store_inter(problem, moves, u, kk, SPLIT, old_a, old_b, ex_ab, head, tail)
         elif b == a:
             _evaluate_intra(problem, sol, moves, u, kk, a, i, j, scratch, n_pair)
         else:
@@ -569,14 +587,17 @@ def _bound_customer(moves, bound, u):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty, n_pair):  # type: ignore[no-untyped-def]
+def evaluate_moves(  # type: ignore[no-untyped-def]
+    problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty, n_pair, split
+):
     """Phase 1: re-evaluate every move that touches a route marked ``dirty``.
 
     The cached deltas of all other moves are still exact; only their weighting changes,
     which :func:`select_move` applies. ``bound[u]`` gets the smallest (distance, excess,
     warp) delta over the moves of each re-evaluated ``u``; ``with_empty``: re-evaluate
     every customer's move onto an empty route (needed when one appeared or the last
-    disappeared); ``n_pair``: see ``Schedule.pair_moves``.
+    disappeared); ``n_pair`` and ``split``: ``Schedule.pair_moves`` and
+    ``Schedule.split_moves``.
     """
     route_of = sol.route_of
     K = nbrs.shape[1]
@@ -590,7 +611,7 @@ def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with
             kk += 1
         if touched:
             _evaluate_customer(
-                problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty, n_pair
+                problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty, n_pair, split
             )
             _bound_customer(moves, bound, u)
 
@@ -600,7 +621,8 @@ def evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with
 
 @njit(cache=True, inline="always")
 def _attribute(sol, memory, mtype, u, v, a, b, it):  # type: ignore[no-untyped-def]
-    """(is tabu, frequency) of the (customer, route) attributes an inter-route move adds."""
+    """(is tabu, frequency) of the (customer, route) attributes an inter-route move adds
+    (for the moves onto the empty route, ``v`` is its slot)."""
     tabu, freq = memory.tabu, memory.freq
     if mtype == SWAP or mtype == SWAP21:
         return tabu[u, b] > it or tabu[v, a] > it, freq[u, b] + freq[v, a]
@@ -609,6 +631,9 @@ def _attribute(sol, memory, mtype, u, v, a, b, it):  # type: ignore[no-untyped-d
         if x != 0:
             return tabu[v, a] > it or tabu[x, b] > it, freq[v, a] + freq[x, b]
         return tabu[v, a] > it, freq[v, a] + 0.0
+    if mtype == SPLIT:  # u's successor leads the stops that move to the empty route b
+        x = sol.routes[a, sol.pos_of[u] + 1]
+        return tabu[x, b] > it, freq[x, b]
     return tabu[u, b] > it, freq[u, b]
 
 
@@ -642,10 +667,12 @@ def select_move(  # type: ignore[no-untyped-def]
             if kk < K:
                 v = nbrs[u, kk]
                 b = sol.route_of[v]
+                first, last = 0, INTRA_MOVES
             else:
                 v = empty
                 b = empty
-            for mtype in range(NUM_MOVES):
+                first, last = RELOCATE_EMPTY, NUM_MOVES
+            for mtype in range(first, last):
                 if not moves.valid[u, kk, mtype]:
                     continue
                 dc = moves.distance[u, kk, mtype]
@@ -764,6 +791,20 @@ def _two_opt_star(sol, memory, a, i, b, j, it, tenure, newa, newb):  # type: ign
 
 
 @njit(cache=True)
+def _split(sol, memory, a, i, b, it, tenure, newa, newb):  # type: ignore[no-untyped-def]
+    """Sequences after the stops of ``a`` after ``i`` move to the empty route ``b``."""
+    routes = sol.routes
+    x = routes[a, i + 1]
+    na = _copy_run(routes, a, 0, i + 1, newa, 0)
+    newa[na] = 0
+    newb[0] = 0
+    nb = _copy_run(routes, a, i + 1, sol.rlen[a] + 2, newb, 1)
+    memory.tabu[x, a] = it + tenure
+    memory.freq[x, b] += 1.0
+    return na + 1, nb
+
+
+@njit(cache=True)
 def _write_route(sol, r, seq, n):  # type: ignore[no-untyped-def]
     for p in range(n):
         sol.routes[r, p] = seq[p]
@@ -778,7 +819,7 @@ def apply_move(problem, sol, memory, mtype, u, v, it, tenure, scratch):  # type:
     """
     a = sol.route_of[u]
     i = sol.pos_of[u]
-    if mtype == RELOCATE_EMPTY:
+    if mtype == RELOCATE_EMPTY or mtype == SPLIT:
         b, j = v, 0
     else:
         b, j = sol.route_of[v], sol.pos_of[v]
@@ -798,6 +839,8 @@ def apply_move(problem, sol, memory, mtype, u, v, it, tenure, scratch):  # type:
         na, nb = _two_opt_star(sol, memory, a, i, b, j, it, tenure, newa, newb)
     elif mtype == SWAP21:
         na, nb = _swap21(sol, memory, a, i, b, j, it, tenure, newa, newb)
+    elif mtype == SPLIT:
+        na, nb = _split(sol, memory, a, i, b, it, tenure, newa, newb)
     else:
         na, nb = _relocate(sol, memory, mtype, a, i, b, j, it, tenure, newa, newb)
     _write_route(sol, a, newa, na)
@@ -875,6 +918,7 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
     """
     scratch = np.empty(sol.routes.shape[1], dtype=np.int64)
     n_pair = schedule.pair_moves
+    split = schedule.split_moves
     dirty = np.full(sol.rlen.shape[0], not schedule.cached, dtype=np.bool_)
     bound = np.full((sol.route_of.shape[0], 3), _INF)
     if schedule.cached:
@@ -890,7 +934,9 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
         dist, excess, warp, empty, _ = totals(problem, sol)
         with_empty = step == 0 or (empty >= 0) != had_empty
         had_empty = empty >= 0
-        evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty, n_pair)
+        evaluate_moves(
+            problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty, n_pair, split
+        )
         mtype, u, v = select_move(
             problem, nbrs, sol, record, memory, moves, penalties, (dist, excess, warp), empty,
             it, bound, schedule.intra_descent,
@@ -912,5 +958,5 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
     # from it (``schedule.cached``) instead of re-evaluating every move.
     # (The next call re-evaluates the moves onto an empty route at its first step anyway.)
     empty = totals(problem, sol)[3]
-    evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, False, n_pair)
+    evaluate_moves(problem, nbrs, sol, moves, dirty, empty, scratch, bound, False, n_pair, split)
     return improvements, steps, last

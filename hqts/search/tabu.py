@@ -110,6 +110,11 @@ class TabuParams:
         undoing such moves through other moves of the same route: in a walk without
         restarts, 97 % and 94 % of the iterations on Solomon R205 and gh400 R2_4_3, many of
         them closing a cycle of 2 to 12 iterations. ``False`` is the earlier walk.
+    split_moves
+        Add the split of a route after a customer into two routes, the second on an empty
+        route slot (2-opt* with an empty route; :mod:`hqts.search.kernels`, code 8). It
+        opens a route with a whole tail on it, where relocate-empty opens one with a single
+        customer.
     """
 
     neighbours: int = 20
@@ -129,6 +134,7 @@ class TabuParams:
     crossover: bool = True
     string_moves: bool = True
     intra_descent: bool = True
+    split_moves: bool = False
 
     def __post_init__(self) -> None:
         if self.neighbours < 1:
@@ -295,6 +301,7 @@ class TabuEngine:
                 cached,
                 INTRA_MOVES if self.params.string_moves else BASIC_PAIR_MOVES,
                 self.params.intra_descent,
+                self.params.split_moves,
             )
             improvements, steps, last = tabu_iterations(
                 self.problem, self.nbrs, self.state.arrays(), self._record(), self.memory,

@@ -13,7 +13,7 @@ import pytest
 
 from hqts.construction import clarke_wright
 from hqts.instance import Instance
-from hqts.search.kernels import INTRA_MOVES, NUM_MOVES, RELOCATE_EMPTY
+from hqts.search.kernels import INTRA_MOVES, NUM_MOVES, RELOCATE_EMPTY, SPLIT
 from hqts.search.tabu import TabuEngine, TabuParams
 from tests._asym import asymmetric_instance, objective, simulate
 from tests.search._moves import Routes, inter_move, intra_move
@@ -24,13 +24,15 @@ def _totals(inst: Instance, routes: Routes) -> np.ndarray:
     return np.array([objective(inst, sim), sim.excess, sim.warp])
 
 
-@pytest.mark.parametrize("objective_name", ["distance", "duration"])
-def test_every_cached_move_delta_is_the_from_scratch_change(objective_name: str) -> None:
+@pytest.mark.parametrize(("objective_name", "split"), [("distance", True), ("duration", False)])
+def test_every_cached_move_delta_is_the_from_scratch_change(
+    objective_name: str, split: bool
+) -> None:
     inst = asymmetric_instance(50, seed=5, objective=objective_name)
     assert not np.array_equal(inst.distance, inst.distance.T)
     assert not np.array_equal(inst.duration, inst.distance)
     start_routes = list(clarke_wright(inst))
-    eng = TabuEngine(inst, start_routes, TabuParams(), np.random.default_rng(0),
+    eng = TabuEngine(inst, start_routes, TabuParams(split_moves=split), np.random.default_rng(0),
                      len(start_routes) + 1)  # fmt: skip
     start = eng.state.copy()
     eng.run(1)  # evaluates every move of the start, then applies one
@@ -49,6 +51,8 @@ def test_every_cached_move_delta_is_the_from_scratch_change(objective_name: str)
                 want: dict[int, Routes | None] = {RELOCATE_EMPTY: None}
                 if len(ra) > 1:
                     want[RELOCATE_EMPTY] = ([c for c in ra if c != u], [u])
+                if split and i < len(ra):  # the stops after u open the empty route
+                    want[SPLIT] = (ra[:i], ra[i:])
                 base, kind = old, "empty"
             else:
                 b, j = int(start.route_of[v]), int(start.pos_of[v])
@@ -75,6 +79,7 @@ def test_every_cached_move_delta_is_the_from_scratch_change(objective_name: str)
                 )  # fmt: skip
                 counts[kind] += 1
     assert counts["inter"] > 500 and counts["intra"] > 100 and counts["empty"] > 10, counts
+    assert eng.moves.valid[:, :, SPLIT].any() == split
 
 
 def test_the_search_state_totals_are_the_simulated_ones_after_many_moves() -> None:

@@ -11,7 +11,7 @@ from hqts.construction import clarke_wright
 from hqts.evaluation import check_solution
 from hqts.instance import Instance
 from hqts.io import read_instance
-from hqts.search.kernels import INTRA_MOVES, OR_OPT3, SWAP21, apply_move
+from hqts.search.kernels import INTRA_MOVES, OR_OPT3, SPLIT, SWAP21, apply_move
 from hqts.search.state import granular_neighbours
 from hqts.search.tabu import TabuEngine, TabuParams
 from tests.search._moves import inter_move, intra_move
@@ -164,6 +164,43 @@ def test_applied_string_moves_give_the_routes_of_their_definition(hundred: Insta
                 assert abs(dist - report.distance) < 1e-6
                 applied[mtype] += 1
     assert min(applied.values()) > 100 and intra > 10, (applied, intra)
+
+
+def test_an_applied_split_gives_the_two_routes_of_its_definition(hundred: Instance) -> None:
+    start_routes = list(clarke_wright(hundred))
+    eng = TabuEngine(hundred, start_routes, TabuParams(split_moves=True),
+                     np.random.default_rng(0), len(start_routes) + 1)  # fmt: skip
+    eng.run(1)
+    base = eng.state.copy()
+    empty = next(r for r in range(base.rlen.shape[0]) if base.rlen[r] == 0)
+    applied = 0
+    for u in range(1, hundred.num_nodes):
+        if not eng.moves.valid[u, -1, SPLIT]:
+            continue
+        a, i = int(base.route_of[u]), int(base.pos_of[u])
+        ra = [int(c) for c in base.routes[a, 1 : base.rlen[a] + 1]]
+        st = base.copy()
+        scratch = np.empty(st.routes.shape[1], dtype=np.int64)
+        changed = apply_move(eng.problem, st.arrays(), eng.memory, SPLIT, u, empty, 1, 3, scratch)
+        got = st.route_list()
+        assert changed == (a, empty)
+        assert (list(got[a]), list(got[empty])) == (ra[:i], ra[i:])
+        dist, excess, warp = st.totals(hundred.capacity)
+        new = np.array([dist, excess, warp]) - np.array(base.totals(hundred.capacity))
+        cached = [eng.moves.distance, eng.moves.excess, eng.moves.warp]
+        np.testing.assert_allclose(new, [c[u, -1, SPLIT] for c in cached], atol=1e-6)
+        report = check_solution(hundred, [r for r in got if r])
+        assert abs(dist - report.distance) < 1e-6
+        applied += 1
+    assert applied > 50, applied
+    # Without the option the code is never valid; with it, a walk stays whole and exact.
+    off = TabuEngine(hundred, start_routes, TabuParams(), np.random.default_rng(0),
+                     len(start_routes) + 1)  # fmt: skip
+    off.run(1)
+    assert off.moves.valid[:, -1, :].any() and not off.moves.valid[:, :, SPLIT].any()
+    eng.run(1500)
+    _assert_whole_and_exact(hundred, eng)
+    assert check_solution(hundred, eng.best_routes).feasible
 
 
 def test_without_string_moves_their_codes_are_never_valid(hundred: Instance) -> None:
