@@ -42,7 +42,7 @@ code  name                effect
 
 Codes 5 and 6 are the string moves of PyVRP's and HGS's exchange neighbourhoods
 (``(3, 0)`` and ``(2, 1)`` in Vidal's notation); ``Schedule.pair_moves`` turns them off
-(``TabuParams(string_moves=False)``), leaving codes 0-4 and 7.
+(``TabuParams(string_moves=False)``), leaving codes 0-4, 7 and 8.
 
 Moves within a route are taken only when they improve (``Schedule.intra_descent``): the
 tabu walk is over the assignment, as in the paper, and the order within a route descends.
