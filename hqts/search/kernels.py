@@ -791,20 +791,6 @@ def _two_opt_star(sol, memory, a, i, b, j, it, tenure, newa, newb):  # type: ign
 
 
 @njit(cache=True)
-def _split(sol, memory, a, i, b, it, tenure, newa, newb):  # type: ignore[no-untyped-def]
-    """Sequences after the stops of ``a`` after ``i`` move to the empty route ``b``."""
-    routes = sol.routes
-    x = routes[a, i + 1]
-    na = _copy_run(routes, a, 0, i + 1, newa, 0)
-    newa[na] = 0
-    newb[0] = 0
-    nb = _copy_run(routes, a, i + 1, sol.rlen[a] + 2, newb, 1)
-    memory.tabu[x, a] = it + tenure
-    memory.freq[x, b] += 1.0
-    return na + 1, nb
-
-
-@njit(cache=True)
 def _write_route(sol, r, seq, n):  # type: ignore[no-untyped-def]
     for p in range(n):
         sol.routes[r, p] = seq[p]
@@ -819,8 +805,12 @@ def apply_move(problem, sol, memory, mtype, u, v, it, tenure, scratch):  # type:
     """
     a = sol.route_of[u]
     i = sol.pos_of[u]
-    if mtype == RELOCATE_EMPTY or mtype == SPLIT:
+    if mtype == RELOCATE_EMPTY:
         b, j = v, 0
+    elif mtype == SPLIT:
+        # 2-opt* with the empty route b, whose tail from j = 1 is its end depot. The
+        # depot's (0, route) attributes that this also marks are never read.
+        b, j = v, 1
     else:
         b, j = sol.route_of[v], sol.pos_of[v]
     if a == b:
@@ -835,12 +825,10 @@ def apply_move(problem, sol, memory, mtype, u, v, it, tenure, scratch):  # type:
     newb = np.empty(size, dtype=np.int64)
     if mtype == SWAP:
         na, nb = _swap(sol, memory, a, i, b, j, it, tenure, newa, newb)
-    elif mtype == TWO_OPT:
+    elif mtype == TWO_OPT or mtype == SPLIT:
         na, nb = _two_opt_star(sol, memory, a, i, b, j, it, tenure, newa, newb)
     elif mtype == SWAP21:
         na, nb = _swap21(sol, memory, a, i, b, j, it, tenure, newa, newb)
-    elif mtype == SPLIT:
-        na, nb = _split(sol, memory, a, i, b, it, tenure, newa, newb)
     else:
         na, nb = _relocate(sol, memory, mtype, a, i, b, j, it, tenure, newa, newb)
     _write_route(sol, a, newa, na)
