@@ -8,14 +8,39 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from pathlib import Path
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hqts.errors import InstanceError
-from hqts.instance import Instance
 from hqts.tolerances import FEASIBILITY_TOL
+
+
+class InstanceArrays(Protocol):
+    """The arrays :func:`find_problem` reads, as :class:`hqts.instance.Instance` holds them.
+
+    A structural type, so that validation reads arrays and never imports the Instance (which
+    itself calls :func:`check_arrays`).
+    """
+
+    @property
+    def num_nodes(self) -> int: ...
+    @property
+    def demand(self) -> NDArray[np.float64]: ...
+    @property
+    def service(self) -> NDArray[np.float64]: ...
+    @property
+    def ready(self) -> NDArray[np.float64]: ...
+    @property
+    def due(self) -> NDArray[np.float64]: ...
+    @property
+    def capacity(self) -> float: ...
+    @property
+    def duration(self) -> NDArray[np.float64]: ...
+    @property
+    def source(self) -> Path | None: ...
 
 
 @dataclass(frozen=True)
@@ -37,7 +62,9 @@ class InstanceProblem:
     message: str
 
 
-def find_problem(instance: Instance, labels: Sequence[str] | None = None) -> InstanceProblem | None:
+def find_problem(
+    instance: InstanceArrays, labels: Sequence[str] | None = None
+) -> InstanceProblem | None:
     """Look for data that make an instance impossible to solve.
 
     Checks, in this order: the depot has no demand and no service time; demands are not
@@ -113,7 +140,7 @@ def find_problem(instance: Instance, labels: Sequence[str] | None = None) -> Ins
     return None
 
 
-def validate_instance(instance: Instance) -> None:
+def validate_instance(instance: InstanceArrays) -> None:
     """Raise :class:`~hqts.errors.InstanceError` when :func:`find_problem` finds a problem.
 
     The error carries ``instance.source`` but no line (use :func:`hqts.io.read_instance` for that).

@@ -35,7 +35,8 @@ def run(args: argparse.Namespace) -> int:
 
     from hqts.evaluation import check_solution, round_cost
     from hqts.io import read_solution
-    from hqts.io.vroom import is_json, load_problem, read_vroom_solution
+    from hqts.io.instance import load_problem
+    from hqts.io.vroom import is_json, read_vroom_solution
 
     out = Console(highlight=False)
     problem = with_objective(load_problem(args.instance, rounding=args.rounding), args.objective)

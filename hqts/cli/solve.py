@@ -174,7 +174,7 @@ def _run(args: argparse.Namespace) -> int:
     started = getattr(args, "started_at", None) or time.perf_counter()
     from rich.console import Console
 
-    from hqts.io.vroom import load_problem
+    from hqts.io.instance import load_problem
     from hqts.solver import solve
 
     console = Console(stderr=True)

@@ -30,8 +30,8 @@ from numpy.typing import NDArray
 
 from hqts.errors import InputError
 from hqts.instance import Instance
-from hqts.routing.registry import FORMULATIONS, Formulation
-from hqts.routing.registry import MODELS as MODELS  # re-exported; the CLI reads it there
+from hqts.model.formulations import FORMULATIONS, Formulation
+from hqts.model.formulations import MODELS as MODELS  # re-exported; the CLI reads it there
 from hqts.tolerances import FEASIBILITY_TOL
 
 #: The TSPTW formulations :func:`build_tsptw_cqm` knows.

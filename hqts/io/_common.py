@@ -10,12 +10,13 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hqts.errors import InstanceError
-from hqts.instance import Rounding
+from hqts.instance import ROUNDINGS, Rounding
 
 # Larger magnitudes are certainly typos and would overflow the squared distances.
 _MAX_ABS = 1e12
@@ -102,3 +103,25 @@ class Parsed:
     windowless: bool = False
     #: The distance convention the file's own benchmark set uses (``--rounding auto``).
     convention: Rounding = "dimacs"
+
+
+#: ``rounding`` of :func:`hqts.io.read_instance`: a convention, or ``"auto"`` (the file's
+#: own).
+ReadRounding = Literal["auto", "dimacs", "exact", "round"]
+READ_ROUNDINGS: tuple[ReadRounding, ...] = ("auto", *ROUNDINGS)
+
+
+def matrix_convention(matrix: NDArray[np.float64]) -> Rounding:
+    """How the totals of an explicit matrix are summed and shown: ``"dimacs"`` or ``"exact"``.
+
+    The matrix itself is never rounded; the label only decides how totals are summed and
+    shown (:func:`hqts.evaluation.exact_sum`, :func:`hqts.evaluation.round_cost`), since the
+    search never reads it. A matrix whose entries are all whole tenths (DIMACS distances
+    written out, or integers) has totals that are whole tenths, so it is labelled
+    ``"dimacs"``: its totals are snapped to the tenth and shown with one decimal, exactly as
+    for the coordinate file it may come from (R101 as a matrix then reports 1637.7 and a gap
+    of 0.00 % to its best-known 1637.7, as the EUC_2D file does). Any other matrix is
+    ``"exact"``: totals by ``math.fsum``, shown to 4 decimals.
+    """
+    tenths = matrix * 10.0
+    return "dimacs" if bool(np.all(np.abs(tenths - np.rint(tenths)) <= 1e-6)) else "exact"

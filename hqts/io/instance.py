@@ -12,17 +12,20 @@ from __future__ import annotations
 import logging
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
-from numpy.typing import NDArray
 
 from hqts.errors import InstanceError
-from hqts.instance import ROUNDINGS, Instance, Rounding, distance_matrix
-from hqts.io._common import HEADER_RE, Parsed, read_lines
+from hqts.instance import Instance, Rounding, distance_matrix
+from hqts.io._common import HEADER_RE, Parsed, ReadRounding, matrix_convention, read_lines
+from hqts.io._common import READ_ROUNDINGS as READ_ROUNDINGS
 from hqts.io.solomon import parse_solomon
 from hqts.io.vrplib import no_window_horizon, parse_vrplib
 from hqts.validation import find_problem
+
+if TYPE_CHECKING:
+    from hqts.io.vroom import VroomProblem
 
 logger = logging.getLogger(__name__)
 
@@ -50,11 +53,6 @@ def detect_format(lines: Sequence[str]) -> InstanceFormat | None:
         if up == "VEHICLE" or up == "CUSTOMER" or up.startswith("CUST NO"):
             return "solomon"
     return None
-
-
-#: ``rounding`` of :func:`read_instance`: a convention, or ``"auto"`` (the file's own).
-ReadRounding = Literal["auto", "dimacs", "exact", "round"]
-READ_ROUNDINGS: tuple[ReadRounding, ...] = ("auto", *ROUNDINGS)
 
 
 def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance:
@@ -130,22 +128,6 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
     return instance
 
 
-def matrix_convention(matrix: NDArray[np.float64]) -> Rounding:
-    """How the totals of an explicit matrix are summed and shown: ``"dimacs"`` or ``"exact"``.
-
-    The matrix itself is never rounded; the label only decides how totals are summed and
-    shown (:func:`hqts.evaluation.exact_sum`, :func:`hqts.evaluation.round_cost`), since the
-    search never reads it. A matrix whose entries are all whole tenths (DIMACS distances
-    written out, or integers) has totals that are whole tenths, so it is labelled
-    ``"dimacs"``: its totals are snapped to the tenth and shown with one decimal, exactly as
-    for the coordinate file it may come from (R101 as a matrix then reports 1637.7 and a gap
-    of 0.00 % to its best-known 1637.7, as the EUC_2D file does). Any other matrix is
-    ``"exact"``: totals by ``math.fsum``, shown to 4 decimals.
-    """
-    tenths = matrix * 10.0
-    return "dimacs" if bool(np.all(np.abs(tenths - np.rint(tenths)) <= 1e-6)) else "exact"
-
-
 def _build(parsed: Parsed, rounding: Rounding, path: Path) -> Instance:
     """The Instance of a parsed file; distances from the matrix or from the coordinates."""
     coords = None if parsed.coords is None else np.asarray(parsed.coords, dtype=np.float64)
@@ -194,3 +176,13 @@ def _check_horizon(instance: Instance, parsed: Parsed, path: Path) -> None:
             parsed.lines["window"][i],
             parsed.fields["window"],
         )
+
+
+def load_problem(path: str | Path, rounding: ReadRounding = "auto") -> VroomProblem:
+    """Any instance file as a :class:`VroomProblem`: a VROOM JSON problem keeps its names,
+    another layout (:func:`hqts.io.read_instance`) is named by customer number."""
+    from hqts.io.vroom import VroomProblem, is_json, read_vroom
+
+    if is_json(path):
+        return read_vroom(path)
+    return VroomProblem.from_instance(read_instance(path, rounding))

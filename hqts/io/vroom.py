@@ -56,7 +56,7 @@ from numpy.typing import NDArray
 
 from hqts.errors import InstanceError, SolutionFileError
 from hqts.instance import Instance, Objective
-from hqts.io.instance import ReadRounding, matrix_convention, read_instance
+from hqts.io._common import matrix_convention
 from hqts.io.solution import SolutionFile
 from hqts.validation import find_problem
 
@@ -610,14 +610,6 @@ def is_json(path: str | Path) -> bool:
     except OSError:
         return False
     return head[:1] == b"{"
-
-
-def load_problem(path: str | Path, rounding: ReadRounding = "auto") -> VroomProblem:
-    """Any instance file as a :class:`VroomProblem`: a VROOM JSON problem keeps its names,
-    another layout (:func:`hqts.io.read_instance`) is named by customer number."""
-    if is_json(path):
-        return read_vroom(path)
-    return VroomProblem.from_instance(read_instance(path, rounding))
 
 
 # --- the answer in VROOM's layout ----------------------------------------------------------

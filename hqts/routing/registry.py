@@ -8,20 +8,15 @@ the CLI and the experiments call; the tuples below are the argparse choices.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal, get_args
 
 from hqts.errors import InputError
+from hqts.model.formulations import FORMULATIONS as FORMULATIONS
+from hqts.model.formulations import MODELS as MODELS
+from hqts.model.formulations import Formulation as Formulation
 from hqts.routing.protocol import Router
 
 #: Router names.
 ROUTERS: tuple[str, ...] = ("classical", "cqm", "qubo", "nl")
-#: A TSPTW formulation of the ``cqm`` router (paper §III-A; ``hqts.cqm.models``).
-Formulation = Literal["tsptw-paper", "tsptw-corrected", "tsptw-arrival"]
-#: Formulations of the ``cqm`` router, in the paper's order.
-FORMULATIONS: tuple[Formulation, ...] = get_args(Formulation)
-#: Every model of :mod:`hqts.cqm.models`, ``cvrptw`` included (for ``hqts cqm export``);
-#: named here so that the CLI's choices do not import dimod.
-MODELS: tuple[str, ...] = (*FORMULATIONS, "cvrptw")
 #: Every sampler name; which router takes which is in :data:`ROUTER_SAMPLERS`.
 SAMPLERS: tuple[str, ...] = ("highs", "leap", "anneal", "qpu", "nl")
 #: Samplers accepted per router, the first being the default.
