@@ -30,11 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
-from hqts.atomic import atomic_write_text
-from hqts.evaluation import evaluate_route
+from hqts.base.atomic import atomic_write_text
+from hqts.check.evaluation import evaluate_route
 from hqts.io import read_instance, read_solution
-from hqts.repair import fix_route
 from hqts.routing.registry import make_router
+from hqts.routing.repair import fix_route
 
 SOLOMON = Path(__file__).resolve().parents[2] / "shared" / "instances" / "solomon"
 INSTANCES = ("C102", "C207", "R101", "RC101")

@@ -40,7 +40,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from hqts.atomic import atomic_write_text
+from hqts.base.atomic import atomic_write_text
 from hqts.experiments.runinfo import write_run_info
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,19 +51,19 @@ _HQTS_CHILD = """
 import time
 t0 = time.perf_counter()
 # hqts.cli first, as the `hqts` console script does: its import starts the clock of
-# --time-limit. Imported after hqts.solver (numpy, numba: about 0.5 s), the clock would
+# --time-limit. Imported after hqts.pipeline.solver (numpy, numba: about 0.5 s), the clock would
 # start late, and the return time measured here would hold 0.5 s that a user's run spends
 # inside its limit.
 from hqts.cli import main
 import json, resource, sys
 import hqts
-import hqts.solver
+import hqts.pipeline.solver
 started = []
-_solve = hqts.solver.solve
+_solve = hqts.pipeline.solver.solve
 def solve(*args, **kwargs):
     started.append(time.perf_counter() - t0)
     return _solve(*args, **kwargs)
-hqts.solver.solve = solve
+hqts.pipeline.solver.solve = solve
 sys.argv = ["hqts", *sys.argv[1:]]
 try:
     code = main()

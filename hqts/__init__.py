@@ -9,19 +9,24 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from hqts import _deprecated
+
 if TYPE_CHECKING:
-    from hqts.cache import CachedRoute, RouteCache
-    from hqts.cqm import build_cvrptw_cqm, build_position_cqm, build_tsptw_cqm, make_sampler
-    from hqts.errors import (
+    from hqts.base.errors import (
         HQTSError,
         InputError,
         InstanceError,
         SolutionFileError,
         SolverUnavailableError,
     )
-    from hqts.evaluation import CheckReport, RouteReport, StopReport, check_solution, evaluate_route
-    from hqts.generator import GeneratedInstance, demo_instance_path, generate_instance
-    from hqts.instance import Instance, distance_matrix
+    from hqts.check.evaluation import (
+        CheckReport,
+        RouteReport,
+        StopReport,
+        check_solution,
+        evaluate_route,
+    )
+    from hqts.cqm import build_cvrptw_cqm, build_position_cqm, build_tsptw_cqm, make_sampler
     from hqts.io import (
         SolutionFile,
         read_instance,
@@ -30,74 +35,80 @@ if TYPE_CHECKING:
         write_instance,
         write_solution,
     )
-    from hqts.repair import RepairOutcome, fix_route
-    from hqts.result import Result, RunStats
-    from hqts.routing import Router, RouteResult
-    from hqts.routing.classical import ClassicalRouter
-    from hqts.routing.cqm_router import CQMRouter, QUBORouter
-    from hqts.routing.registry import FORMULATIONS, ROUTERS, SAMPLERS, make_router
-    from hqts.search.tabu import TabuParams
-    from hqts.solver import Progress, solve
-    from hqts.stop import (
+    from hqts.model.generator import GeneratedInstance, demo_instance_path, generate_instance
+    from hqts.model.instance import Instance, distance_matrix
+    from hqts.model.validation import find_problem, validate_instance
+    from hqts.pipeline.cache import CachedRoute, RouteCache
+    from hqts.pipeline.result import Result, RunStats
+    from hqts.pipeline.solver import Progress, solve
+    from hqts.pipeline.stop import (
         MaxIterations,
         MaxRuntime,
         MultipleCriteria,
         NoImprovement,
         StoppingCriterion,
     )
-    from hqts.validation import find_problem, validate_instance
+    from hqts.routing import Router, RouteResult
+    from hqts.routing.classical import ClassicalRouter
+    from hqts.routing.cqm_router import CQMRouter, QUBORouter
+    from hqts.routing.registry import FORMULATIONS, ROUTERS, SAMPLERS, make_router
+    from hqts.routing.repair import RepairOutcome, fix_route
+    from hqts.search.tabu import TabuParams
 
 __version__ = "0.1.0"
 
+# The modules' old flat paths (hqts.solver, hqts.instance, ...) keep working for one release.
+_deprecated.install()
+
 _LAZY = {
     "CQMRouter": "hqts.routing.cqm_router",
-    "CachedRoute": "hqts.cache",
-    "CheckReport": "hqts.evaluation",
+    "CachedRoute": "hqts.pipeline.cache",
+    "CheckReport": "hqts.check.evaluation",
     "ClassicalRouter": "hqts.routing.classical",
     "FORMULATIONS": "hqts.routing.registry",
-    "GeneratedInstance": "hqts.generator",
-    "HQTSError": "hqts.errors",
-    "InputError": "hqts.errors",
-    "Instance": "hqts.instance",
-    "InstanceError": "hqts.errors",
-    "MaxIterations": "hqts.stop",
-    "MaxRuntime": "hqts.stop",
-    "MultipleCriteria": "hqts.stop",
-    "NoImprovement": "hqts.stop",
-    "Progress": "hqts.solver",
+    "GeneratedInstance": "hqts.model.generator",
+    "HQTSError": "hqts.base.errors",
+    "InputError": "hqts.base.errors",
+    "Instance": "hqts.model.instance",
+    "InstanceError": "hqts.base.errors",
+    "MaxIterations": "hqts.pipeline.stop",
+    "MaxRuntime": "hqts.pipeline.stop",
+    "MultipleCriteria": "hqts.pipeline.stop",
+    "NoImprovement": "hqts.pipeline.stop",
+    "Progress": "hqts.pipeline.solver",
     "QUBORouter": "hqts.routing.cqm_router",
     "ROUTERS": "hqts.routing.registry",
-    "RepairOutcome": "hqts.repair",
-    "Result": "hqts.result",
-    "RouteCache": "hqts.cache",
-    "RouteReport": "hqts.evaluation",
+    "RepairOutcome": "hqts.routing.repair",
+    "Result": "hqts.pipeline.result",
+    "RouteCache": "hqts.pipeline.cache",
+    "RouteReport": "hqts.check.evaluation",
     "RouteResult": "hqts.routing",
     "Router": "hqts.routing",
-    "RunStats": "hqts.result",
+    "RunStats": "hqts.pipeline.result",
     "SAMPLERS": "hqts.routing.registry",
     "SolutionFile": "hqts.io",
-    "SolutionFileError": "hqts.errors",
-    "SolverUnavailableError": "hqts.errors",
-    "StopReport": "hqts.evaluation",
-    "StoppingCriterion": "hqts.stop",
+    "SolutionFileError": "hqts.base.errors",
+    "SolverUnavailableError": "hqts.base.errors",
+    "StopReport": "hqts.check.evaluation",
+    "StoppingCriterion": "hqts.pipeline.stop",
     "TabuParams": "hqts.search.tabu",
     "build_cvrptw_cqm": "hqts.cqm",
     "build_position_cqm": "hqts.cqm",
     "build_tsptw_cqm": "hqts.cqm",
-    "check_solution": "hqts.evaluation",
-    "demo_instance_path": "hqts.generator",
-    "distance_matrix": "hqts.instance",
-    "evaluate_route": "hqts.evaluation",
-    "find_problem": "hqts.validation",
-    "fix_route": "hqts.repair",
-    "generate_instance": "hqts.generator",
+    "check_solution": "hqts.check.evaluation",
+    "demo_instance_path": "hqts.model.generator",
+    "distance_matrix": "hqts.model.instance",
+    "evaluate_route": "hqts.check.evaluation",
+    "find_problem": "hqts.model.validation",
+    "fix_route": "hqts.routing.repair",
+    "generate_instance": "hqts.model.generator",
     "make_router": "hqts.routing.registry",
     "make_sampler": "hqts.cqm",
     "read_instance": "hqts.io",
     "read_solution": "hqts.io",
     "read_tsptw": "hqts.io",
-    "solve": "hqts.solver",
-    "validate_instance": "hqts.validation",
+    "solve": "hqts.pipeline.solver",
+    "validate_instance": "hqts.model.validation",
     "write_instance": "hqts.io",
     "write_solution": "hqts.io",
 }

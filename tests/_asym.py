@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 
 
 def asymmetric_instance(

@@ -14,9 +14,9 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
-from hqts.generator import demo_instance_path
-from hqts.instance import Instance
 from hqts.io import SolutionFile, read_instance, read_solution
+from hqts.model.generator import demo_instance_path
+from hqts.model.instance import Instance
 from tests._paths import SOLOMON as SOLOMON_DIR
 
 DATA = Path(__file__).parent / "data"

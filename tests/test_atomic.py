@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from hqts.atomic import atomic_path, atomic_write_text, check_writable
+from hqts.base.atomic import atomic_path, atomic_write_text, check_writable
 
 
 def test_write_replaces_whole_file(tmp_path: Path) -> None:

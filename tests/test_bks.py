@@ -1,4 +1,4 @@
-"""The best-known lookup and the gap: one behaviour for solve and bench (hqts.bks)."""
+"""The best-known lookup and the gap: one behaviour for solve and bench (hqts.io.bks)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from hqts.bks import find_bks, gap_pct
-from hqts.evaluation import check_solution, round_cost
+from hqts.check.evaluation import check_solution, round_cost
 from hqts.io import read_instance, read_solution
+from hqts.io.bks import find_bks, gap_pct
 from tests.conftest import DATA
 
 

@@ -1,4 +1,4 @@
-from hqts.cache import RouteCache
+from hqts.pipeline.cache import RouteCache
 
 
 def test_cache_keys_by_set_and_keeps_the_better_route() -> None:

@@ -12,16 +12,16 @@ import math
 import numpy as np
 import pytest
 
-from hqts.construction import (
+from hqts.check.evaluation import check_solution
+from hqts.model.generator import generate_instance
+from hqts.model.instance import Instance
+from hqts.search.construction import (
     cheapest_insertion,
     clarke_wright,
     max_route_length,
     relaxed_cost,
     savings_pairs,
 )
-from hqts.evaluation import check_solution
-from hqts.generator import generate_instance
-from hqts.instance import Instance
 from hqts.search.state import SearchState
 
 
@@ -116,8 +116,8 @@ def test_route_slots_are_narrow_only_on_large_instances() -> None:
 
 
 def test_no_search_is_built_when_construction_used_up_the_limit(hundred: Instance) -> None:
-    from hqts.solver import solve
-    from hqts.stop import MaxRuntime
+    from hqts.pipeline.solver import solve
+    from hqts.pipeline.stop import MaxRuntime
 
     res = solve(hundred, MaxRuntime(0.0), seed=1)
     assert res.iterations == 0

@@ -1,4 +1,4 @@
-"""Tests of the independent checker, hqts.evaluation."""
+"""Tests of the independent checker, hqts.check.evaluation."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hqts.evaluation import check_solution, evaluate_route, round_cost, route_distance
-from hqts.generator import generate_instance
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution, evaluate_route, round_cost, route_distance
 from hqts.io import read_instance, read_solution
+from hqts.model.generator import generate_instance
+from hqts.model.instance import Instance
 from tests._paths import SOLOMON as SOLOMON_DIR
 
 SOLOMON_NAMES = sorted(p.stem for p in SOLOMON_DIR.glob("*.vrp"))

@@ -1,4 +1,4 @@
-"""Tests of hqts.generator and the ``hqts generate`` command."""
+"""Tests of hqts.model.generator and the ``hqts generate`` command."""
 
 from __future__ import annotations
 
@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hqts.check.evaluation import check_solution, round_cost
 from hqts.cli import main
-from hqts.evaluation import check_solution, round_cost
-from hqts.generator import (
+from hqts.io import read_instance, read_solution, write_instance
+from hqts.model.generator import (
     KINDS,
     MAX_DEMAND,
     SERVICE_CLUSTERED,
@@ -20,8 +21,7 @@ from hqts.generator import (
     demo_instance_path,
     generate_instance,
 )
-from hqts.io import read_instance, read_solution, write_instance
-from hqts.validation import find_problem
+from hqts.model.validation import find_problem
 
 
 def make(
@@ -150,7 +150,7 @@ def test_demo_instance_is_bundled_and_reproducible(tmp_path: Path) -> None:
     inst = read_instance(path)
     assert inst.name == "HQTS-M40-demo"
     assert inst.num_customers == 40
-    # The exact command documented in hqts/generator.py must regenerate it byte for byte.
+    # The exact command documented in hqts/model/generator.py must regenerate it byte for byte.
     out = tmp_path / "demo.vrp"
     argv = ["generate", "--customers", "40", "--kind", "mixed", "--windows", "tight"]
     assert main([*argv, "--seed", "2024", "--name", "HQTS-M40-demo", "-o", str(out)]) == 0
@@ -225,7 +225,7 @@ def _plain_check(problem: dict, routes: list[list[int]]) -> list[str]:
 
 
 def test_road_matrices_are_asymmetric_and_not_proportional() -> None:
-    from hqts.generator import generate_road_instance
+    from hqts.model.generator import generate_road_instance
 
     inst = generate_road_instance(60, rng=np.random.default_rng(5)).instance
     dist, dur = inst.distance, inst.duration

@@ -1,4 +1,4 @@
-"""Strict JSON output (hqts.jsonio): no NaN or Infinity, atomic files."""
+"""Strict JSON output (hqts.base.jsonio): no NaN or Infinity, atomic files."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hqts.jsonio import dumps, json_safe, write_json
+from hqts.base.jsonio import dumps, json_safe, write_json
 
 
 def strict(text: str) -> object:

@@ -1,4 +1,4 @@
-"""The k nearest / most related nodes without N x N temporaries (hqts.nearest and its users).
+"""The k nearest / most related nodes without N x N temporaries (hqts.model.nearest and its users).
 
 The granular neighbour lists, the SISR adjacency lists and the compiled distance matrix must
 be exactly what the full ``N x N`` computation with a stable sort gives, with shape
@@ -12,9 +12,9 @@ import math
 import numpy as np
 import pytest
 
-from hqts.construction import savings_pairs
-from hqts.generator import generate_instance
-from hqts.instance import Instance, distance_matrix
+from hqts.model.generator import generate_instance
+from hqts.model.instance import Instance, distance_matrix
+from hqts.search.construction import savings_pairs
 from hqts.search.perturb import closest_customers, closest_row
 from hqts.search.state import granular_neighbours
 

@@ -6,9 +6,9 @@ import itertools
 
 import numpy as np
 
-from hqts.evaluation import evaluate_route
-from hqts.instance import Instance
-from hqts.repair import fix_route, route_lateness
+from hqts.check.evaluation import evaluate_route
+from hqts.model.instance import Instance
+from hqts.routing.repair import fix_route, route_lateness
 
 
 def _line_instance() -> Instance:

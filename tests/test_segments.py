@@ -6,9 +6,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hqts.evaluation import evaluate_route
-from hqts.instance import Instance
-from hqts.segments import segment_of_route
+from hqts.check.evaluation import evaluate_route
+from hqts.model.instance import Instance
+from hqts.model.segments import segment_of_route
 
 
 def _instance(seed: int, n: int) -> Instance:

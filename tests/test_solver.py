@@ -8,13 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hqts.evaluation import check_solution
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution
 from hqts.io import SolutionFile
+from hqts.model.instance import Instance
+from hqts.pipeline.solver import Progress, fit_to_fleet, solve
+from hqts.pipeline.stop import MaxIterations, MaxRuntime, NoImprovement
 from hqts.routing.protocol import RouteResult
 from hqts.search.tabu import TabuParams
-from hqts.solver import Progress, fit_to_fleet, solve
-from hqts.stop import MaxIterations, MaxRuntime, NoImprovement
 
 
 def test_result_is_checked_and_complete(small: Instance) -> None:
@@ -52,7 +52,7 @@ def test_an_iteration_limited_run_is_reproducible_with_challengers(hundred: Inst
 
 
 def test_tabu_improves_on_construction(small: Instance) -> None:
-    from hqts.construction import clarke_wright
+    from hqts.search.construction import clarke_wright
 
     start = check_solution(small, clarke_wright(small))
     res = solve(small, MaxIterations(500), seed=0)
@@ -142,8 +142,8 @@ def test_every_solution_written_on_asymmetric_data_passes_a_re_simulation(
     tmp_path: Path, n: int, objective_name: str, router: str
 ) -> None:
     from hqts.io import read_solution, write_solution
+    from hqts.pipeline.stop import MaxIterations
     from hqts.routing.registry import make_router
-    from hqts.stop import MaxIterations
     from tests._asym import asymmetric_instance, objective, simulate
 
     inst = asymmetric_instance(n, seed=n, objective=objective_name)
@@ -180,8 +180,8 @@ class _SlowEngine:
 def test_a_timed_search_does_not_start_a_chunk_it_cannot_finish(small: Instance) -> None:
     import time
 
+    from hqts.pipeline.solver import RoutingPhase, _search
     from hqts.routing.classical import ClassicalRouter
-    from hqts.solver import RoutingPhase, _search
 
     stop = MaxRuntime(1.0)
     stop.start()
@@ -197,7 +197,7 @@ def test_a_timed_search_does_not_start_a_chunk_it_cannot_finish(small: Instance)
 def test_a_feasible_start_is_the_first_entry_of_the_history(small: Instance) -> None:
     # The start is the run's answer from the moment it exists (an interrupt returns it),
     # before the search is built; every later entry is a strictly shorter solution.
-    from hqts.construction import clarke_wright
+    from hqts.search.construction import clarke_wright
 
     start = check_solution(small, fit_to_fleet(small, clarke_wright(small)))
     assert start.feasible

@@ -2,7 +2,13 @@ import time
 
 import pytest
 
-from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement, iteration_budget
+from hqts.pipeline.stop import (
+    MaxIterations,
+    MaxRuntime,
+    MultipleCriteria,
+    NoImprovement,
+    iteration_budget,
+)
 
 
 def test_max_iterations_counts_calls() -> None:
@@ -55,9 +61,9 @@ class StopAfter250:
 
 
 def test_a_users_own_criterion_stops_at_its_iteration_like_max_iterations() -> None:
-    from hqts.generator import demo_instance_path
     from hqts.io import read_instance
-    from hqts.solver import solve
+    from hqts.model.generator import demo_instance_path
+    from hqts.pipeline.solver import solve
 
     inst = read_instance(demo_instance_path())
     own = solve(inst, StopAfter250(), seed=3)

@@ -2,15 +2,16 @@
 
 Every baseline is a function ``solve_x(instance, time_limit_s, seed=0) -> BaselineResult``.
 The solvers work on integer data (:func:`integer_data`): the cost matrix
-(:attr:`hqts.instance.Instance.cost`), the travel times (:attr:`~hqts.instance.Instance.duration`),
+(:attr:`hqts.model.instance.Instance.cost`), the travel times
+(:attr:`~hqts.model.instance.Instance.duration`),
 the windows and the service times, each multiplied by a power of ten. Under the DIMACS
 convention every value has one decimal and the factor is :data:`SCALE`, so the integer
 solvers see the very same instance. Every answer is judged again by the project's own
-checker (:func:`hqts.evaluation.check_solution`) on the unscaled instance: the distance and
+checker (:func:`hqts.check.evaluation.check_solution`) on the unscaled instance: the distance and
 the feasibility reported are the checker's, never the solver's.
 
 The solver packages are optional (extra ``baselines``); they are imported only when a
-baseline is called, and a missing one raises :class:`hqts.errors.SolverUnavailableError`.
+baseline is called, and a missing one raises :class:`hqts.base.errors.SolverUnavailableError`.
 """
 
 from __future__ import annotations
@@ -23,10 +24,10 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from hqts.errors import SolverUnavailableError
-from hqts.evaluation import check_solution, round_cost
-from hqts.instance import Instance
-from hqts.routes import Routes, normalize_routes
+from hqts.base.errors import SolverUnavailableError
+from hqts.check.evaluation import check_solution, round_cost
+from hqts.model.instance import Instance
+from hqts.model.routes import Routes, normalize_routes
 
 if TYPE_CHECKING:
     from hqts.baselines.ortools_solver import solve_ortools
@@ -71,8 +72,8 @@ class BaselineResult:
         Non-empty routes, customer numbers ``1..n``.
     distance
         The objective's total (the distance, or the travel time when the instance minimises
-        duration) per :func:`hqts.evaluation.check_solution` on the unscaled instance, rounded
-        by :func:`hqts.evaluation.round_cost` (``inf`` when there is no solution).
+        duration) per :func:`hqts.check.evaluation.check_solution` on the unscaled instance, rounded
+        by :func:`hqts.check.evaluation.round_cost` (``inf`` when there is no solution).
     feasible
         The checker's verdict (``False`` when the solver found nothing).
     runtime_s
@@ -164,9 +165,9 @@ class IntegerData:
     exact
         Every value is whole at its factor (always so under DIMACS, at factor 10).
     cost
-        ``(n+1, n+1)`` the minimised matrix, :attr:`hqts.instance.Instance.cost`.
+        ``(n+1, n+1)`` the minimised matrix, :attr:`hqts.model.instance.Instance.cost`.
     duration
-        ``(n+1, n+1)`` travel times, :attr:`hqts.instance.Instance.duration`.
+        ``(n+1, n+1)`` travel times, :attr:`hqts.model.instance.Instance.duration`.
     ready, due, service, demand
         ``(n+1,)`` per node.
     capacity

@@ -3,11 +3,11 @@
 The model is the textbook OR-Tools CVRPTW model on the instance's own arrays, as integers
 (:func:`hqts.baselines.integer_data`; ×10, exact, under the DIMACS convention):
 
-* arc cost ``i -> j`` = the cost matrix (:attr:`hqts.instance.Instance.cost`: distance, or
+* arc cost ``i -> j`` = the cost matrix (:attr:`hqts.model.instance.Instance.cost`: distance, or
   duration when that is the objective), possibly asymmetric: only its total is minimised,
   no cost per vehicle, as for the best-known solutions;
 * a ``Time`` dimension on its own transit callback, ``service(i) + duration(i, j)``
-  (:attr:`~hqts.instance.Instance.duration`, which need not equal the distance), with
+  (:attr:`~hqts.model.instance.Instance.duration`, which need not equal the distance), with
   waiting allowed (slack up to the horizon), the window ``[ready_i, due_i]`` on the *start*
   of service at each customer, and the return to the depot by ``due_0``;
 * a ``Capacity`` dimension with the vehicle capacity;
@@ -27,9 +27,9 @@ import logging
 import time
 from typing import Any
 
+from hqts.base.errors import SolverUnavailableError
 from hqts.baselines import BaselineResult, IntegerData, integer_data, judged
-from hqts.errors import SolverUnavailableError
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 
 logger = logging.getLogger(__name__)
 
@@ -69,7 +69,7 @@ def solve_ortools(
     Returns
     -------
     BaselineResult
-        Distance and feasibility per :func:`hqts.evaluation.check_solution`; ``info`` holds
+        Distance and feasibility per :func:`hqts.check.evaluation.check_solution`; ``info`` holds
         ``strategy``, ``attempts``, ``objective`` (the solver's own total of the cost matrix,
         unscaled), ``status`` and the integer factors (``scale``, ``scale_exact``).
 

@@ -5,9 +5,9 @@ The instance's arrays are handed to :class:`pyvrp.ProblemData` as integers
 per node, the depot with window ``[ready_0, due_0]`` (the latest return), clients with their
 demand, service duration and window on the start of service, and one vehicle type with
 ``num_vehicles`` vehicles of the instance's capacity. PyVRP's distance matrix is the
-instance's cost matrix (:attr:`hqts.instance.Instance.cost`: distance, or duration when that
+instance's cost matrix (:attr:`hqts.model.instance.Instance.cost`: distance, or duration when that
 is the objective) and its duration matrix the travel times
-(:attr:`~hqts.instance.Instance.duration`); both may be asymmetric, row = from. PyVRP adds
+(:attr:`~hqts.model.instance.Instance.duration`); both may be asymmetric, row = from. PyVRP adds
 the service durations itself and lets vehicles wait. Only the cost matrix's total is
 minimised (unit distance cost 1, unit duration cost 0, no fixed cost per vehicle).
 """
@@ -19,9 +19,9 @@ from typing import Any
 
 import numpy as np
 
+from hqts.base.errors import SolverUnavailableError
 from hqts.baselines import BaselineResult, IntegerData, integer_data, judged
-from hqts.errors import SolverUnavailableError
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 
 
 def build_problem_data(instance: Instance, data: IntegerData | None = None) -> Any:
@@ -89,7 +89,7 @@ def solve_pyvrp(instance: Instance, time_limit_s: float, seed: int = 0) -> Basel
     Returns
     -------
     BaselineResult
-        Distance and feasibility per :func:`hqts.evaluation.check_solution`; ``info`` holds
+        Distance and feasibility per :func:`hqts.check.evaluation.check_solution`; ``info`` holds
         PyVRP's own ``objective`` (the total of the cost matrix, unscaled),
         ``pyvrp_feasible``, ``iterations`` and the integer factors (``scale``,
         ``scale_exact``).

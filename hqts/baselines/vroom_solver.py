@@ -3,10 +3,10 @@
 The instance goes to :class:`vroom.Input` as integers (:func:`hqts.baselines.integer_data`;
 ×10, exact, under the DIMACS convention), on one routing profile:
 
-* a *costs* matrix, :attr:`hqts.instance.Instance.cost` (distance, or duration when that is
+* a *costs* matrix, :attr:`hqts.model.instance.Instance.cost` (distance, or duration when that is
   the objective). With a costs matrix VROOM ignores the vehicles' ``per_hour`` and
   ``per_km`` and minimises that matrix's total, nothing else (no fixed cost per vehicle);
-* a *durations* matrix, :attr:`~hqts.instance.Instance.duration`, on which the schedule and
+* a *durations* matrix, :attr:`~hqts.model.instance.Instance.duration`, on which the schedule and
   the windows are computed. Both may be asymmetric (row = from);
 * one job per customer: location = node, ``default_service`` = service time,
   ``delivery`` = demand, one time window ``[ready, due]`` on the *start* of service, as in
@@ -38,9 +38,9 @@ import time
 from datetime import timedelta
 from typing import Any
 
+from hqts.base.errors import SolverUnavailableError
 from hqts.baselines import BaselineResult, IntegerData, integer_data, judged
-from hqts.errors import SolverUnavailableError
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 
 #: VROOM's default exploration level, its most thorough (levels run 0 to 5).
 EXPLORATION_LEVEL = 5
@@ -126,7 +126,7 @@ def solve_vroom(
     Returns
     -------
     BaselineResult
-        Distance and feasibility per :func:`hqts.evaluation.check_solution`; ``info`` holds
+        Distance and feasibility per :func:`hqts.check.evaluation.check_solution`; ``info`` holds
         ``objective`` (VROOM's own total of the cost matrix, unscaled), ``exploration_level``,
         ``threads``, ``timeout_s`` (``None`` when none was set), ``unassigned`` (customers
         VROOM left out), VROOM's own ``computing_ms`` and the integer factors.

@@ -18,7 +18,7 @@ import logging  # noqa: E402
 import sys  # noqa: E402
 from collections.abc import Sequence  # noqa: E402
 
-from hqts.errors import HQTSError, Terminated  # noqa: E402
+from hqts.base.errors import HQTSError, Terminated  # noqa: E402
 
 #: Modules under ``hqts.cli`` that provide sub-commands, in help order.
 COMMANDS = ("solve", "check", "generate", "tsptw", "cqm", "bench", "experiment", "report")
@@ -52,7 +52,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     # The README promises that the Leap token is never logged, by any library (-vv shows
     # dwave-cloud-client's DEBUG records, which hold its whole configuration).
-    from hqts.redact import install as redact_logs
+    from hqts.base.redact import install as redact_logs
 
     redact_logs()
     if args.command is None:

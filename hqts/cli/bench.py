@@ -19,7 +19,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from hqts.errors import InputError
+from hqts.base.errors import InputError
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -234,7 +234,7 @@ def add_runtime_section(markdown: Path, records: Sequence[dict[str, object]]) ->
 
     The mean gaps alone would hide that VROOM ran for its own time, not the limit.
     """
-    from hqts.atomic import atomic_write_text
+    from hqts.base.atomic import atomic_write_text
     from hqts.experiments.reports import markdown_table
 
     if not records:
@@ -290,7 +290,7 @@ def report_skipped(skipped: Sequence[tuple[Path, str]]) -> None:
 
 def check_out(out: Path) -> None:
     """Refuse, before any run, a ``--out`` that cannot take bench rows."""
-    from hqts.atomic import check_writable
+    from hqts.base.atomic import check_writable
     from hqts.experiments.results import ResultsCSV
 
     if out.suffix.lower() != ".csv":

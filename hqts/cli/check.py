@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from hqts.base.errors import InputError
+from hqts.base.tolerances import FEASIBILITY_TOL
 from hqts.cli.common import add_objective, add_rounding, with_objective
-from hqts.errors import InputError
-from hqts.tolerances import FEASIBILITY_TOL
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from hqts.evaluation import check_solution, round_cost
+    from hqts.check.evaluation import check_solution, round_cost
     from hqts.io import read_solution
     from hqts.io.instance import load_problem
     from hqts.io.vroom import is_json, read_vroom_solution

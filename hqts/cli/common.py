@@ -12,14 +12,14 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from hqts import jsonio
-from hqts.atomic import check_writable
-from hqts.errors import InputError, Terminated
+from hqts.base import jsonio
+from hqts.base.atomic import check_writable
+from hqts.base.errors import InputError, Terminated
 
 
 def demo_path() -> Path:
     """The bundled demo instance (made by ``hqts generate``; see README)."""
-    from hqts.generator import demo_instance_path
+    from hqts.model.generator import demo_instance_path
 
     return demo_instance_path()
 
@@ -113,7 +113,7 @@ def parse_customers(text: str) -> list[int]:
 
 
 def write_json(path: str | Path, doc: object) -> None:
-    """Write ``doc`` as strict JSON (no NaN/Infinity), atomically; see :mod:`hqts.jsonio`.
+    """Write ``doc`` as strict JSON (no NaN/Infinity), atomically; see :mod:`hqts.base.jsonio`.
 
     Raises
     ------
@@ -132,7 +132,7 @@ def writable(path: str | Path, option: str | None = None) -> Path:
     Raises
     ------
     InputError
-        Naming the file, the option and why (see :func:`hqts.atomic.check_writable`).
+        Naming the file, the option and why (see :func:`hqts.base.atomic.check_writable`).
     """
     p = Path(path)
     problem = check_writable(p)
@@ -190,7 +190,7 @@ def write_outputs(writers: Sequence[tuple[str, Path, Callable[[Path], object]]])
     ----------
     writers
         ``(option, path, write)`` triples; ``write(path)`` writes one file and raises
-        :class:`OSError` (or :class:`~hqts.errors.InputError`) when it cannot.
+        :class:`OSError` (or :class:`~hqts.base.errors.InputError`) when it cannot.
 
     Returns
     -------
@@ -215,7 +215,7 @@ def write_outputs(writers: Sequence[tuple[str, Path, Callable[[Path], object]]])
 
 @contextlib.contextmanager
 def terminate_as_interrupt() -> Iterator[None]:
-    """Within the block, SIGTERM raises :class:`~hqts.errors.Terminated` (a KeyboardInterrupt).
+    """Within the block, SIGTERM raises :class:`~hqts.base.errors.Terminated` (a KeyboardInterrupt).
 
     Batch schedulers and ``timeout`` end a job with SIGTERM, whose default kills the process
     on the spot and loses the run. As a KeyboardInterrupt it ends the search as Ctrl-C does:

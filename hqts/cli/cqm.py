@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from hqts.atomic import atomic_path
+from hqts.base.atomic import atomic_path
+from hqts.base.errors import InputError
 from hqts.cli.common import add_rounding, parse_customers, writable
-from hqts.errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

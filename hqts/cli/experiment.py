@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from hqts.base.errors import InputError
 from hqts.cli.bench import (
     add_sweep_options,
     parse_list,
@@ -23,7 +24,6 @@ from hqts.cli.bench import (
     print_records,
     sweep_progress,
 )
-from hqts.errors import InputError
 
 #: The Solomon set, relative to the repository (where the tests also look for it).
 DEFAULT_INSTANCE_DIR = Path("../shared/instances/solomon")

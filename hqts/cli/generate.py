@@ -1,11 +1,12 @@
 """``hqts generate``: write a random Solomon-style instance (and its feasible plan).
 
-With ``--matrix``, a road-like instance instead (:func:`hqts.generator.generate_road_instance`):
+With ``--matrix``, a road-like instance instead
+(:func:`hqts.model.generator.generate_road_instance`):
 asymmetric distances in metres and travel times in seconds. ``-o X.json`` writes the whole
 problem as VROOM JSON (both matrices; objective distance). ``-o X.vrp`` writes VRPLIB
 ``EXPLICIT FULL_MATRIX``, which holds one matrix, the travel time as VRPLIB defines it: the
 durations are written, so that the windows and the plan stay as they are, and solving the
-``.vrp`` minimises total travel time (:func:`hqts.generator.travel_time_view`). The plan's
+``.vrp`` minimises total travel time (:func:`hqts.model.generator.travel_time_view`). The plan's
 ``Cost`` is that of the written file's objective.
 """
 
@@ -17,10 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
+from hqts.base.errors import InputError
+from hqts.check.evaluation import check_solution, round_cost
 from hqts.cli.common import plan_outputs, seed_value, write_outputs
-from hqts.errors import InputError
-from hqts.evaluation import check_solution, round_cost
-from hqts.generator import (
+from hqts.io import write_instance, write_solution
+from hqts.io.vroom import write_vroom
+from hqts.model.generator import (
     KINDS,
     WINDOWS,
     GeneratedInstance,
@@ -28,9 +31,7 @@ from hqts.generator import (
     generate_road_instance,
     travel_time_view,
 )
-from hqts.instance import ROUNDINGS
-from hqts.io import write_instance, write_solution
-from hqts.io.vroom import write_vroom
+from hqts.model.instance import ROUNDINGS
 
 logger = logging.getLogger(__name__)
 

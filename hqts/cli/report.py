@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from hqts.errors import InputError
+from hqts.base.errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -41,7 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 
 def run(args: argparse.Namespace) -> int:
-    from hqts.atomic import check_writable
+    from hqts.base.atomic import check_writable
     from hqts.report import write_bench_html, write_solve_html
     from hqts.report.load import load_result_instance, read_report_input
     from hqts.report.page import require_plotly

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from hqts.bks import find_bks, gap_pct
+from hqts.check.evaluation import check_solution, round_cost
 from hqts.cli.common import (
     add_objective,
     add_rounding,
@@ -26,14 +26,14 @@ from hqts.cli.common import (
     write_json,
     write_outputs,
 )
-from hqts.evaluation import check_solution, round_cost
 from hqts.io import read_solution, write_solution
-from hqts.result import result_to_dict
-from hqts.routes import Routes
+from hqts.io.bks import find_bks, gap_pct
+from hqts.model.routes import Routes
+from hqts.pipeline.result import result_to_dict
+from hqts.pipeline.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
 from hqts.routing.registry import FORMULATIONS as FORMULATION_CHOICES
 from hqts.routing.registry import ROUTERS as ROUTER_CHOICES
 from hqts.routing.registry import SAMPLERS as SAMPLER_CHOICES
-from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
 
 #: Time limit when no stopping option is given: the demo answers in a few seconds.
 DEFAULT_TIME_LIMIT = 5.0
@@ -175,7 +175,7 @@ def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
     from hqts.io.instance import load_problem
-    from hqts.solver import solve
+    from hqts.pipeline.solver import solve
 
     console = Console(stderr=True)
     path = args.instance or str(demo_path())
@@ -228,7 +228,7 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
         inputs=[path],
     )
     if "--plot" in outputs:
-        from hqts.plot import plot_format
+        from hqts.io.plot import plot_format
 
         plot_format(outputs["--plot"])
     if "--html" in outputs:
@@ -240,7 +240,7 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
 
 def _warm_up(console: Any) -> float:
     """Compile or load the kernels; return the seconds not to count against the limit."""
-    from hqts.cli.warmup import warmup
+    from hqts.pipeline.warmup import warmup
 
     compile_s = warmup()
     if compile_s <= COMPILED_AFTER_S:
@@ -286,7 +286,7 @@ def _live_line(
     from rich.live import Live
     from rich.text import Text
 
-    from hqts.solver import Progress
+    from hqts.pipeline.solver import Progress
 
     live = Live(Text("starting..."), console=console, refresh_per_second=8, transient=True)
     live.start()
@@ -356,7 +356,7 @@ def _writers(
         # What ran, not what was asked for: a fallback is counted and explained.
         **sampler_report(router, result.stats.calls),
     }
-    from hqts.evaluation import schedules
+    from hqts.check.evaluation import schedules
 
     extra["schedules"] = schedules(instance, result.routes)
     from hqts.io.vroom import is_json
@@ -385,7 +385,7 @@ def _writers(
         write_json(target, answer)
 
     def write_plot(target: Path) -> None:
-        from hqts.plot import plot_routes
+        from hqts.io.plot import plot_routes
 
         if not instance.has_coordinates:
             # Not a failure: the other outputs are written and the exit code is the verdict's.

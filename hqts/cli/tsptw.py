@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hqts.base.errors import InputError
 from hqts.cli.common import (
     add_rounding,
     parse_customers,
@@ -23,9 +24,8 @@ from hqts.cli.common import (
     write_json,
     write_outputs,
 )
-from hqts.errors import InputError
-from hqts.instance import Instance
 from hqts.io import SolutionFile
+from hqts.model.instance import Instance
 from hqts.routing.registry import FALLBACKS, FORMULATIONS, ROUTERS, SAMPLERS
 
 
@@ -132,9 +132,9 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from hqts.evaluation import evaluate_route, round_cost
-    from hqts.repair import fix_route
+    from hqts.check.evaluation import evaluate_route, round_cost
     from hqts.routing.registry import make_router
+    from hqts.routing.repair import fix_route
 
     inputs = [args.instance, *([args.from_sol] if args.from_sol else [])]
     outputs = plan_outputs([("--json", args.json)], inputs=inputs)

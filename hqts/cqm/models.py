@@ -28,11 +28,11 @@ import dimod
 import numpy as np
 from numpy.typing import NDArray
 
-from hqts.errors import InputError
-from hqts.instance import Instance
+from hqts.base.errors import InputError
+from hqts.base.tolerances import FEASIBILITY_TOL
 from hqts.model.formulations import FORMULATIONS, Formulation
 from hqts.model.formulations import MODELS as MODELS  # re-exported; the CLI reads it there
-from hqts.tolerances import FEASIBILITY_TOL
+from hqts.model.instance import Instance
 
 #: The TSPTW formulations :func:`build_tsptw_cqm` knows.
 TSPTW_FORMULATIONS: tuple[Formulation, ...] = FORMULATIONS
@@ -433,7 +433,7 @@ def decode_tour(sample: Sample, stops: Sequence[int]) -> tuple[int, ...] | None:
 def earliest_schedule(instance: Instance, route: Sequence[int]) -> list[float]:
     """Earliest service starts along ``route`` then the return time (waiting allowed).
 
-    Deliberately recomputed here rather than taken from :mod:`hqts.evaluation`, so that the
+    Deliberately recomputed here rather than taken from :mod:`hqts.check.evaluation`, so that the
     models and the project's checker stay independent.
     """
     t = float(instance.ready[0])

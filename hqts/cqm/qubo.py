@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 import dimod
 
 from hqts.cqm.models import _check_stops
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 
 
 def p_label(c: int, k: int) -> str:

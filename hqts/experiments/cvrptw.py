@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from hqts.atomic import atomic_write_text
+from hqts.base.atomic import atomic_write_text
 from hqts.experiments.reports import markdown_table, order_labels, save_figure, write_csv
 from hqts.experiments.results import ResultsCSV
 from hqts.experiments.runs import ProgressCallback, RunRow
@@ -259,7 +259,7 @@ def plot_best_routes(rows: Sequence[RunRow], instance_dir: Path, path: Path) -> 
     import matplotlib.pyplot as plt
 
     from hqts.io import read_instance
-    from hqts.plot import plot_routes
+    from hqts.io.plot import plot_routes
 
     best = best_rows(rows)
     names = list(best)

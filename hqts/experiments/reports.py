@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hqts.atomic import atomic_path, atomic_write_text
+from hqts.base.atomic import atomic_path, atomic_write_text
 from hqts.experiments.results import ResultsCSV
 from hqts.experiments.runs import FAMILIES, RunRow, family
 
@@ -135,7 +135,7 @@ def markdown_table(records: Sequence[dict[str, object]], digits: int = 2) -> str
 
 
 def write_csv(path: str | Path, records: Sequence[dict[str, object]]) -> Path:
-    """Write a list of dicts as CSV, atomically (:func:`hqts.atomic.atomic_write_text`)."""
+    """Write a list of dicts as CSV, atomically (:func:`hqts.base.atomic.atomic_write_text`)."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     buf = io.StringIO()

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hqts.errors import InputError
+from hqts.base.errors import InputError
 from hqts.experiments.runs import CSV_FIELDS, RunRow
 
 logger = logging.getLogger(__name__)
@@ -223,7 +223,7 @@ class ResultsCSV:
     Rows are appended one at a time, each in one write followed by ``fsync``, so that a
     crash loses at most the run in progress. A damaged last line (cut by a crash) is cut
     off before the next append and its run done again; a file with another header, or
-    not a text file, is refused (:class:`hqts.errors.InputError`).
+    not a text file, is refused (:class:`hqts.base.errors.InputError`).
     """
 
     def __init__(self, path: str | Path) -> None:
@@ -242,7 +242,7 @@ class ResultsCSV:
         return scan
 
     def check(self) -> None:
-        """Raise :class:`hqts.errors.InputError` when the file cannot take bench rows."""
+        """Raise :class:`hqts.base.errors.InputError` when the file cannot take bench rows."""
         scan_csv(self.path, CSV_FIELDS, _check_run_record)
 
     def repair(self) -> int:

@@ -20,7 +20,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from hqts.atomic import atomic_write_text
+from hqts.base.atomic import atomic_write_text
 
 logger = logging.getLogger(__name__)
 

@@ -2,8 +2,8 @@
 running it, in this process (:func:`execute`) or in a fresh one (:func:`run_isolated`).
 
 Solvers are looked up by name in :data:`BENCH_SOLVERS`. Every answer is judged by the
-project's checker (:func:`hqts.evaluation.check_solution`); the gap to the best-known
-solution (:func:`hqts.bks.find_bks`) is ``100 (distance - BKS) / BKS``, for feasible answers
+project's checker (:func:`hqts.check.evaluation.check_solution`); the gap to the best-known
+solution (:func:`hqts.io.bks.find_bks`) is ``100 (distance - BKS) / BKS``, for feasible answers
 only. Protocol: ``benchmarks/README.md``.
 """
 
@@ -22,8 +22,8 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from hqts.bks import find_bks, gap_pct
-from hqts.errors import InputError, SolverUnavailableError
+from hqts.base.errors import InputError, SolverUnavailableError
+from hqts.io.bks import find_bks, gap_pct
 
 logger = logging.getLogger(__name__)
 
@@ -315,11 +315,11 @@ class BenchSolver:
 
 
 def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
-    from hqts.cli.warmup import warmup
+    from hqts.pipeline.solver import solve
+    from hqts.pipeline.stop import MaxRuntime
+    from hqts.pipeline.warmup import warmup
     from hqts.routing.registry import RouterSpec
     from hqts.routing.usage import sampler_report
-    from hqts.solver import solve
-    from hqts.stop import MaxRuntime
 
     router = RouterSpec.parse(spec.router or "classical").build()
     # As `hqts solve` does: a compilation (the first run after installation or a kernel
@@ -361,7 +361,7 @@ def _run_baseline(spec: RunSpec, instance: Any) -> SolverOutput:
 
 #: The solvers of ``hqts bench --solvers``, by name.
 BENCH_SOLVERS: dict[str, BenchSolver] = {
-    "hqts": BenchSolver("hqts.solver", _run_hqts),
+    "hqts": BenchSolver("hqts.pipeline.solver", _run_hqts),
     "ortools": BenchSolver("ortools", _run_baseline),
     "pyvrp": BenchSolver("pyvrp", _run_baseline),
     # pyvroom's module is called vroom; the exploration level lands in the row's info.
@@ -422,13 +422,13 @@ def execute(spec: RunSpec) -> RunRow:
     Returns
     -------
     RunRow
-        Distance and feasibility per :func:`hqts.evaluation.check_solution` on the instance
+        Distance and feasibility per :func:`hqts.check.evaluation.check_solution` on the instance
         read under its set's convention (``rounding="auto"`` of
         :func:`hqts.io.read_instance`: DIMACS for Solomon and Gehring-Homberger, rounded
         integers for CVRPLIB's X set, explicit matrices as given), the convention its
         best-known costs use.
     """
-    from hqts.evaluation import check_solution, round_cost
+    from hqts.check.evaluation import check_solution, round_cost
     from hqts.io import read_instance
 
     row = RunRow(spec.name, spec.solver, spec.router, spec.seed, spec.time_limit)

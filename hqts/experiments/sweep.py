@@ -14,7 +14,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from pathlib import Path
 from typing import Any
 
-from hqts.errors import InputError, SolverUnavailableError
+from hqts.base.errors import InputError, SolverUnavailableError
 from hqts.experiments.results import ResultsCSV
 from hqts.experiments.runs import (
     ProgressCallback,

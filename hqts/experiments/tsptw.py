@@ -35,13 +35,13 @@ from typing import Any
 
 import numpy as np
 
-from hqts.atomic import atomic_write_text
-from hqts.errors import HQTSError, SolverUnavailableError
-from hqts.evaluation import evaluate_route, round_cost
+from hqts.base.atomic import atomic_write_text
+from hqts.base.errors import HQTSError, SolverUnavailableError
+from hqts.check.evaluation import evaluate_route, round_cost
 from hqts.experiments.reports import markdown_table, save_figure, write_csv
 from hqts.experiments.results import append_record, read_records
 from hqts.experiments.tsptw_nl import validation_rows as nl_validation_rows
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 from hqts.routing.registry import RouterSpec, all_specs
 
 logger = logging.getLogger(__name__)
@@ -272,7 +272,7 @@ def solve_one(
     time_limit_s: float,
 ) -> dict[str, Any]:
     """Route one starting order with one router, then repair; the measures of one row."""
-    from hqts.repair import fix_route
+    from hqts.routing.repair import fix_route
 
     pre_cost, pre_violated = _cost(instance, order)
     rec: dict[str, Any] = {"pre_cost": pre_cost, "pre_violated": pre_violated}

@@ -20,8 +20,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from hqts.evaluation import evaluate_route
-from hqts.instance import Instance
+from hqts.check.evaluation import evaluate_route
+from hqts.model.instance import Instance
 from hqts.nl.models import build_tsptw_nl, objective_matches
 from hqts.nl.sampler import default_min_time_limit
 
@@ -167,7 +167,7 @@ def markdown_lines(
         "Local validation, no token needed: each starting order of each test route (and the "
         "reversed best-known order) is set as the state of the model's list variable, and the "
         "model's objective and constraints are read and compared with the checker "
-        "(`hqts.evaluation`). Objective = distance within a relative 1e-9. Min time limit: "
+        "(`hqts.check.evaluation`). Objective = distance within a relative 1e-9. Min time limit: "
         "dwave-system's default estimate for the Leap hybrid NL solver.\n",
         markdown_table(validation_summary(valid), 3),
     ]

@@ -1,8 +1,8 @@
 """Readers and writers: VRPLIB and Solomon instances, VROOM JSON problems and answers, the
 TSPTW benchmark layout, ``.sol`` files.
 
-Every reader reports a problem as :class:`~hqts.errors.InputError` naming the file, the
-1-based line and the field; every writer replaces its file atomically (:mod:`hqts.atomic`).
+Every reader reports a problem as :class:`~hqts.base.errors.InputError` naming the file, the
+1-based line and the field; every writer replaces its file atomically (:mod:`hqts.base.atomic`).
 """
 
 from hqts.io.instance import InstanceFormat, detect_format, read_instance

@@ -1,6 +1,6 @@
 """Text primitives shared by the instance readers: numbered lines, numbers, parsed content.
 
-Every reader reports problems as :class:`~hqts.errors.InstanceError` with the path, the
+Every reader reports problems as :class:`~hqts.base.errors.InstanceError` with the path, the
 1-based line (as an editor numbers it) and the field.
 """
 
@@ -15,8 +15,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from hqts.errors import InstanceError
-from hqts.instance import ROUNDINGS, Rounding
+from hqts.base.errors import InstanceError
+from hqts.model.instance import ROUNDINGS, Rounding
 
 # Larger magnitudes are certainly typos and would overflow the squared distances.
 _MAX_ABS = 1e12
@@ -115,7 +115,8 @@ def matrix_convention(matrix: NDArray[np.float64]) -> Rounding:
     """How the totals of an explicit matrix are summed and shown: ``"dimacs"`` or ``"exact"``.
 
     The matrix itself is never rounded; the label only decides how totals are summed and
-    shown (:func:`hqts.evaluation.exact_sum`, :func:`hqts.evaluation.round_cost`), since the
+    shown (:func:`hqts.check.evaluation.exact_sum`,
+    :func:`hqts.check.evaluation.round_cost`), since the
     search never reads it. A matrix whose entries are all whole tenths (DIMACS distances
     written out, or integers) has totals that are whole tenths, so it is labelled
     ``"dimacs"``: its totals are snapped to the tenth and shown with one decimal, exactly as

@@ -1,10 +1,10 @@
 """Reading an instance whatever its layout: VRPLIB, Solomon's text or VROOM JSON, told by content.
 
-The depot always becomes node 0 of the :class:`~hqts.instance.Instance` and the customers
+The depot always becomes node 0 of the :class:`~hqts.model.instance.Instance` and the customers
 follow **by increasing node id, whatever the order of the rows**, which is the numbering of
 the VRPLIB ``.sol`` files: with the depot as VRPLIB node 1, customer ``c`` is node ``c + 1``;
 in Solomon's layout customer ``c`` is ``CUST NO. c``. Every problem ends in
-:class:`~hqts.errors.InstanceError` carrying the path, the 1-based line and the field.
+:class:`~hqts.base.errors.InstanceError` carrying the path, the 1-based line and the field.
 """
 
 from __future__ import annotations
@@ -16,13 +16,13 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from hqts.errors import InstanceError
-from hqts.instance import Instance, Rounding, distance_matrix
+from hqts.base.errors import InstanceError
 from hqts.io._common import HEADER_RE, Parsed, ReadRounding, matrix_convention, read_lines
 from hqts.io._common import READ_ROUNDINGS as READ_ROUNDINGS
 from hqts.io.solomon import parse_solomon
 from hqts.io.vrplib import no_window_horizon, parse_vrplib
-from hqts.validation import find_problem
+from hqts.model.instance import Instance, Rounding, distance_matrix
+from hqts.model.validation import find_problem
 
 if TYPE_CHECKING:
     from hqts.io.vroom import VroomProblem
@@ -64,7 +64,7 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
         The instance file; its layout is recognised from its content.
     rounding
         Distance convention for distances computed from coordinates, see
-        :func:`hqts.instance.distance_matrix`. ``"auto"`` (the default) takes the convention
+        :func:`hqts.model.instance.distance_matrix`. ``"auto"`` (the default) takes the convention
         of the file's benchmark set: ``"dimacs"`` for a CVRPTW (Solomon, Gehring-Homberger),
         ``"round"`` for a VRPLIB ``TYPE : CVRP`` (CVRPLIB's X set). The feasibility checks
         (a customer must be servable on a route of its own) use it too. An explicit matrix

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hqts.errors import InstanceError
+from hqts.base.errors import InstanceError
 from hqts.io._common import Line, Parsed, to_float, to_int
 
 COLUMNS = (

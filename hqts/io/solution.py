@@ -8,7 +8,7 @@ Layout::
 
 Customers are numbered ``1..n`` by node id (the depot, VRPLIB node 1, is not written;
 customer ``c`` is node ``c + 1``). A UTF-8 byte-order mark and CRLF line ends are accepted.
-Routes are written through :func:`hqts.atomic.atomic_path`, so an existing file is either
+Routes are written through :func:`hqts.base.atomic.atomic_path`, so an existing file is either
 kept or replaced whole.
 """
 
@@ -22,10 +22,10 @@ from pathlib import Path
 
 import vrplib
 
-from hqts.atomic import atomic_path
-from hqts.errors import SolutionFileError
-from hqts.instance import Instance
-from hqts.routes import Routes
+from hqts.base.atomic import atomic_path
+from hqts.base.errors import SolutionFileError
+from hqts.model.instance import Instance
+from hqts.model.routes import Routes
 
 # "Route #3", "Route 3", "route#3": the number a route line is labelled with.
 _LABEL_RE = re.compile(r"route\s*#?\s*(\d+)\s*\Z", re.IGNORECASE)

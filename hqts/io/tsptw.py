@@ -10,7 +10,7 @@ Layout::
 
 Lines starting with ``#`` (and anything after a ``#``) are comments. There are no service
 times (the collection folds them into the matrix); the objective is the sum of travel times,
-which is :func:`hqts.evaluation.route_distance` of the returned instance. The matrix need not
+which is :func:`hqts.check.evaluation.route_distance` of the returned instance. The matrix need not
 be symmetric nor satisfy the triangle inequality.
 """
 
@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hqts.errors import InstanceError
-from hqts.instance import Instance
+from hqts.base.errors import InstanceError
+from hqts.model.instance import Instance
 
 #: Capacity given to a TSPTW instance: it has no demands, so any positive number works.
 TSPTW_CAPACITY = 1e9
@@ -84,7 +84,7 @@ def _number(tok: str, path: Path, line: int, what: str) -> float:
 
 
 def read_tsptw(path: str | Path, name: str | None = None) -> Instance:
-    """Read a TSPTW benchmark file into an :class:`~hqts.instance.Instance`.
+    """Read a TSPTW benchmark file into an :class:`~hqts.model.instance.Instance`.
 
     Parameters
     ----------

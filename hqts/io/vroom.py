@@ -19,7 +19,7 @@ The depot becomes node 0 and job ``jobs[i]`` customer ``i + 1``, in file order; 
 are kept (:class:`VroomProblem`), so that the VROOM-layout answer names jobs by id.
 
 **The objective.** VROOM minimises a cost, by default the travel time. hqts minimises total
-distance or total duration (:attr:`hqts.instance.Instance.objective`), chosen as follows:
+distance or total duration (:attr:`hqts.model.instance.Instance.objective`), chosen as follows:
 
 1. a ``costs`` matrix equal to ``durations``: duration; equal to ``distances``: distance; with
    no ``distances``, the costs are minimised as the "distance" matrix (and the answer then
@@ -37,7 +37,7 @@ cannot bind. A job without ``time_windows`` may be served at any time in the hor
 
 Everything else (``shipments``, ``skills``, ``breaks``, ``pickup``, ``setup``, open routes,
 several depots, several windows, amounts with more than one entry, vehicles that differ)
-is refused with :class:`~hqts.errors.InstanceError` naming the JSON path in ``field``, e.g.
+is refused with :class:`~hqts.base.errors.InstanceError` naming the JSON path in ``field``, e.g.
 ``vehicles[2].capacity: vehicles with different capacities are not supported``. A JSON
 syntax error names the line.
 """
@@ -54,11 +54,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hqts.errors import InstanceError, SolutionFileError
-from hqts.instance import Instance, Objective
+from hqts.base.errors import InstanceError, SolutionFileError
 from hqts.io._common import matrix_convention
 from hqts.io.solution import SolutionFile
-from hqts.validation import find_problem
+from hqts.model.instance import Instance, Objective
+from hqts.model.validation import find_problem
 
 #: Top-level keys that are read; ``shipments`` is accepted only when empty.
 _TOP = {"jobs", "vehicles", "matrices", "matrix", "shipments"}
@@ -92,7 +92,7 @@ _PROFILE = {"durations", "distances", "costs"}
 
 @dataclass(frozen=True)
 class VroomProblem:
-    """A VROOM JSON problem as an :class:`~hqts.instance.Instance`, with VROOM's names.
+    """A VROOM JSON problem as an :class:`~hqts.model.instance.Instance`, with VROOM's names.
 
     Attributes
     ----------
@@ -626,10 +626,10 @@ def _route_steps(
 ) -> tuple[list[dict[str, Any]], dict[str, float]]:
     """The steps of one route, and its totals, from the checker's schedule.
 
-    Arrival, waiting and service come from :func:`hqts.evaluation.evaluate_route`; the
+    Arrival, waiting and service come from :func:`hqts.check.evaluation.evaluate_route`; the
     cumulative ``duration`` (travel time) and ``distance`` are sums of the matrices' legs.
     """
-    from hqts.evaluation import evaluate_route
+    from hqts.check.evaluation import evaluate_route
 
     inst = problem.instance
     rep = evaluate_route(inst, route)
@@ -834,6 +834,6 @@ def write_vroom(path: str | Path, instance: Instance) -> None:
     OSError
         When the file cannot be written (a previous file is kept).
     """
-    from hqts.jsonio import write_json
+    from hqts.base.jsonio import write_json
 
     write_json(path, vroom_problem(instance))

@@ -46,10 +46,10 @@ import numpy as np
 import vrplib
 from numpy.typing import NDArray
 
-from hqts.atomic import atomic_path
-from hqts.errors import InstanceError
-from hqts.instance import Instance, distance_matrix
+from hqts.base.atomic import atomic_path
+from hqts.base.errors import InstanceError
 from hqts.io._common import HEADER_RE, Line, Parsed, to_float, to_int
+from hqts.model.instance import Instance, distance_matrix
 
 logger = logging.getLogger(__name__)
 

@@ -1,6 +1,5 @@
-"""The problem model: instance data, its checks, routes, distances and time-window segments.
+"""The problem model: instance data and its checks, routes, distances, time-window segments.
 
-The ground floor of the package: it imports nothing of hqts but itself. Import the modules
-themselves (``hqts.model.instance``, ...); this face re-exports nothing, so that importing one
-of them costs only what it uses.
+Above :mod:`hqts.base` alone. This face re-exports nothing: import the modules themselves
+(``hqts.model.instance``, ...), so that importing one costs only what it uses.
 """

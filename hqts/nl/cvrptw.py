@@ -4,7 +4,7 @@ The CQM side has :func:`hqts.cqm.models.build_cvrptw_cqm` (paper §III-B, eq. 7)
 ``|K| |N|^2`` binaries. Here the decision is a :class:`~dwave.optimization.symbols.DisjointLists`
 symbol: ``|K|`` lists that together hold every customer exactly once, so neither the
 "visit once" constraints nor subtour elimination are needed. Written here, with the
-project's semantics (:func:`hqts.evaluation.check_solution`), for the reasons given in
+project's semantics (:func:`hqts.check.evaluation.check_solution`), for the reasons given in
 :mod:`hqts.nl.models` (the package's generator bounds the end of service, starts at 0, and
 caps the stops per route at ``max(10, 3 n / |K|)``).
 """
@@ -18,10 +18,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hqts.errors import InputError
-from hqts.instance import Instance
+from hqts.base.errors import InputError
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.model.instance import Instance
 from hqts.nl.models import NLModelSize, require_dwave_optimization
-from hqts.tolerances import FEASIBILITY_TOL
 
 #: Due date of the padding node that unused positions of a list point to.
 _OPEN = 1e12

@@ -14,7 +14,7 @@ Two builders:
   the route's distance depot → stops → depot (the paper's eq. 1 objective); one constraint
   per stop, *start of service ≤ due date* (waiting before ``ready`` is allowed), and one for
   the return to the depot by the depot's due date: the semantics of
-  :func:`hqts.evaluation.evaluate_route`.
+  :func:`hqts.check.evaluation.evaluate_route`.
 * :func:`build_tsptw_nl_generator` — the package's
   :func:`dwave.optimization.generators.capacitated_vehicle_routing_with_time_windows` with
   one vehicle, kept for comparison. Its semantics, read from the installed 0.8 source:
@@ -40,9 +40,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from hqts.errors import InputError, SolverUnavailableError
-from hqts.instance import Instance
-from hqts.tolerances import FEASIBILITY_TOL
+from hqts.base.errors import InputError, SolverUnavailableError
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.model.instance import Instance
 
 #: NL formulations of one route.
 NLFormulation = Literal["tsptw-nl", "tsptw-nl-generator"]
@@ -236,7 +236,8 @@ def build_tsptw_nl(
     stops
         The route's customers (any order; the list variable orders them).
     time_eps
-        Slack on every due date, the checker's :data:`hqts.tolerances.FEASIBILITY_TOL`, so that the
+        Slack on every due date, the checker's
+        :data:`hqts.base.tolerances.FEASIBILITY_TOL`, so that the
         model and the checker call the same routes late.
 
     Returns
@@ -252,7 +253,7 @@ def build_tsptw_nl(
     * the time chain (what eqs. 4–6 linearise): departure from the depot at its ready time
       ``e_0``; ``a_k = s_{k-1} + σ_{k-1} + d[c_{k-1}, c_k]`` (arrival), ``s_k = max(a_k,
       e_{c_k})`` (start of service, waiting allowed), with the same float operations in the
-      same order as :func:`hqts.evaluation.evaluate_route`;
+      same order as :func:`hqts.check.evaluation.evaluate_route`;
     * constraints: ``s_k <= l_{c_k} + ε`` for every position ``k`` (labelled ``"due pos
       k"``), and ``s_{n-1} + σ_{c_{n-1}} + d[c_{n-1}, 0] <= l_0 + ε`` (``"return"``).
 

@@ -24,8 +24,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
+from hqts.base.errors import HQTSError, SolverUnavailableError
 from hqts.cqm.samplers.cloud import redact, require_token, with_retries
-from hqts.errors import HQTSError, SolverUnavailableError
 from hqts.nl.models import TSPTWNLModel
 
 log = logging.getLogger(__name__)

@@ -10,8 +10,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from hqts.atomic import atomic_write_text
-from hqts.instance import Instance
+from hqts.base.atomic import atomic_write_text
+from hqts.model.instance import Instance
 from hqts.report.schedule import RouteSchedule, StopTime, route_schedule, solution_schedule
 
 __all__ = [

@@ -1,6 +1,6 @@
 """Read what ``hqts report`` is given: a result JSON of ``hqts solve`` or a bench CSV.
 
-Every problem ends in an :class:`hqts.errors.InputError` naming the file, which the CLI prints
+Every problem ends in an :class:`hqts.base.errors.InputError` naming the file, which the CLI prints
 as one line before exiting with code 2.
 """
 
@@ -13,9 +13,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from hqts.errors import InputError
+from hqts.base.errors import InputError
 from hqts.experiments.runs import CSV_FIELDS
-from hqts.instance import Instance, Rounding
+from hqts.model.instance import Instance, Rounding
 
 #: Columns a bench CSV must have: those of ``hqts bench`` up to ``error``.
 BENCH_COLUMNS = CSV_FIELDS[: CSV_FIELDS.index("error") + 1]

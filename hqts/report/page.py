@@ -11,7 +11,7 @@ import math
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from hqts.errors import HQTSError
+from hqts.base.errors import HQTSError
 
 #: Route colours, shared by the map and the timelines (plotly's ``D3`` and ``Dark24``).
 PALETTE = (

@@ -1,6 +1,6 @@
 """Per-stop schedules of a solution: when each vehicle reaches each stop, against its window.
 
-The times are the checker's (:func:`hqts.evaluation.evaluate_route`): travel time equals
+The times are the checker's (:func:`hqts.check.evaluation.evaluate_route`): travel time equals
 distance, a vehicle that arrives before ``ready`` waits, the due date bounds the *start* of
 service, and the vehicle must be back at the depot by the depot's due date. This module adds
 what a page shows beside them: each stop's window, service and demand, slack and totals.
@@ -11,9 +11,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from hqts.evaluation import evaluate_route
-from hqts.instance import Instance
-from hqts.tolerances import FEASIBILITY_TOL
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.check.evaluation import evaluate_route
+from hqts.model.instance import Instance
 
 
 @dataclass(frozen=True)
@@ -143,7 +143,7 @@ def route_schedule(instance: Instance, customers: Sequence[int], index: int = 1)
     -------
     RouteSchedule
     """
-    # The checker's own simulation (hqts.evaluation.evaluate_route), with each stop's window,
+    # The checker's own simulation (hqts.check.evaluation.evaluate_route), with each stop's window,
     # service and demand beside its times.
     rep = evaluate_route(instance, [int(c) for c in customers])
     depart = float(instance.ready[0])

@@ -1,6 +1,7 @@
 """The report of one solve: map, per-route timelines and tables, and the run's facts.
 
-Built from the document ``hqts solve --json`` writes (:func:`hqts.result.result_to_dict`) and
+Built from the document ``hqts solve --json`` writes
+(:func:`hqts.pipeline.result.result_to_dict`) and
 the instance it solved. Every drawn element can be counted from the page: plotly traces carry
 ``meta`` (``role``, ``route``, ``nodes``) and table rows carry ``data-route`` / ``data-node``
 and the classes ``stop`` and ``late``.
@@ -15,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from hqts.evaluation import CheckReport, check_solution, round_cost
-from hqts.instance import Instance
+from hqts.check.evaluation import CheckReport, check_solution, round_cost
+from hqts.model.instance import Instance
 from hqts.report.page import (
     LATE,
     esc,
@@ -38,7 +39,7 @@ MAX_LABELLED = 60
 def has_coordinates(instance: Instance) -> bool:
     """The instance places its nodes somewhere: not a matrix-only instance (``coords`` None,
     VRPLIB EXPLICIT or VROOM JSON) nor a TSPTW one (all zeros); see
-    :attr:`hqts.instance.Instance.has_coordinates`."""
+    :attr:`hqts.model.instance.Instance.has_coordinates`."""
     return instance.has_coordinates
 
 

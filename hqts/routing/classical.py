@@ -9,9 +9,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from hqts.instance import Instance
+from hqts.base.tolerances import FEASIBILITY_TOL as TOL
+from hqts.model.instance import Instance
 from hqts.routing.protocol import RouteResult
-from hqts.tolerances import FEASIBILITY_TOL as TOL
 
 
 @njit(cache=True)

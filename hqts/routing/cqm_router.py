@@ -17,13 +17,13 @@ from dataclasses import dataclass, field
 import dimod
 import numpy as np
 
+from hqts.base.errors import InputError
 from hqts.cqm.models import TSPTW_FORMULATIONS, Formulation, build_tsptw_cqm, decode_tour
 from hqts.cqm.qubo import build_position_cqm, decode_positions
 from hqts.cqm.samplers import CQMSampler, SolverConnectionError, make_sampler
 from hqts.cqm.samplers.cloud import DeadlineReached
 from hqts.cqm.samplers.protocol import sample as sample_within
-from hqts.errors import InputError
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 from hqts.routing.protocol import RouteResult
 from hqts.routing.usage import SamplerUsage
 

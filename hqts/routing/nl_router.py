@@ -3,7 +3,7 @@
 The model is :func:`hqts.nl.models.build_tsptw_nl` (or any builder passed in); the sampler is
 :class:`hqts.nl.sampler.LeapNLSampler` (or any :class:`hqts.nl.sampler.NLSampler`). The answer
 is decoded from the list variable's states (feasible states first, then by objective) and
-re-checked by the project's checker (:func:`hqts.evaluation.evaluate_route`); the caller
+re-checked by the project's checker (:func:`hqts.check.evaluation.evaluate_route`); the caller
 repairs it with Fix-Route (paper Algorithm 1) as for every router.
 
 When the cloud cannot be used (no token, or unreachable after the retries) and a fallback
@@ -24,11 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hqts.check.evaluation import evaluate_route
 from hqts.cqm.models import Formulation
 from hqts.cqm.samplers import CQMSampler, SolverConnectionError, make_sampler
 from hqts.cqm.samplers.cloud import DeadlineReached
-from hqts.evaluation import evaluate_route
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 from hqts.nl.models import TSPTWNLModel, build_tsptw_nl, objective_matches
 from hqts.nl.sampler import LeapNLSampler, MissingTokenError, NLDeadlineError, NLSampler
 from hqts.routing.protocol import RouteResult

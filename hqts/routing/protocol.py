@@ -8,7 +8,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from hqts.errors import InputError
+from hqts.base.errors import InputError
 from hqts.model.formulations import FORMULATIONS as FORMULATIONS
 from hqts.model.formulations import MODELS as MODELS
 from hqts.model.formulations import Formulation as Formulation

@@ -24,8 +24,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hqts.construction import cheapest_insertion, relaxed_cost
-from hqts.instance import Instance
+from hqts.model.instance import Instance
+from hqts.search.construction import cheapest_insertion, relaxed_cost
 
 Routes = list[tuple[int, ...]]
 

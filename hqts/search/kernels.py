@@ -2,9 +2,9 @@
 
 The search state lives in numpy arrays, grouped into a few named tuples that numba takes
 as records, so that every move of the granular neighbourhood is evaluated in constant time
-with the segment algebra of :mod:`hqts.segments`:
+with the segment algebra of :mod:`hqts.model.segments`:
 
-:class:`hqts.segments.Problem`
+:class:`hqts.model.segments.Problem`
     the instance's arrays.
 :class:`Solution`
     one solution: ``routes[r, 0..len+1]``, the node sequence of route slot ``r`` with the
@@ -64,8 +64,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from hqts.segments import TW, C, Problem, Q, arc, cat, load, node_segment, store
-from hqts.tolerances import FEASIBILITY_TOL
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.model.segments import TW, C, Problem, Q, arc, cat, load, node_segment, store
 
 _INF = 1e300
 
@@ -332,7 +332,7 @@ def intra_sequence(mtype, routes, r, i, j, out):  # type: ignore[no-untyped-def]
 
 @njit(cache=True, inline="always")
 def _arc(time, cost, i, j):  # type: ignore[no-untyped-def]
-    """:func:`hqts.segments.arc` from the two matrices (see :func:`_around`)."""
+    """:func:`hqts.model.segments.arc` from the two matrices (see :func:`_around`)."""
     return (time[i, j], cost[i, j])
 
 
@@ -478,7 +478,7 @@ def _fits(room, la, lb, mtype, i, j):  # type: ignore[no-untyped-def]
     """Whether both routes of an inter-route move still fit in a route slot.
 
     ``room``: the customers a slot holds, ``routes.shape[1] - 2`` (all of them up to 1,000
-    customers, see :func:`hqts.construction.max_route_length`, where this never refuses a
+    customers, see :func:`hqts.search.construction.max_route_length`, where this never refuses a
     move); ``la``, ``lb``: the lengths of routes ``a`` and ``b``.
     """
     if mtype == RELOCATE_AFTER or mtype == RELOCATE_BEFORE or mtype == SWAP21:
@@ -886,7 +886,7 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
     Parameters
     ----------
     problem
-        :class:`hqts.segments.Problem`.
+        :class:`hqts.model.segments.Problem`.
     nbrs
         ``(N, K)`` granular neighbour lists.
     sol, record, memory, moves, penalties, schedule

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 from hqts.search.crossover import srex
 from hqts.search.state import SearchState
 from hqts.search.tabu import TabuEngine, TabuParams

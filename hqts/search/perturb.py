@@ -19,12 +19,12 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from hqts.instance import Instance
-from hqts.nearest import nearest_by_distance
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.model.instance import Instance
+from hqts.model.nearest import nearest_by_distance
+from hqts.model.segments import TW, C, Q, arc, cat, load, node_segment, problem_of
 from hqts.search.kernels import insert_customer
 from hqts.search.state import SearchState
-from hqts.segments import TW, C, Q, arc, cat, load, node_segment, problem_of
-from hqts.tolerances import FEASIBILITY_TOL
 
 _BLINK = 0.01
 # An insertion that breaks a window or the capacity costs _INFEASIBLE plus this much per

@@ -1,6 +1,6 @@
 """What the pipeline needs of an assignment-phase search engine.
 
-:func:`hqts.solver.solve` and its routing phase talk to the search only through this
+:func:`hqts.pipeline.solver.solve` and its routing phase talk to the search only through this
 protocol; the arrays inside an engine are its own. :class:`hqts.search.tabu.TabuEngine`
 (one tabu trajectory) and :class:`hqts.search.multistart.MultiStart` (several, in turns)
 implement it.

@@ -36,11 +36,11 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from hqts.instance import Instance
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.model.instance import Instance
+from hqts.model.segments import TW, C, Problem, Q, arc, cat, load, node_segment, problem_of
 from hqts.search.kernels import Solution, insert_customer, update_route
 from hqts.search.state import SearchState
-from hqts.segments import TW, C, Problem, Q, arc, cat, load, node_segment, problem_of
-from hqts.tolerances import FEASIBILITY_TOL
 
 
 @njit(cache=True)

@@ -9,11 +9,11 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from hqts.construction import max_route_length
-from hqts.instance import Instance
-from hqts.nearest import push_top
+from hqts.model.instance import Instance
+from hqts.model.nearest import push_top
+from hqts.model.segments import NFIELDS, TW, C, Q, problem_of
+from hqts.search.construction import max_route_length
 from hqts.search.kernels import Solution, update_route
-from hqts.segments import NFIELDS, TW, C, Q, problem_of
 
 
 @njit(cache=True, inline="always")

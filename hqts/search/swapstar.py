@@ -32,10 +32,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hqts.nearest import push_top
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.model.nearest import push_top
+from hqts.model.segments import TW, C, Problem, Q, arc, cat, load, node_segment, sequence_segment
 from hqts.search.kernels import Solution, update_route
-from hqts.segments import TW, C, Problem, Q, arc, cat, load, node_segment, sequence_segment
-from hqts.tolerances import FEASIBILITY_TOL
 
 _INF = 1e300
 #: Insertion positions kept per customer and route (Vidal 2022 keeps three).
@@ -231,7 +231,7 @@ def swap_star_descent(problem: Problem, nbrs, sol: Solution, max_passes: int):  
     Parameters
     ----------
     problem
-        :class:`hqts.segments.Problem`.
+        :class:`hqts.model.segments.Problem`.
     nbrs
         ``(N, K)`` granular neighbour lists: only pairs of routes with a customer of one
         among the neighbours of a customer of the other are tried (all pairs with ``K``

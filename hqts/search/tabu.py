@@ -12,8 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hqts.construction import cheapest_insertion
-from hqts.instance import Instance
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.model.instance import Instance
+from hqts.model.segments import problem_of
+from hqts.search.construction import cheapest_insertion
 from hqts.search.kernels import (
     BASIC_PAIR_MOVES,
     INTRA_MOVES,
@@ -29,8 +31,6 @@ from hqts.search.perturb import AdaptiveChoice, closest_customers, recreate, str
 from hqts.search.routemin import RouteElimination
 from hqts.search.state import SearchState, granular_neighbours
 from hqts.search.swapstar import swap_star_descent
-from hqts.segments import problem_of
-from hqts.tolerances import FEASIBILITY_TOL
 
 
 @dataclass(frozen=True)

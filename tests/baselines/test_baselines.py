@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hqts.base.errors import SolverUnavailableError
 from hqts.baselines import (
     BASELINES,
     SCALE,
@@ -13,9 +14,8 @@ from hqts.baselines import (
     judged,
     scaled,
 )
-from hqts.errors import SolverUnavailableError
-from hqts.evaluation import check_solution, round_cost
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution, round_cost
+from hqts.model.instance import Instance
 
 pytest.importorskip("ortools")
 pytest.importorskip("pyvrp")

@@ -23,8 +23,8 @@ from hqts.baselines import (
     integer_data,
     scaled,
 )
-from hqts.evaluation import check_solution
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution
+from hqts.model.instance import Instance
 
 pytest.importorskip("ortools")
 pytest.importorskip("pyvrp")

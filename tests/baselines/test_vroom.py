@@ -8,8 +8,8 @@ import pytest
 
 from hqts.baselines import get_baseline
 from hqts.baselines.vroom_solver import EXPLORATION_LEVEL, build_input, solve_vroom
-from hqts.evaluation import check_solution, round_cost
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution, round_cost
+from hqts.model.instance import Instance
 
 pytest.importorskip("vroom")
 

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hqts.cli import main
-from hqts.generator import generate_instance
+from hqts.model.generator import generate_instance
 from tests._layouts import Plain, from_arrays, simulate, sol_text, vrplib_text
 
 _TOTAL = re.compile(r"^Total distance (\S+)  routes", re.MULTILINE)
@@ -82,10 +82,10 @@ def test_check_agrees_with_a_plain_resimulation(
 
 
 def test_route_option_prints_the_route_labelled_k_only(tmp_path: Path) -> None:
-    from hqts.generator import demo_instance_path
     from hqts.io import read_instance
-    from hqts.solver import solve
-    from hqts.stop import MaxIterations
+    from hqts.model.generator import demo_instance_path
+    from hqts.pipeline.solver import solve
+    from hqts.pipeline.stop import MaxIterations
 
     inst = read_instance(demo_instance_path())
     routes = solve(inst, MaxIterations(200), seed=1).routes

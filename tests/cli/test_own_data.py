@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hqts.check.evaluation import evaluate_route
 from hqts.cli import main
-from hqts.evaluation import evaluate_route
 from hqts.io import read_instance, write_instance
 from hqts.io.vroom import read_vroom
 from tests.io.test_vroom import problem
@@ -137,8 +137,8 @@ def test_json_syntax_error_one_line_with_its_line(
 
 
 def test_python_api_bad_arrays_name_the_field() -> None:
-    from hqts.errors import InstanceError
-    from hqts.instance import Instance
+    from hqts.base.errors import InstanceError
+    from hqts.model.instance import Instance
 
     base = dict(demand=[0, 1, 1, 1], ready=[0] * 4, due=[100] * 4, service=[0, 1, 1, 1],
                 capacity=5, num_vehicles=2)  # fmt: skip
@@ -208,7 +208,7 @@ def test_solve_a_full_matrix_vrplib_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], demo: object
 ) -> None:
     from hqts.cli.common import demo_path
-    from hqts.instance import Instance
+    from hqts.model.instance import Instance
 
     inst = read_instance(demo_path())
     matrix = Instance(
@@ -256,8 +256,8 @@ def test_html_report_without_coordinates_lists_routes_and_schedules(tmp_path: Pa
 def test_objective_duration_is_minimised_reported_and_checked(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from hqts.generator import generate_road_instance
     from hqts.io.vroom import write_vroom
+    from hqts.model.generator import generate_road_instance
 
     gen = generate_road_instance(30, rng=np.random.default_rng(5))
     path = tmp_path / "road.json"

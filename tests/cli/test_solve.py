@@ -106,7 +106,7 @@ def test_ctrl_c_still_writes_the_best_solution(tmp_path: Path) -> None:
     # Compile the kernels first (a fresh clone has no cache, and compiling takes longer
     # than the 6 s below), so that the signal lands in the search, the case under test; a
     # Ctrl-C during the warmup has a test of its own.
-    subprocess.run([sys.executable, "-c", "from hqts.cli.warmup import warmup; warmup()"],
+    subprocess.run([sys.executable, "-c", "from hqts.pipeline.warmup import warmup; warmup()"],
                    check=True, timeout=600, env=env)  # fmt: skip
     proc = subprocess.Popen(
         [sys.executable, "-m", "hqts", "solve", str(solomon("R101.vrp")), "--time-limit", "60",
@@ -213,13 +213,13 @@ def test_a_failed_output_does_not_stop_the_others(
     """
     import errno
 
-    import hqts.solver
+    import hqts.pipeline.solver
 
     gone = tmp_path / "gone"
     gone.mkdir()
     sol, js, png = gone / "o.sol", tmp_path / "o.json", tmp_path / "o.png"
     png.write_bytes(b"old plot")
-    real_solve, real_replace = hqts.solver.solve, os.replace
+    real_solve, real_replace = hqts.pipeline.solver.solve, os.replace
 
     def solve_then_remove_folder(*args: object, **kwargs: object) -> object:
         result = real_solve(*args, **kwargs)  # type: ignore[arg-type]
@@ -232,7 +232,7 @@ def test_a_failed_output_does_not_stop_the_others(
             raise OSError(errno.EROFS, "Read-only file system")
         real_replace(src, dst)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(hqts.solver, "solve", solve_then_remove_folder)
+    monkeypatch.setattr(hqts.pipeline.solver, "solve", solve_then_remove_folder)
     monkeypatch.setattr(os, "replace", read_only_png)
     rc = main(["solve", "--iterations", "50", "--quiet", "--sol", str(sol), "--json", str(js),
                "--plot", str(png)])  # fmt: skip
@@ -380,7 +380,7 @@ def test_an_output_onto_the_instance_file_exits_2(
 
 def test_json_gives_each_stops_schedule_as_a_plain_simulation_does(tmp_path: Path) -> None:
     """arrival, wait, start, departure and load per stop, re-simulated here in tenths."""
-    from hqts.generator import demo_instance_path
+    from hqts.model.generator import demo_instance_path
     from tests._layouts import dimacs_tenths
 
     out = tmp_path / "r.json"
@@ -413,12 +413,12 @@ def test_json_gives_each_stops_schedule_as_a_plain_simulation_does(tmp_path: Pat
 def test_ctrl_c_during_the_warmup_returns_the_start_marked_interrupted(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import hqts.cli.warmup
+    import hqts.pipeline.warmup
 
     def interrupted() -> float:
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(hqts.cli.warmup, "warmup", interrupted)
+    monkeypatch.setattr(hqts.pipeline.warmup, "warmup", interrupted)
     js, sol = tmp_path / "w.json", tmp_path / "w.sol"
     rc = main(["solve", "--time-limit", "60", "--quiet", "--json", str(js), "--sol", str(sol)])
     doc = json.loads(js.read_text())
@@ -428,16 +428,16 @@ def test_ctrl_c_during_the_warmup_returns_the_start_marked_interrupted(
 
 def test_the_warmup_passes_a_ctrl_c_on(monkeypatch: pytest.MonkeyPatch) -> None:
     # solve() returns early on Ctrl-C; the warmup's tiny solve must not swallow it.
-    import hqts.solver
-    from hqts.cli.warmup import warmup
+    import hqts.pipeline.solver
+    from hqts.pipeline.warmup import warmup
 
-    real = hqts.solver.solve
+    real = hqts.pipeline.solver.solve
 
     def interrupted_solve(*args: object, **kwargs: object) -> object:
         res = real(*args, **kwargs)  # type: ignore[arg-type]
         return dataclasses.replace(res, interrupted=True)
 
-    monkeypatch.setattr(hqts.solver, "solve", interrupted_solve)
+    monkeypatch.setattr(hqts.pipeline.solver, "solve", interrupted_solve)
     with pytest.raises(KeyboardInterrupt):
         warmup()
 

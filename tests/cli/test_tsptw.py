@@ -62,7 +62,7 @@ def test_tsptw_file_all_customers(
 def test_cqm_arrival_is_optimal_on_tsptw_file(tsptw_file: Path, tmp_path: Path) -> None:
     import itertools
 
-    from hqts.evaluation import evaluate_route
+    from hqts.check.evaluation import evaluate_route
     from hqts.io import read_tsptw
 
     inst = read_tsptw(tsptw_file)

@@ -30,7 +30,7 @@ import requests
 from hqts.cqm.models import build_tsptw_cqm
 from hqts.cqm.samplers import HighsSampler, LeapSampler
 from hqts.cqm.samplers.cloud import DeadlineReached, with_retries
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 from hqts.routing.cqm_router import CQMRouter
 
 SECRET = "DEV-fedcba9876543210-not-a-real-token"
@@ -211,7 +211,7 @@ def _solve_cli(argv: list[str], out: Path) -> tuple[int, float, dict[str, object
 def test_solve_with_fallback_holds_the_time_limit_and_says_what_ran(
     mode: str, fake_leap: type[FakeLeap], tmp_path: Path
 ) -> None:
-    from hqts.cli.warmup import warmup
+    from hqts.pipeline.warmup import warmup
 
     warmup()  # compiled kernels: the time limit below is then the whole command's
     fake_leap.mode = mode
@@ -235,7 +235,7 @@ def test_solve_with_fallback_holds_the_time_limit_and_says_what_ran(
 def test_solve_without_fallback_keeps_routes_and_holds_the_time_limit(
     fake_leap: type[FakeLeap], tmp_path: Path
 ) -> None:
-    from hqts.cli.warmup import warmup
+    from hqts.pipeline.warmup import warmup
 
     warmup()
     fake_leap.mode = "hang"
@@ -287,7 +287,7 @@ def test_a_bench_run_where_leap_never_ran_is_not_counted_as_leap(
 
 
 def test_every_logger_and_handler_is_redacted(monkeypatch: pytest.MonkeyPatch) -> None:
-    from hqts.redact import install
+    from hqts.base.redact import install
 
     monkeypatch.setenv("DWAVE_API_TOKEN", SECRET)
     install()

@@ -9,6 +9,8 @@ import dimod
 import numpy as np
 import pytest
 
+from hqts.base.errors import InputError
+from hqts.check.evaluation import check_solution, evaluate_route, route_distance
 from hqts.cqm.models import (
     TSPTW_FORMULATIONS,
     build_cvrptw_cqm,
@@ -21,9 +23,7 @@ from hqts.cqm.models import (
 )
 from hqts.cqm.qubo import build_position_cqm, decode_positions
 from hqts.cqm.samplers import HighsSampler
-from hqts.errors import InputError
-from hqts.evaluation import check_solution, evaluate_route, route_distance
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 
 
 def matrix_instance(

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import requests
 
+from hqts.base.errors import InputError, SolverUnavailableError
 from hqts.cqm.models import build_tsptw_cqm, decode_tour
 from hqts.cqm.qubo import build_position_cqm
 from hqts.cqm.samplers import (
@@ -22,8 +23,7 @@ from hqts.cqm.samplers import (
     SolverConnectionError,
     make_sampler,
 )
-from hqts.errors import InputError, SolverUnavailableError
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 from hqts.routing.cqm_router import CQMRouter
 
 SECRET = "DEV-0123456789abcdef-not-a-real-token"

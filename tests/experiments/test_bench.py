@@ -10,7 +10,6 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hqts.bks import find_bks, gap_pct
 from hqts.experiments.reports import summarize, write_bench_report
 from hqts.experiments.results import ResultsCSV
 from hqts.experiments.runs import (
@@ -24,6 +23,7 @@ from hqts.experiments.runs import (
     run_isolated,
 )
 from hqts.experiments.sweep import plan_runs, run_sweep
+from hqts.io.bks import find_bks, gap_pct
 from hqts.routing.registry import RouterSpec
 
 pytest.importorskip("pyvrp")
@@ -191,7 +191,7 @@ def test_dask_local_cluster(c101_path: Path, tmp_path: Path) -> None:
 
 @pytest.mark.solomon
 def test_hqts_runs_in_the_bench(c101_path: Path) -> None:
-    pytest.importorskip("hqts.solver")
+    pytest.importorskip("hqts.pipeline.solver")
     from hqts.experiments.runs import execute
 
     row = execute(RunSpec(str(c101_path), "hqts", 1, 1.0, "classical"))
@@ -231,9 +231,9 @@ def test_the_kernels_are_compiled_before_an_hqts_runs_clock(
     # A cold numba cache costs seconds to compile: a bench row must not count them.
     import time
 
-    import hqts.cli.warmup
+    import hqts.pipeline.warmup
     from hqts.experiments.runs import execute
-    from hqts.generator import demo_instance_path
+    from hqts.model.generator import demo_instance_path
 
     calls = []
 
@@ -242,7 +242,7 @@ def test_the_kernels_are_compiled_before_an_hqts_runs_clock(
         time.sleep(2.0)
         return 2.0
 
-    monkeypatch.setattr(hqts.cli.warmup, "warmup", slow_warmup)
+    monkeypatch.setattr(hqts.pipeline.warmup, "warmup", slow_warmup)
     row = execute(RunSpec(str(demo_instance_path()), "hqts", 1, 0.5, "classical"))
     assert row.ok, row.error
     assert len(calls) == 1

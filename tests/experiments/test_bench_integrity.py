@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from hqts.errors import InputError
+from hqts.base.errors import InputError
 from hqts.experiments.reports import write_bench_report
 from hqts.experiments.results import ResultsCSV
 from hqts.experiments.runinfo import write_run_info

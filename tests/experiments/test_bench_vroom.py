@@ -10,7 +10,7 @@ import pytest
 
 from hqts.experiments.results import runtime_table
 from hqts.experiments.runs import SOLVERS, RunRow, RunSpec, execute
-from hqts.generator import demo_instance_path
+from hqts.model.generator import demo_instance_path
 
 pytest.importorskip("vroom")
 

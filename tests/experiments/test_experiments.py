@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import hqts
-from hqts.errors import InputError
-from hqts.evaluation import evaluate_route
+from hqts.base.errors import InputError
+from hqts.check.evaluation import evaluate_route
 from hqts.experiments.cvrptw import PAPER_TABLE_VII, CVRPTWConfig, run_cvrptw, table_vii
 from hqts.experiments.runinfo import collect_run_info, write_run_info
 from hqts.experiments.runs import RunRow

@@ -12,10 +12,10 @@ import vrplib
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hqts.errors import InstanceError
-from hqts.instance import Instance
+from hqts.base.errors import InstanceError
 from hqts.io import detect_format, read_instance, write_instance
-from hqts.validation import find_problem
+from hqts.model.instance import Instance
+from hqts.model.validation import find_problem
 from tests._layouts import Plain, solomon_text, vrplib_text
 from tests._paths import SOLOMON as SOLOMON_DIR
 from tests.conftest import DATA
@@ -570,7 +570,7 @@ def test_shuffled_rows_change_no_solve_or_check_result(
     import json
 
     from hqts.cli import main
-    from hqts.generator import generate_instance
+    from hqts.model.generator import generate_instance
     from tests._layouts import from_arrays, simulate, sol_text
 
     gen = generate_instance(n, rng=np.random.default_rng(seed))
@@ -629,7 +629,7 @@ def test_the_instance_shares_only_a_frozen_matrix_and_copies_a_writeable_one() -
 
 
 def test_a_read_instance_holds_the_matrix_it_built_once() -> None:
-    from hqts.generator import demo_instance_path
+    from hqts.model.generator import demo_instance_path
 
     inst = read_instance(demo_instance_path())
     assert inst.distance.base is None and not inst.distance.flags.writeable

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from hqts.errors import SolutionFileError
-from hqts.instance import Instance
+from hqts.base.errors import SolutionFileError
 from hqts.io import SolutionFile, read_solution, write_solution
-from hqts.routes import normalize_routes
+from hqts.model.instance import Instance
+from hqts.model.routes import normalize_routes
 
 
 def write(tmp_path: Path, text: str, name: str = "s.sol") -> Path:

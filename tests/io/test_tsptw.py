@@ -9,8 +9,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hqts.errors import InstanceError
-from hqts.evaluation import evaluate_route
+from hqts.base.errors import InstanceError
+from hqts.check.evaluation import evaluate_route
 from hqts.io import looks_like_tsptw, read_tsptw
 
 SAMPLE = """\

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import hqts
-from hqts.errors import InstanceError, SolutionFileError
-from hqts.evaluation import evaluate_route
+from hqts.base.errors import InstanceError, SolutionFileError
+from hqts.check.evaluation import evaluate_route
 from hqts.io import read_instance
 from hqts.io.vroom import (
     VroomProblem,
@@ -307,7 +307,7 @@ def test_pyvroom_reads_our_problem_and_we_read_its_answer(tmp_path: Path) -> Non
     """The written problem is one VROOM accepts, and VROOM's own answer is read back by job
     id and passes the checker (travel time = distance here, so it holds with any timing)."""
     vroom = pytest.importorskip("vroom")
-    from hqts.generator import generate_road_instance, travel_time_view
+    from hqts.model.generator import generate_road_instance, travel_time_view
 
     gen = generate_road_instance(25, rng=np.random.default_rng(3))
     inst = travel_time_view(gen.instance)

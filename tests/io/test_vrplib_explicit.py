@@ -9,10 +9,10 @@ import pytest
 import vrplib
 
 import hqts
-from hqts.errors import InstanceError
-from hqts.instance import Instance
+from hqts.base.errors import InstanceError
 from hqts.io import read_instance, write_instance
 from hqts.io.vrplib import EDGE_WEIGHT_FORMATS, no_window_horizon
+from hqts.model.instance import Instance
 from tests._paths import solomon
 
 #: Four nodes; the depot's window is the horizon. Customers 1..3 are VRPLIB nodes 2..4.

@@ -2,7 +2,7 @@
 
 The model is checked locally, with no token: a state of its list variable is set, and its
 objective and constraints are read and compared with the project's checker
-(:mod:`hqts.evaluation`). Objectives are compared with a relative tolerance of 1e-9
+(:mod:`hqts.check.evaluation`). Objectives are compared with a relative tolerance of 1e-9
 (:data:`hqts.nl.models.OBJECTIVE_RTOL`): the model and the checker add the same float64 legs,
 but not necessarily in the same order.
 
@@ -29,12 +29,12 @@ import requests
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from hqts.base.errors import SolverUnavailableError
+from hqts.check.evaluation import evaluate_route
 from hqts.cli import main
-from hqts.errors import SolverUnavailableError
-from hqts.evaluation import evaluate_route
-from hqts.generator import demo_instance_path, generate_instance
-from hqts.instance import Instance
 from hqts.io import read_instance, read_solution
+from hqts.model.generator import demo_instance_path, generate_instance
+from hqts.model.instance import Instance
 from hqts.nl.models import (
     build_tsptw_nl,
     build_tsptw_nl_generator,
@@ -522,7 +522,7 @@ def test_registry_nl() -> None:
     r = make_router("nl", fallback="highs", time_limit_s=7)
     assert isinstance(r, NLRouter) and r.time_limit_s == 7 and r.fallback == "highs"
     assert isinstance(make_router("nl", sampler="nl"), NLRouter)
-    from hqts.errors import InputError
+    from hqts.base.errors import InputError
 
     with pytest.raises(InputError, match="does not go with"):
         make_router("nl", sampler="highs")
@@ -540,7 +540,7 @@ def test_default_min_time_limit_is_the_floor_for_small_models(tiny_instance: Ins
 
 def _instance_dir(tmp_path: Path) -> tuple[Path, str]:
     """A generated instance and its plan as NAME.vrp / NAME.sol (what the experiment reads)."""
-    from hqts.evaluation import check_solution
+    from hqts.check.evaluation import check_solution
     from hqts.io import write_instance, write_solution
 
     gen = generate_instance(10, "mixed", "tight", rng=np.random.default_rng(11), name="G10")
@@ -658,7 +658,7 @@ def _csv(path: Path) -> list[dict[str, str]]:
 @pytest.mark.solomon
 @pytest.mark.parametrize("name, max_stops", [("C101", None), ("R101", 20)])
 def test_cvrptw_bks_solution(name: str, max_stops: int | None) -> None:
-    from hqts.evaluation import check_solution
+    from hqts.check.evaluation import check_solution
     from hqts.nl.cvrptw import build_cvrptw_nl
 
     inst = read_instance(solomon(f"{name}.vrp"))
@@ -682,7 +682,7 @@ _CV = generate_instance(9, "mixed", "tight", capacity=40, rng=np.random.default_
 @settings(max_examples=80, deadline=None)
 @given(st.data())
 def test_property_cvrptw_model_agrees_with_checker(data: st.DataObject) -> None:
-    from hqts.evaluation import check_solution
+    from hqts.check.evaluation import check_solution
 
     inst = _CV.instance
     n, k = inst.num_customers, 3
@@ -697,7 +697,7 @@ def test_property_cvrptw_model_agrees_with_checker(data: st.DataObject) -> None:
 
 
 def test_cvrptw_generated_plan_is_feasible() -> None:
-    from hqts.evaluation import check_solution
+    from hqts.check.evaluation import check_solution
     from hqts.nl.cvrptw import build_cvrptw_nl
 
     nl = build_cvrptw_nl(_CV.instance, num_vehicles=len(_CV.plan))

@@ -21,13 +21,13 @@ from typing import Any
 import numpy as np
 import pytest
 
+from hqts.check.evaluation import check_solution, evaluate_route
 from hqts.cli import main
-from hqts.evaluation import check_solution, evaluate_route
-from hqts.generator import demo_instance_path
-from hqts.instance import Instance
 from hqts.io import read_instance
+from hqts.model.generator import demo_instance_path
+from hqts.model.instance import Instance
+from hqts.pipeline.result import Result, RunStats, result_to_dict
 from hqts.report.schedule import route_schedule, solution_schedule
-from hqts.result import Result, RunStats, result_to_dict
 
 pytest.importorskip("plotly", reason="the HTML reports need plotly (pip install hqts[report])")
 

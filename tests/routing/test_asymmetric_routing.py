@@ -11,18 +11,18 @@ import itertools
 import numpy as np
 import pytest
 
+from hqts.check.evaluation import check_solution, evaluate_route
 from hqts.cqm.models import build_cvrptw_cqm, build_tsptw_cqm, cvrptw_sample, route_sample
 from hqts.cqm.qubo import build_position_cqm, p_label
-from hqts.evaluation import check_solution, evaluate_route
-from hqts.instance import Instance
-from hqts.repair import (
+from hqts.model.instance import Instance
+from hqts.routing.classical import ClassicalRouter
+from hqts.routing.repair import (
     _swap_neighbours,
     _three_opt_neighbours,
     _two_opt_neighbours,
     fix_route,
     route_lateness,
 )
-from hqts.routing.classical import ClassicalRouter
 from tests._asym import asymmetric_instance, objective, simulate
 
 STOPS = (1, 2, 3, 4, 5, 6)

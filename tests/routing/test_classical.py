@@ -7,8 +7,8 @@ import itertools
 import numpy as np
 import pytest
 
-from hqts.evaluation import evaluate_route
-from hqts.instance import Instance
+from hqts.check.evaluation import evaluate_route
+from hqts.model.instance import Instance
 from hqts.routing import Router
 from hqts.routing.classical import ClassicalRouter
 

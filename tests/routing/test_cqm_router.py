@@ -9,13 +9,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hqts.errors import InputError
-from hqts.evaluation import evaluate_route, route_distance
-from hqts.instance import Instance
-from hqts.repair import fix_route
+from hqts.base.errors import InputError
+from hqts.check.evaluation import evaluate_route, route_distance
+from hqts.model.instance import Instance
 from hqts.routing.cqm_router import CQMRouter, QUBORouter
 from hqts.routing.protocol import Router
 from hqts.routing.registry import FORMULATIONS, ROUTERS, SAMPLERS, make_router
+from hqts.routing.repair import fix_route
 
 
 def random_instance(seed: int, n: int) -> Instance:

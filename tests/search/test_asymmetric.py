@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hqts.construction import clarke_wright
-from hqts.instance import Instance
+from hqts.model.instance import Instance
+from hqts.search.construction import clarke_wright
 from hqts.search.kernels import INTRA_MOVES, NUM_MOVES, RELOCATE_EMPTY, SPLIT
 from hqts.search.tabu import TabuEngine, TabuParams
 from tests._asym import asymmetric_instance, objective, simulate

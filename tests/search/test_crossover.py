@@ -7,14 +7,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from hqts.construction import clarke_wright
-from hqts.evaluation import check_solution
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution
+from hqts.model.instance import Instance
+from hqts.pipeline.solver import solve
+from hqts.pipeline.stop import MaxIterations
+from hqts.search.construction import clarke_wright
 from hqts.search.crossover import srex
 from hqts.search.multistart import MultiStart
 from hqts.search.tabu import TabuEngine, TabuParams
-from hqts.solver import solve
-from hqts.stop import MaxIterations
 from tests._asym import asymmetric_instance
 
 

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
-from hqts.construction import clarke_wright
-from hqts.evaluation import check_solution
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution
 from hqts.io import read_instance
+from hqts.model.instance import Instance
+from hqts.search.construction import clarke_wright
 from hqts.search.multistart import MultiStart
 from hqts.search.tabu import TabuEngine, TabuParams
 

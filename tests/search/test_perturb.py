@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from hqts.construction import clarke_wright
-from hqts.evaluation import check_solution
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution
 from hqts.io import SolutionFile
+from hqts.model.instance import Instance
+from hqts.search.construction import clarke_wright
 from hqts.search.perturb import AdaptiveChoice, closest_customers, recreate, string_removal
 from hqts.search.state import SearchState
 from hqts.search.tabu import TabuEngine, TabuParams
@@ -226,10 +226,10 @@ def test_tiny_instances_solve_with_every_router(
     Every customer starts on a route of its own, so the search merges routes and the
     routing phase calls the router on the merged ones.
     """
-    from hqts.generator import generate_instance
+    from hqts.model.generator import generate_instance
+    from hqts.pipeline.solver import solve
+    from hqts.pipeline.stop import MaxIterations
     from hqts.routing.registry import make_router
-    from hqts.solver import solve
-    from hqts.stop import MaxIterations
 
     inst = generate_instance(n, rng=np.random.default_rng(n), windows="loose").instance
     start = [[c] for c in range(1, n + 1)][: inst.num_vehicles]
@@ -245,7 +245,7 @@ def test_tiny_instances_solve_with_every_router(
 
 def test_a_lone_customer_has_no_neighbours_and_the_state_stays_consistent() -> None:
     """The depot must not pose as a lone customer's neighbour (route_of[0] is -1)."""
-    from hqts.generator import generate_instance
+    from hqts.model.generator import generate_instance
     from hqts.search.state import granular_neighbours
 
     inst = generate_instance(1, rng=np.random.default_rng(0)).instance

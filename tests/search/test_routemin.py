@@ -6,15 +6,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hqts.evaluation import check_solution
-from hqts.generator import generate_instance
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution
+from hqts.model.generator import generate_instance
+from hqts.model.instance import Instance
+from hqts.model.segments import problem_of
+from hqts.pipeline.solver import solve
+from hqts.pipeline.stop import MaxIterations
 from hqts.search.routemin import RouteElimination, remove_route
 from hqts.search.state import SearchState
 from hqts.search.tabu import TabuEngine, TabuParams
-from hqts.segments import problem_of
-from hqts.solver import solve
-from hqts.stop import MaxIterations
 
 
 def _used(st: SearchState) -> list[tuple[int, ...]]:

@@ -9,16 +9,16 @@ import itertools
 import numpy as np
 import pytest
 
-from hqts.construction import clarke_wright
-from hqts.evaluation import check_solution, route_distance
-from hqts.generator import generate_instance
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution, route_distance
+from hqts.model.generator import generate_instance
+from hqts.model.instance import Instance
+from hqts.model.segments import problem_of
+from hqts.pipeline.solver import solve
+from hqts.pipeline.stop import MaxIterations
+from hqts.search.construction import clarke_wright
 from hqts.search.state import SearchState, granular_neighbours
 from hqts.search.swapstar import swap_star_descent
 from hqts.search.tabu import TabuEngine, TabuParams
-from hqts.segments import problem_of
-from hqts.solver import solve
-from hqts.stop import MaxIterations
 
 
 def _used(st: SearchState) -> list[tuple[int, ...]]:

@@ -7,10 +7,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from hqts.construction import clarke_wright
-from hqts.evaluation import check_solution
-from hqts.instance import Instance
+from hqts.check.evaluation import check_solution
 from hqts.io import read_instance
+from hqts.model.instance import Instance
+from hqts.search.construction import clarke_wright
 from hqts.search.kernels import INTRA_MOVES, OR_OPT3, SPLIT, SWAP21, apply_move
 from hqts.search.state import granular_neighbours
 from hqts.search.tabu import TabuEngine, TabuParams
@@ -83,8 +83,8 @@ def test_inter_route_moves_are_evaluated_exactly(hundred: Instance) -> None:
     # One iteration from the savings start evaluates every move. The cached deltas of the
     # inter-route moves (relocate after/before, swap, 2-opt*, or-opt) must match the new
     # routes computed from scratch; only the two routes the move changed are left out.
-    from hqts.evaluation import route_distance
-    from hqts.segments import segment_of_route
+    from hqts.check.evaluation import route_distance
+    from hqts.model.segments import segment_of_route
 
     start_routes = list(clarke_wright(r101))
     eng = TabuEngine(

@@ -17,6 +17,7 @@ import numpy as np
 
 sys.path.insert(0, sys.argv[1])
 from hqts.construction import clarke_wright  # noqa: E402
+
 from hqts.io.instance import read_instance  # noqa: E402
 from hqts.search.tabu import TabuEngine, TabuParams  # noqa: E402
 

@@ -9,12 +9,13 @@ import sys
 import time
 from pathlib import Path
 
-import hqts
 from hqts.bks import find_bks
 from hqts.cli.warmup import warmup
+from hqts.stop import MaxRuntime
+
+import hqts
 from hqts.io import read_instance
 from hqts.search.tabu import TabuParams
-from hqts.stop import MaxRuntime
 
 path, seconds, seed = sys.argv[1], float(sys.argv[2]), int(sys.argv[3])
 overrides = json.loads(sys.argv[4])

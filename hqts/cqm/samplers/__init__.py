@@ -6,6 +6,7 @@ annealing of the penalty QUBO) and ``qpu`` (the same QUBO on a D-Wave QPU).
 
 from __future__ import annotations
 
+from hqts.base.errors import InputError
 from hqts.cqm.samplers.anneal import AnnealSampler, QPUSampler
 from hqts.cqm.samplers.cloud import (
     NO_TOKEN_MESSAGE,
@@ -15,7 +16,6 @@ from hqts.cqm.samplers.cloud import (
 from hqts.cqm.samplers.highs import HighsSampler, NonLinearModelError, to_highs
 from hqts.cqm.samplers.leap import LeapSampler
 from hqts.cqm.samplers.protocol import CQMSampler
-from hqts.errors import InputError
 
 #: Names accepted by :func:`make_sampler`.
 SAMPLER_NAMES: tuple[str, ...] = ("highs", "leap", "anneal", "qpu")

@@ -15,9 +15,9 @@ from typing import Any, ClassVar
 
 import dimod
 
+from hqts.base.errors import SolverUnavailableError
 from hqts.cqm.qubo import default_penalty
 from hqts.cqm.samplers.cloud import require_token, with_retries
-from hqts.errors import SolverUnavailableError
 
 log = logging.getLogger(__name__)
 

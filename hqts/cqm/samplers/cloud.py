@@ -10,9 +10,9 @@ import time
 from collections.abc import Callable
 from typing import Any, TypeVar, cast
 
-from hqts.errors import SolverUnavailableError
-from hqts.redact import add_secret
-from hqts.redact import install as install_redaction
+from hqts.base.errors import SolverUnavailableError
+from hqts.base.redact import add_secret
+from hqts.base.redact import install as install_redaction
 
 log = logging.getLogger(__name__)
 

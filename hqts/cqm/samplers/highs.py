@@ -16,7 +16,7 @@ import dimod
 import highspy
 import numpy as np
 
-from hqts.errors import HQTSError
+from hqts.base.errors import HQTSError
 
 log = logging.getLogger(__name__)
 

@@ -16,6 +16,7 @@ from typing import Any, ClassVar
 
 import dimod
 
+from hqts.base.errors import SolverUnavailableError
 from hqts.cqm.samplers.cloud import (
     DeadlineReached,
     redact,
@@ -23,7 +24,6 @@ from hqts.cqm.samplers.cloud import (
     time_left,
     with_retries,
 )
-from hqts.errors import SolverUnavailableError
 
 log = logging.getLogger(__name__)
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hqts.atomic import atomic_write_text
+from hqts.base.atomic import atomic_write_text
 
 __all__ = ["dumps", "json_safe", "write_json"]
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
-from hqts.routes import Routes
+from hqts.model.routes import Routes
 
 
 @dataclass
@@ -72,7 +72,7 @@ class Result:
         The objective's total per the independent checker: the total distance, or the total
         travel time when the instance minimises duration (``Instance.objective``).
     feasible
-        Verdict of the independent checker (:func:`hqts.evaluation.check_solution`).
+        Verdict of the independent checker (:func:`hqts.check.evaluation.check_solution`).
     runtime_s
         Wall-clock seconds of the run.
     iterations

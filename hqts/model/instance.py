@@ -47,7 +47,7 @@ def distance_matrix(
     if rounding not in ROUNDINGS:
         raise ValueError(f"unknown rounding {rounding!r}; choose from {ROUNDINGS}")
     # Imported here: the CLI's parser imports this module, and numba takes a while to load.
-    from hqts.distances import fill_distances
+    from hqts.model.distances import fill_distances
 
     coords = np.asarray(coords, dtype=np.float64)
     n = len(coords)
@@ -174,8 +174,8 @@ class Instance:
         """An instance from matrices, e.g. a road network's distances and travel times.
 
         Node 0 is the depot. Both matrices may be asymmetric; no rounding is applied. Every
-        argument is checked (:func:`hqts.validation.check_arrays`); a bad one raises
-        :class:`hqts.errors.InstanceError` naming the field.
+        argument is checked (:func:`hqts.model.validation.check_arrays`); a bad one raises
+        :class:`hqts.base.errors.InstanceError` naming the field.
 
         Parameters
         ----------
@@ -189,7 +189,7 @@ class Instance:
         name, coords, objective
             See the class attributes.
         """
-        from hqts.validation import check_arrays
+        from hqts.model.validation import check_arrays
 
         arrays = check_arrays(
             distance=distance, duration=duration, demand=demand, ready=ready, due=due,

@@ -14,20 +14,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hqts.cache import CachedRoute, RouteCache
-from hqts.construction import cheapest_insertion, clarke_wright, max_route_length
-from hqts.evaluation import check_solution, route_distance
-from hqts.instance import Instance
-from hqts.repair import fix_route, route_lateness
-from hqts.result import Result, RunStats
-from hqts.routes import Routes, normalize_routes
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.check.evaluation import check_solution, route_distance
+from hqts.model.instance import Instance
+from hqts.model.routes import Routes, normalize_routes
+from hqts.pipeline.cache import CachedRoute, RouteCache
+from hqts.pipeline.result import Result, RunStats
+from hqts.pipeline.stop import StoppingCriterion, iteration_budget
 from hqts.routing.classical import ClassicalRouter
 from hqts.routing.protocol import Router
+from hqts.routing.repair import fix_route, route_lateness
+from hqts.search.construction import cheapest_insertion, clarke_wright, max_route_length
 from hqts.search.multistart import MultiStart
 from hqts.search.protocol import SearchEngine
 from hqts.search.tabu import TabuParams
-from hqts.stop import StoppingCriterion, iteration_budget
-from hqts.tolerances import FEASIBILITY_TOL
 
 log = logging.getLogger(__name__)
 
@@ -60,7 +60,7 @@ def fit_to_fleet(instance: Instance, routes: Sequence[Sequence[int]]) -> list[li
     Customers missing from ``routes`` are inserted, repeated ones dropped after their first
     visit, and the smallest routes dissolved into the others while there are too many. Each
     customer goes where it adds least to the relaxed cost, or onto a route of its own while
-    vehicles are left (:func:`hqts.construction.cheapest_insertion`); the result may be
+    vehicles are left (:func:`hqts.search.construction.cheapest_insertion`); the result may be
     infeasible, which the penalized tabu search then repairs.
     """
     seen: set[int] = set()
@@ -182,7 +182,7 @@ def solve(
     instance
         Problem data.
     stop
-        Stopping criterion (built fresh for this run). A :class:`hqts.stop.MaxRuntime`
+        Stopping criterion (built fresh for this run). A :class:`hqts.pipeline.stop.MaxRuntime`
         covers construction, tabu search, routing and repair.
     seed
         Seed of the run's single ``numpy.random.Generator``.
@@ -199,7 +199,7 @@ def solve(
     Returns
     -------
     Result
-        The best feasible solution found (checked by :func:`hqts.evaluation.check_solution`),
+        The best feasible solution found (checked by :func:`hqts.check.evaluation.check_solution`),
         or the least infeasible one if none was found. Ctrl-C ends the search early and still
         returns the best solution (``interrupted=True``).
 

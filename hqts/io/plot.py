@@ -1,6 +1,6 @@
 """Route plots (matplotlib, no display needed).
 
-A plot file is written through :func:`hqts.atomic.atomic_path`: an existing file is kept or
+A plot file is written through :func:`hqts.base.atomic.atomic_path`: an existing file is kept or
 replaced whole, never left truncated.
 """
 
@@ -9,9 +9,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from hqts.atomic import atomic_path
-from hqts.errors import InputError
-from hqts.instance import Instance
+from hqts.base.atomic import atomic_path
+from hqts.base.errors import InputError
+from hqts.model.instance import Instance
 
 
 def plot_format(path: str | Path) -> str:

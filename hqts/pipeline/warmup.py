@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 
 
 def _tiny() -> Instance:
@@ -32,11 +32,11 @@ def _tiny() -> Instance:
 
 def warmup() -> float:
     """Run every compiled kernel once on a tiny instance; return the seconds it took."""
-    from hqts.construction import clarke_wright
+    from hqts.pipeline.solver import solve
+    from hqts.pipeline.stop import MaxIterations
     from hqts.routing.classical import ClassicalRouter
+    from hqts.search.construction import clarke_wright
     from hqts.search.tabu import TabuEngine, TabuParams
-    from hqts.solver import solve
-    from hqts.stop import MaxIterations
 
     t0 = time.perf_counter()
     inst = _tiny()

@@ -14,12 +14,12 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from hqts.errors import InstanceError
-from hqts.tolerances import FEASIBILITY_TOL
+from hqts.base.errors import InstanceError
+from hqts.base.tolerances import FEASIBILITY_TOL
 
 
 class InstanceArrays(Protocol):
-    """The arrays :func:`find_problem` reads, as :class:`hqts.instance.Instance` holds them.
+    """The arrays :func:`find_problem` reads, as :class:`hqts.model.instance.Instance` holds them.
 
     A structural type, so that validation reads arrays and never imports the Instance (which
     itself calls :func:`check_arrays`).
@@ -141,7 +141,7 @@ def find_problem(
 
 
 def validate_instance(instance: InstanceArrays) -> None:
-    """Raise :class:`~hqts.errors.InstanceError` when :func:`find_problem` finds a problem.
+    """Raise :class:`~hqts.base.errors.InstanceError` when :func:`find_problem` finds a problem.
 
     The error carries ``instance.source`` but no line (use :func:`hqts.io.read_instance` for that).
     """
@@ -202,9 +202,9 @@ def check_arrays(
     num_vehicles: int,
     coords: object | None = None,
 ) -> dict[str, Any]:
-    """Check the arrays of :meth:`hqts.instance.Instance.from_arrays`; return them as numpy.
+    """Check the arrays of :meth:`hqts.model.instance.Instance.from_arrays`; return them as numpy.
 
-    Raises :class:`~hqts.errors.InstanceError` naming the first bad field: a matrix that is
+    Raises :class:`~hqts.base.errors.InstanceError` naming the first bad field: a matrix that is
     not square, not of the node count's size, has a negative, NaN or infinite entry or a
     non-zero diagonal; per-node data of the wrong length; windows outside the depot's horizon.
     """

@@ -32,7 +32,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from hqts.instance import Instance
+    from hqts.model.instance import Instance
 
 # Field indices of a segment record.
 D, TW, E, L, C, Q = 0, 1, 2, 3, 4, 5

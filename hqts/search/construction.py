@@ -3,7 +3,7 @@
 The paper starts HQTS from a Clarke–Wright savings solution (§IV; Clarke & Wright 1964).
 Here the parallel savings algorithm merges two routes end-to-start only when the merged
 route keeps every time window and the capacity, checked in constant time with the segment
-algebra of :mod:`hqts.segments`. :func:`cheapest_insertion` puts customers back into
+algebra of :mod:`hqts.model.segments`. :func:`cheapest_insertion` puts customers back into
 routes, for the fleet fitting of a start and for the tabu search's route dissolution.
 """
 
@@ -15,10 +15,11 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from hqts.instance import Instance
-from hqts.nearest import savings_candidates
-from hqts.routes import Routes
-from hqts.segments import (
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.model.instance import Instance
+from hqts.model.nearest import savings_candidates
+from hqts.model.routes import Routes
+from hqts.model.segments import (
     NFIELDS,
     TW,
     C,
@@ -31,7 +32,6 @@ from hqts.segments import (
     segment_of_route,
     store,
 )
-from hqts.tolerances import FEASIBILITY_TOL
 
 
 @njit(cache=True)
@@ -97,7 +97,7 @@ def savings_pairs(
     neighbours
         ``None``: every pair of customers (``O(n^2)`` memory and sort). Otherwise only the
         pairs where one is among the other's ``neighbours`` nearest customers or among the
-        ``neighbours`` of largest saving from it (:func:`hqts.nearest.savings_candidates`:
+        ``neighbours`` of largest saving from it (:func:`hqts.model.nearest.savings_candidates`:
         one compiled scan, no ``n x n`` temporary), at most
         ``2 n k`` pairs. With ``neighbours >= n - 1`` the two are the same.
 

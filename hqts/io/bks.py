@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from hqts.errors import InputError
+from hqts.base.errors import InputError
 from hqts.io import read_solution
 
 
@@ -59,7 +59,7 @@ def bks_path(instance_path: str | Path) -> Path:
 
 def _sibling_bks(instance_path: Path) -> float | None:
     """The BKS from the ``.sol`` beside the instance; ``None`` when absent or unreadable."""
-    from hqts.evaluation import check_solution, round_cost
+    from hqts.check.evaluation import check_solution, round_cost
     from hqts.io import read_instance
 
     sibling = bks_path(instance_path)

@@ -1,4 +1,4 @@
-"""The compiled kernel of :func:`hqts.instance.distance_matrix` (its conventions are there)."""
+"""The compiled kernel of :func:`hqts.model.instance.distance_matrix` (conventions there)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from numba import njit
 @njit(cache=True)
 def fill_distances(x, y, mode, out):  # type: ignore[no-untyped-def]
     """``out[i, j]``, in one pass without temporaries; ``mode``: the index in
-    :data:`hqts.instance.ROUNDINGS`.
+    :data:`hqts.model.instance.ROUNDINGS`.
 
     numpy took ten passes over ``N x N`` blocks. Each value is computed once for both
     ``(i, j)`` and ``(j, i)``, in square tiles so that the transposed writes stay in cache.

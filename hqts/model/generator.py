@@ -36,8 +36,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from hqts.instance import Instance, Rounding, distance_matrix
-from hqts.validation import find_problem
+from hqts.model.instance import Instance, Rounding, distance_matrix
+from hqts.model.validation import find_problem
 
 logger = logging.getLogger(__name__)
 
@@ -231,7 +231,7 @@ def generate_instance(
     name
         Instance name; default ``HQTS-<R|C|M><n>``.
     rounding
-        Distance convention of the returned :class:`~hqts.instance.Instance`. The plan is
+        Distance convention of the returned :class:`~hqts.model.instance.Instance`. The plan is
         feasible under both conventions.
 
     Returns

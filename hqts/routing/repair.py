@@ -11,8 +11,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
-from hqts.instance import Instance
-from hqts.tolerances import FEASIBILITY_TOL as TOL
+from hqts.base.tolerances import FEASIBILITY_TOL as TOL
+from hqts.model.instance import Instance
 
 RepairStep = Literal["feasible", "swap", "2-opt", "3-opt", "none"]
 

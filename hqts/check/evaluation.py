@@ -14,8 +14,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from hqts.instance import Instance
-from hqts.tolerances import FEASIBILITY_TOL
+from hqts.base.tolerances import FEASIBILITY_TOL
+from hqts.model.instance import Instance
 
 #: Slack allowed in time comparisons, so that float noise never flips a verdict.
 
