@@ -15,7 +15,7 @@ def fill_distances(x, y, mode, out):  # type: ignore[no-untyped-def]
     ``(i, j)`` and ``(j, i)``, in square tiles so that the transposed writes stay in cache.
     The operations are numpy's, in its order (``np.sqrt(dx * dx + dy * dy)``; ``x[j] -
     x[i]`` is exactly ``-(x[i] - x[j])``), so the values are identical to the bit
-    (tests/test_nearest.py compares them).
+    (tests/model/test_nearest.py compares them).
     """
     n = x.shape[0]
     tile = 64
