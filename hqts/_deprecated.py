@@ -18,7 +18,7 @@ import importlib.machinery
 import sys
 import warnings
 from collections.abc import Sequence
-from types import FrameType, ModuleType
+from types import ModuleType
 
 #: Old path -> new path, for every module that moved (remove after one release).
 MOVED: dict[str, str] = {
@@ -47,19 +47,6 @@ MOVED: dict[str, str] = {
 }
 
 
-def _stacklevel() -> int:
-    """The ``stacklevel`` that points a warning at the user's import, past importlib's frames."""
-    frame: FrameType | None = sys._getframe(2)  # the caller of the method that warns
-    level = 3
-    while frame is not None and (
-        frame.f_code.co_filename.startswith("<frozen importlib")
-        or frame.f_code.co_filename == __file__
-    ):
-        frame = frame.f_back
-        level += 1
-    return level
-
-
 class _Alias(importlib.abc.Loader):
     """Gives the module at the new path under the old name, with the new one's own spec."""
 
@@ -72,7 +59,7 @@ class _Alias(importlib.abc.Loader):
             f"{spec.name} is deprecated and will be removed in the next release; "
             f"import {self.new} instead",
             DeprecationWarning,
-            stacklevel=_stacklevel(),
+            stacklevel=2,  # past create_module; warnings skips importlib's own frames
         )
         module = importlib.import_module(self.new)
         self.own_spec = module.__spec__
