@@ -26,7 +26,7 @@ _CHILD = """
 import json, sys
 import numpy as np
 import hqts
-from hqts.model.generator import generate_instance
+from hqts import generate_instance  # the public API: the same in every tree
 name, iterations = sys.argv[1], int(sys.argv[2])
 if name == "G1000":
     inst = generate_instance(1000, "mixed", "tight", rng=np.random.default_rng(1000),

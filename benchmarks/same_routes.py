@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import hqts
-from hqts.model.generator import generate_instance
+from hqts import generate_instance  # the public API, so the script runs against any tree
 
 SOLOMON = Path(__file__).resolve().parents[1].parent / "shared" / "instances" / "solomon"
 SEEDS = (1, 2, 3)
