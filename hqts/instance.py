@@ -12,10 +12,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from hqts.fleet import Depot, Fleet, VehicleType
 
 Rounding = Literal["dimacs", "exact", "round"]
 ROUNDINGS: tuple[Rounding, ...] = ("dimacs", "exact", "round")
@@ -111,6 +114,12 @@ class Instance:
         against it. Defaults to ``distance`` (the same array).
     objective
         ``"distance"`` (default) or ``"duration"``: which matrix's total is minimised.
+    fleet
+        ``None`` (default) for today's CVRPTW: node 0 the depot, ``num_vehicles`` identical
+        vehicles of ``capacity``. Otherwise a :class:`hqts.fleet.Fleet`: nodes
+        ``0 .. num_depots - 1`` are its depots, and ``demand``, ``capacity`` and
+        ``num_vehicles`` are its first load dimension, its largest capacity in it and its
+        vehicle count (summaries only: the fleet's own fields are what is judged).
     """
 
     name: str
@@ -126,6 +135,7 @@ class Instance:
     source: Path | None = None
     duration: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[arg-type]
     objective: Objective = "distance"
+    fleet: Fleet | None = None
 
     def __post_init__(self) -> None:
         for name in ("demand", "ready", "due", "service"):
@@ -170,6 +180,9 @@ class Instance:
         name: str = "instance",
         coords: NDArray[np.float64] | None = None,
         objective: Objective = "distance",
+        vehicle_types: list[VehicleType] | tuple[VehicleType, ...] | None = None,
+        num_depots: int = 1,
+        depots: list[Depot] | tuple[Depot, ...] | None = None,
     ) -> Instance:
         """An instance from matrices, e.g. a road network's distances and travel times.
 
@@ -188,7 +201,20 @@ class Instance:
             One capacity for all vehicles, and how many there are.
         name, coords, objective
             See the class attributes.
+        vehicle_types, num_depots, depots
+            A real fleet (:mod:`hqts.fleet`): nodes ``0 .. num_depots - 1`` are depots, whose
+            windows are ``ready``/``due`` unless ``depots`` gives them; ``demand`` may then be
+            ``(n+1, D)``, one column per load dimension, and ``capacity``/``num_vehicles``
+            are ignored (pass 0). See :func:`hqts.fleet.fleet_instance`.
         """
+        if vehicle_types is not None or num_depots != 1 or depots is not None:
+            from hqts.fleet import fleet_instance
+
+            return fleet_instance(
+                distance=distance, duration=duration, demand=demand, ready=ready, due=due,
+                service=service, vehicle_types=vehicle_types, num_depots=num_depots,
+                depots=depots, name=name, coords=coords, objective=objective,
+            )  # fmt: skip
         from hqts.validation import check_arrays
 
         arrays = check_arrays(
@@ -218,9 +244,14 @@ class Instance:
         return self.duration is self.distance
 
     @property
+    def num_depots(self) -> int:
+        """Number of depots: 1, or the fleet's (nodes ``0 .. num_depots - 1``)."""
+        return 1 if self.fleet is None else self.fleet.num_depots
+
+    @property
     def num_customers(self) -> int:
-        """Number of customers ``n`` (nodes ``1..n``)."""
-        return len(self.demand) - 1
+        """Number of customers ``n`` (nodes ``1..n``; ``num_depots..`` with a fleet)."""
+        return len(self.demand) - self.num_depots
 
     @property
     def num_nodes(self) -> int:
@@ -238,6 +269,8 @@ class Instance:
         """
         if rounding == self.rounding:
             return self
+        if self.fleet is not None:
+            raise ValueError(f"{self.name}: a fleet instance is read with its rounding")
         if (
             self.coords is None
             or not self.timed_by_distance
@@ -259,6 +292,8 @@ class Instance:
 
     def subset(self, customers: list[int] | tuple[int, ...], name: str | None = None) -> Instance:
         """A smaller instance with the depot and the given customers (renumbered 1..k)."""
+        if self.fleet is not None:
+            raise ValueError(f"{self.name}: subsets of a fleet instance are not supported yet")
         idx = [0, *customers]
         return Instance(
             name=name or f"{self.name}-sub{len(customers)}",

@@ -21,7 +21,7 @@ from hqts.errors import InstanceError
 from hqts.instance import ROUNDINGS, Instance, Rounding, distance_matrix
 from hqts.io._common import HEADER_RE, Parsed, read_lines
 from hqts.io.solomon import parse_solomon
-from hqts.io.vrplib import no_window_horizon, parse_vrplib
+from hqts.io.vrplib import is_fleet, no_window_horizon, parse_tokens, tokenize
 from hqts.validation import find_problem
 
 logger = logging.getLogger(__name__)
@@ -104,7 +104,15 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
             p,
             lines[0].number,
         )
-    parsed = parse_vrplib(lines, p) if fmt == "vrplib" else parse_solomon(lines, p)
+    if fmt == "vrplib":
+        tok = tokenize(lines, p)
+        if is_fleet(tok):  # vehicle types, several depots, route limits: PyVRP's dialect
+            from hqts.io.vrplib_fleet import read_fleet
+
+            return read_fleet(tok, p, rounding)
+        parsed = parse_tokens(tok, p)
+    else:
+        parsed = parse_solomon(lines, p)
     if len(parsed.demand) < 2:
         key = "DIMENSION" if fmt == "vrplib" else "CUSTOMER"
         where = next((ln.number for ln in lines if ln.text.strip().upper().startswith(key)), None)

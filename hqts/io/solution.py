@@ -115,9 +115,13 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
                     raise SolutionFileError(
                         f"customer {tok!r} is not an integer", p, lineno, "Route"
                     ) from None
-                if instance is not None and not 1 <= c <= instance.num_customers:
+                # Node indices: clients are num_depots..num_nodes - 1 (1..n with one depot).
+                if instance is not None and not instance.num_depots <= c < instance.num_nodes:
                     raise SolutionFileError(
-                        f"customer {c} is not in 1..{instance.num_customers}", p, lineno, "Route"
+                        f"customer {c} is not in {instance.num_depots}..{instance.num_nodes - 1}",
+                        p,
+                        lineno,
+                        "Route",
                     )
                 stops.append(c)
             routes.append(tuple(stops))

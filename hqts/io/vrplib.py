@@ -56,6 +56,9 @@ logger = logging.getLogger(__name__)
 #: Values of the VRPLIB ``TYPE`` field that describe a CVRPTW instance.
 ACCEPTED_TYPES = ("CVRPTW", "VRPTW", "CVRP")
 
+#: ``TYPE`` values of PyVRP's dialect for real fleets (:mod:`hqts.io.vrplib_fleet`).
+FLEET_TYPES = ("MDVRPTW", "HFVRP", "SDVRPTW")
+
 #: ``EDGE_WEIGHT_TYPE`` values that are read.
 EDGE_WEIGHT_TYPES = ("EUC_2D", "EXPLICIT")
 
@@ -63,7 +66,8 @@ EDGE_WEIGHT_TYPES = ("EUC_2D", "EXPLICIT")
 EDGE_WEIGHT_FORMATS = ("FULL_MATRIX", "LOWER_ROW", "UPPER_ROW", "LOWER_DIAG_ROW", "UPPER_DIAG_ROW")
 _FORMATS = ", ".join(EDGE_WEIGHT_FORMATS)
 
-#: Data sections that are read, with the number of values per row.
+#: Data sections that are read, with the number of values per row. DEMAND_SECTION may have
+#: more than one value (one per load dimension): such a file is a fleet instance.
 SECTIONS = {
     "NODE_COORD_SECTION": 2,
     "DEMAND_SECTION": 1,
@@ -71,6 +75,43 @@ SECTIONS = {
     "SERVICE_TIME_SECTION": 1,
 }
 _WEIGHTS = "EDGE_WEIGHT_SECTION"
+
+#: Specifications read for today's CVRPTW (one depot, identical vehicles).
+SPECS = ("NAME", "TYPE", "DIMENSION", "CAPACITY", "VEHICLES", "SERVICE_TIME", "EDGE_WEIGHT_TYPE",
+         "EDGE_WEIGHT_FORMAT")  # fmt: skip
+
+#: Specifications and sections of PyVRP's dialect for real fleets, read by
+#: :mod:`hqts.io.vrplib_fleet` (``hqts check`` judges them; ``hqts solve`` refuses them).
+FLEET_SPECS = ("VEHICLES_MAX_DURATION", "VEHICLES_MAX_DISTANCE", "VEHICLES_FIXED_COST",
+               "VEHICLES_UNIT_DISTANCE_COST")  # fmt: skip
+FLEET_SECTIONS = ("CAPACITY_SECTION", "VEHICLES_DEPOT_SECTION", "VEHICLES_FIXED_COST_SECTION",
+                  "VEHICLES_UNIT_DISTANCE_COST_SECTION", "VEHICLES_MAX_DURATION_SECTION",
+                  "VEHICLES_MAX_DISTANCE_SECTION", "VEHICLES_ALLOWED_CLIENTS_SECTION")  # fmt: skip
+
+#: Fields that change nothing about the problem: read and ignored. ``NODE_COORD_TYPE`` only
+#: as ``TWOD_COORDS`` or ``NO_COORDS`` (3-D coordinates would change the distances).
+HARMLESS_SPECS = ("COMMENT", "NODE_COORD_TYPE", "DISPLAY_DATA_TYPE")
+HARMLESS_SECTIONS = ("DISPLAY_DATA_SECTION",)
+
+#: Every field the reader accepts; any other specification or section is refused by name
+#: (issue 30 item 7): ignoring it would answer another problem than the file's.
+HONOURED_FIELDS = (*SPECS, *SECTIONS, "DEPOT_SECTION", _WEIGHTS, *FLEET_SPECS, *FLEET_SECTIONS,
+                   *HARMLESS_SPECS, *HARMLESS_SECTIONS)  # fmt: skip
+
+#: Why a known field of another dialect is refused (the generic reason otherwise).
+_REFUSED = {
+    "DISTANCE": "CVRPLIB's route-length limit is not supported (its length counts service "
+    "times); VEHICLES_MAX_DISTANCE limits a route's travel distance",
+    "RELEASE_TIME_SECTION": "release times are not supported yet",
+    "BACKHAUL_SECTION": "backhauls (VRPB) are not supported yet",
+    "LINEHAUL_SECTION": "backhauls (VRPB) are not supported yet",
+    "PICKUP_SECTION": "pickups are not supported yet",
+    "PICKUP_AND_DELIVERY_SECTION": "pickup and delivery is not supported yet",
+    "PRIZE_SECTION": "optional clients with prizes are not supported yet",
+    "MUTUALLY_EXCLUSIVE_GROUP_SECTION": "client groups are not supported yet",
+    "VEHICLES_RELOAD_DEPOT_SECTION": "reloading at depots is not supported yet",
+    "VEHICLES_MAX_RELOADS": "reloading at depots is not supported yet",
+}
 
 
 @dataclass(frozen=True)
@@ -92,6 +133,8 @@ class _Tokens:
 
     specs: dict[str, _Spec] = field(default_factory=dict)
     sections: dict[str, list[_Row]] = field(default_factory=dict)
+    #: The lines of the fleet sections (:data:`FLEET_SECTIONS`), read by vrplib_fleet.
+    raw: dict[str, list[Line]] = field(default_factory=dict)
     section_line: dict[str, int] = field(default_factory=dict)
     depots: list[tuple[int, int]] = field(default_factory=list)
     #: section -> node -> line of its row, so that a duplicate is found in constant time.
@@ -138,7 +181,23 @@ def _tokenize(lines: list[Line], path: Path) -> _Tokens:
             tok.weights.append((ln.number, _weight_row(ln, path)))
         elif current in SECTIONS:
             _data_row(tok, current, ln, path)
+        elif current in FLEET_SECTIONS:
+            tok.raw[current].append(ln)
     return tok
+
+
+def _refuse(key: str, value: str | None, ln: Line, path: Path) -> None:
+    """Refuse a field the reader does not honour, by name (never drop it silently)."""
+    if key in HONOURED_FIELDS:
+        if key == "NODE_COORD_TYPE" and (value or "").strip().upper() not in (
+            "TWOD_COORDS", "NO_COORDS",
+        ):  # fmt: skip
+            raise InstanceError(f"{(value or '').strip()!r} is not supported; only TWOD_COORDS",
+                                path, ln.number, key)  # fmt: skip
+        return
+    reason = _REFUSED.get(key, "is not a field hqts reads; it is refused rather than ignored, "
+                          "since ignoring it would answer another problem")  # fmt: skip
+    raise InstanceError(reason, path, ln.number, key)
 
 
 def _keyword(tok: _Tokens, key: str, value: str | None, ln: Line, path: Path) -> str | None:
@@ -146,11 +205,12 @@ def _keyword(tok: _Tokens, key: str, value: str | None, ln: Line, path: Path) ->
     if key in tok.specs or key in tok.section_line:
         first = tok.specs[key].line if key in tok.specs else tok.section_line[key]
         raise InstanceError(f"appears twice (first on line {first})", path, ln.number, key)
+    _refuse(key, value, ln, path)
     if key.endswith("_SECTION") and not value:
         tok.section_line[key] = ln.number
         tok.sections[key] = []
-        if key not in SECTIONS and key not in ("DEPOT_SECTION", _WEIGHTS):
-            logger.debug("%s:%d: ignoring section %s", path, ln.number, key)
+        if key in FLEET_SECTIONS:
+            tok.raw[key] = []
         return key
     tok.specs[key] = _Spec((value or "").strip(), ln.number)
     return None
@@ -183,7 +243,8 @@ def _weight_row(ln: Line, path: Path) -> list[float]:
 def _data_row(tok: _Tokens, section: str, ln: Line, path: Path) -> None:
     tokens = ln.text.split()
     width = SECTIONS[section]
-    if len(tokens) != width + 1:
+    # DEMAND_SECTION: one value per load dimension (more than one makes a fleet instance).
+    if len(tokens) != width + 1 and not (section == "DEMAND_SECTION" and len(tokens) > 2):
         raise InstanceError(
             f"expected a node id and {width} value{'s' if width > 1 else ''}, "
             f"found {len(tokens) - 1} value{'s' if len(tokens) != 2 else ''} after the id",
@@ -257,9 +318,9 @@ def _problem_type(tok: _Tokens, path: Path) -> str | None:
     spec = tok.specs.get("TYPE")
     if spec is None:
         return None
-    if spec.value.upper() not in ACCEPTED_TYPES:
+    if spec.value.upper() not in ACCEPTED_TYPES + FLEET_TYPES:
         raise InstanceError(
-            f"unknown TYPE {spec.value!r}; expected {', '.join(ACCEPTED_TYPES)}",
+            f"unknown TYPE {spec.value!r}; expected {', '.join(ACCEPTED_TYPES + FLEET_TYPES)}",
             path,
             spec.line,
             "TYPE",
@@ -331,20 +392,25 @@ def _vehicles(specs: dict[str, _Spec], dim: int, path: Path) -> int:
 
 def _check_rows(tok: _Tokens, head: _Header, path: Path) -> int:
     """Every data section has exactly the ids ``1..DIMENSION``; return the depot's id."""
-    dim = head.dim
+    check_sections(tok, head.dim, head.dim_line, path)
+    return _depot(tok, head.dim, path)
+
+
+def check_sections(tok: _Tokens, dim: int, dim_line: int, path: Path) -> None:
+    """Every node data section (:data:`SECTIONS`) has exactly the ids ``1..dim``."""
     data_sections = [s for s in SECTIONS if s in tok.section_line]
     # When every section agrees on a count that is not DIMENSION, DIMENSION is wrong.
     counts = {len(tok.sections[s]) for s in data_sections}
     if len(counts) == 1 and dim not in counts:
         (count,) = counts
         raise InstanceError(
-            f"is {dim}, but every section has {count} rows", path, head.dim_line, "DIMENSION"
+            f"is {dim}, but every section has {count} rows", path, dim_line, "DIMENSION"
         )
     for s in data_sections:
         for row in tok.sections[s]:
             if not 1 <= row.node <= dim:
                 raise InstanceError(
-                    f"node {row.node} is outside 1..{dim} (DIMENSION on line {head.dim_line})",
+                    f"node {row.node} is outside 1..{dim} (DIMENSION on line {dim_line})",
                     path,
                     row.line,
                     s,
@@ -362,7 +428,6 @@ def _check_rows(tok: _Tokens, head: _Header, path: Path) -> int:
                 tok.section_line[s],
                 s,
             )
-    return _depot(tok, dim, path)
 
 
 def _depot(tok: _Tokens, dim: int, path: Path) -> int:
@@ -572,9 +637,31 @@ def _assemble(tok: _Tokens, head: _Header, depot: int, path: Path) -> Parsed:
     )
 
 
+def tokenize(lines: list[Line], path: Path) -> _Tokens:
+    """The fields, rows and depots of a VRPLIB file; a field not honoured is refused here."""
+    return _tokenize(lines, path)
+
+
+def is_fleet(tok: _Tokens) -> bool:
+    """Whether the file describes a real fleet (:mod:`hqts.io.vrplib_fleet` reads it): a fleet
+    ``TYPE``, a fleet field, several depots, or more than one load dimension."""
+    spec = tok.specs.get("TYPE")
+    return (
+        (spec is not None and spec.value.upper() in FLEET_TYPES)
+        or any(k in tok.specs for k in FLEET_SPECS)
+        or any(k in tok.section_line for k in FLEET_SECTIONS)
+        or len(tok.depots) > 1
+        or any(len(r.values) > 1 for r in tok.sections.get("DEMAND_SECTION", ()))
+    )
+
+
 def parse_vrplib(lines: list[Line], path: Path) -> Parsed:
-    """Parse the numbered lines of a VRPLIB CVRPTW file."""
-    tok = _tokenize(lines, path)
+    """Parse the numbered lines of a VRPLIB CVRPTW file (one depot, identical vehicles)."""
+    return parse_tokens(_tokenize(lines, path), path)
+
+
+def parse_tokens(tok: _Tokens, path: Path) -> Parsed:
+    """The CVRPTW of a tokenized file that :func:`is_fleet` says is not a fleet."""
     head = _check_header(tok, path)
     depot = _check_rows(tok, head, path)
     return _assemble(tok, head, depot, path)
