@@ -145,10 +145,103 @@ def _min_duration(instance: Instance, vt: VehicleType, route: Sequence[int]) -> 
     return seg
 
 
+@dataclass
+class _Walk:
+    """The stop-by-stop schedule of a route from a given start, and what it broke."""
+
+    stops: list[StopReport]
+    legs: list[float]
+    travels: list[float]
+    loads: list[float]
+    end_time: float
+    violations: list[str]
+
+
+def _walk(instance: Instance, vt: VehicleType, route: Sequence[int], start_time: float,
+          where: str) -> _Walk:  # fmt: skip
+    """Drive ``route`` leaving at ``start_time``: arrivals, waits, lateness, loads."""
+    fleet = instance.fleet
+    assert fleet is not None
+    dist, dur = instance.distance, instance.duration
+    _, _, back_lo, back_hi = _windows(fleet, vt)
+    w = _Walk([], [], [], [0.0] * fleet.num_dimensions, start_time, [])
+    time, prev = start_time, vt.start_depot
+    for c in (int(c) for c in route):
+        w.legs.append(float(dist[prev, c]))
+        w.travels.append(float(dur[prev, c]))
+        arrival = time + w.travels[-1]
+        start = max(arrival, float(instance.ready[c]))
+        late = max(0.0, start - float(instance.due[c]))
+        for k in range(len(w.loads)):
+            w.loads[k] += float(fleet.demand[c, k])
+        time, prev = start + float(instance.service[c]), c
+        w.stops.append(StopReport(c, arrival, start - arrival, start, time, late, w.loads[0]))
+        if late > FEASIBILITY_TOL:
+            w.violations.append(
+                f"{where}: client {c} starts service at {_n(start)}, after its "
+                f"due date {_n(instance.due[c])} (late by {_n(late)})"
+            )
+        if not vt.may_serve(c):
+            w.violations.append(
+                f"{where}: client {c} may not be served by its vehicle type (site dependence)"
+            )
+    if vt.end_depot is None:
+        late = max(0.0, time - back_hi)
+        if late > FEASIBILITY_TOL:
+            w.violations.append(
+                f"{where}: the open route ends at {_n(time)}, after the "
+                f"shift's end {_n(back_hi)} (late by {_n(late)})"
+            )
+        w.end_time = time
+        return w
+    e = vt.end_depot
+    w.legs.append(float(dist[prev, e]))
+    w.travels.append(float(dur[prev, e]))
+    arrival = time + w.travels[-1]
+    late = max(0.0, arrival - back_hi)
+    w.end_time = max(arrival, back_lo)
+    w.stops.append(
+        StopReport(e, arrival, w.end_time - arrival, w.end_time, w.end_time, late, w.loads[0])
+    )
+    if late > FEASIBILITY_TOL:
+        w.violations.append(
+            f"{where}: back at depot {e} at {_n(arrival)}, after the depot's "
+            f"and shift's close {_n(back_hi)} (late by {_n(late)})"
+        )
+    return w
+
+
+def _limits(vt: VehicleType, w: _Walk, distance: float, duration: float, where: str) -> list[str]:
+    """Capacity per dimension, maximum duration and maximum distance."""
+    out = []
+    for k, (load, cap) in enumerate(zip(w.loads, vt.capacity, strict=True)):
+        if load > cap + FEASIBILITY_TOL:
+            dim = "" if len(w.loads) == 1 else f" in dimension {k + 1}"
+            out.append(
+                f"{where}: load {_n(load)}{dim} exceeds capacity {_n(cap)} by {_n(load - cap)}"
+            )
+    if duration > vt.max_duration + FEASIBILITY_TOL:
+        out.append(
+            f"{where}: duration {_n(duration)} exceeds the maximum "
+            f"{_n(vt.max_duration)} by {_n(duration - vt.max_duration)}"
+        )
+    if distance > vt.max_distance + FEASIBILITY_TOL:
+        out.append(
+            f"{where}: distance {_n(distance)} exceeds the maximum "
+            f"{_n(vt.max_distance)} by {_n(distance - vt.max_distance)}"
+        )
+    return out
+
+
 def evaluate_fleet_route(
     instance: Instance, vehicle: int, vehicle_type: int, route: Sequence[int]
 ) -> FleetRouteReport:
     """Simulate one route of a fleet instance and judge it against its vehicle type.
+
+    The schedule leaves the start depot as late as the windows allow without lengthening
+    the route (the segment's latest start), so that its end minus its start is the route's
+    duration; a route that misses a window is shown from its earliest start instead, where
+    each late stop says by how much.
 
     Parameters
     ----------
@@ -162,118 +255,35 @@ def evaluate_fleet_route(
     fleet = instance.fleet
     assert fleet is not None
     vt = fleet.vehicle_types[vehicle_type]
-    dist, dur = instance.distance, instance.duration
-    lo, hi, back_lo, back_hi = _windows(fleet, vt)
-    time = lo
-    prev = vt.start_depot
-    dims = fleet.num_dimensions
-    loads = [0.0] * dims
-    legs: list[float] = []
-    travels: list[float] = []
-    stops: list[StopReport] = []
-    violations: list[str] = []
     where = f"Route #{vehicle + 1} (vehicle {vehicle + 1}, type {vehicle_type + 1})"
-    for c in route:
-        c = int(c)
-        legs.append(float(dist[prev, c]))
-        travels.append(float(dur[prev, c]))
-        arrival = time + travels[-1]
-        start = max(arrival, float(instance.ready[c]))
-        late = max(0.0, start - float(instance.due[c]))
-        for k in range(dims):
-            loads[k] += float(fleet.demand[c, k])
-        departure = start + float(instance.service[c])
-        stops.append(StopReport(c, arrival, start - arrival, start, departure, late, loads[0]))
-        if late > FEASIBILITY_TOL:
-            violations.append(
-                f"{where}: client {c} starts service at {_n(start)}, after its due "
-                f"date {_n(instance.due[c])} (late by {_n(late)})"
-            )
-        if not vt.may_serve(c):
-            violations.append(
-                f"{where}: client {c} may not be served by vehicle type "
-                f"{vehicle_type + 1} (site dependence)"
-            )
-        time, prev = departure, c
-    if vt.end_depot is not None:
-        e = vt.end_depot
-        legs.append(float(dist[prev, e]))
-        travels.append(float(dur[prev, e]))
-        arrival = time + travels[-1]
-        start = max(arrival, back_lo)
-        late = max(0.0, arrival - back_hi)
-        stops.append(StopReport(e, arrival, start - arrival, start, start, late, loads[0]))
-        if late > FEASIBILITY_TOL:
-            violations.append(
-                f"{where}: back at depot {e} at {_n(arrival)}, after the depot's and"
-                f" shift's close {_n(back_hi)} (late by {_n(late)})"
-            )
-        end_time = start
-    else:
-        end_time = time
-        late = max(0.0, time - back_hi)
-        if late > FEASIBILITY_TOL:
-            violations.append(
-                f"{where}: the open route ends at {_n(time)}, after the shift's "
-                f"end {_n(back_hi)} (late by {_n(late)})"
-            )
-        if stops:
-            last = stops[-1]
-            stops[-1] = StopReport(
-                last.customer,
-                last.arrival,
-                last.wait,
-                last.start,
-                last.departure,
-                last.lateness + late,
-                last.load,
-            )
-    for k in range(dims):
-        if loads[k] > vt.capacity[k] + FEASIBILITY_TOL:
-            dim = "" if dims == 1 else f" in dimension {k + 1}"
-            violations.append(
-                f"{where}: load {_n(loads[k])}{dim} exceeds capacity "
-                f"{_n(vt.capacity[k])} by {_n(loads[k] - vt.capacity[k])}"
-            )
-    distance = _fsum(instance, legs)
-    travel = _fsum(instance, travels)
     seg = _min_duration(instance, vt, route)
+    on_time = seg.time_warp <= FEASIBILITY_TOL
+    lo = _windows(fleet, vt)[0]
+    start_time = seg.late if on_time and math.isfinite(seg.late) else lo
+    w = _walk(instance, vt, route, start_time, where)
+    distance = _fsum(instance, w.legs)
     duration = seg.duration
-    if duration > vt.max_duration + FEASIBILITY_TOL:
-        violations.append(
-            f"{where}: duration {_n(duration)} exceeds the maximum "
-            f"{_n(vt.max_duration)} by {_n(duration - vt.max_duration)}"
-        )
-    if distance > vt.max_distance + FEASIBILITY_TOL:
-        violations.append(
-            f"{where}: distance {_n(distance)} exceeds the maximum "
-            f"{_n(vt.max_distance)} by {_n(distance - vt.max_distance)}"
-        )
-    start_time = seg.late if seg.time_warp <= FEASIBILITY_TOL else lo
-    start_time = min(start_time, hi) if math.isfinite(start_time) else lo
-    fixed, dist_cost, dur_cost = (
-        vt.fixed_cost,
-        vt.unit_distance_cost * distance,
-        vt.unit_duration_cost * duration,
-    )
-    lateness = sum(s.lateness for s in stops)
+    violations = w.violations + _limits(vt, w, distance, duration, where)
+    fixed = vt.fixed_cost
+    dist_cost = vt.unit_distance_cost * distance
+    dur_cost = vt.unit_duration_cost * duration
     return FleetRouteReport(
         customers=tuple(int(c) for c in route),
         distance=distance,
-        load=loads[0],
-        overload=max(0.0, loads[0] - vt.capacity[0]),
-        stops=tuple(stops),
-        lateness=lateness,
-        duration=travel,
+        load=w.loads[0],
+        overload=max(0.0, w.loads[0] - vt.capacity[0]),
+        stops=tuple(w.stops),
+        lateness=sum(s.lateness for s in w.stops),
+        duration=_fsum(instance, w.travels),
         cost=fixed + dist_cost + dur_cost,
         vehicle=vehicle,
         vehicle_type=vehicle_type,
         start_depot=vt.start_depot,
         end_depot=vt.end_depot,
-        loads=tuple(loads),
+        loads=tuple(w.loads),
         capacity=vt.capacity,
         start_time=start_time,
-        end_time=start_time + duration if seg.time_warp <= FEASIBILITY_TOL else end_time,
+        end_time=w.end_time,
         route_duration=duration,
         fixed_cost=fixed,
         distance_cost=dist_cost,

@@ -24,6 +24,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="K",
         help="print the schedule of the route labelled Route #K only (its position if unlabelled)",
     )
+    p.add_argument(
+        "--json",
+        metavar="FILE",
+        help="write the verdict as JSON: per route its stops, distance, load and violations "
+        "(and, for a fleet instance, its vehicle, type, depot and cost parts)",
+    )
     add_rounding(p)
     add_objective(p)
     p.set_defaults(func=run)
@@ -37,8 +43,23 @@ def run(args: argparse.Namespace) -> int:
     from hqts.io import read_solution
     from hqts.io.vroom import is_json, load_problem, read_vroom_solution
 
+    from hqts.cli.common import plan_outputs
+    from hqts.io import read_instance
+    from hqts.io.vroom import VroomProblem
+
+    plan_outputs([("--json", args.json)], [args.instance, args.solution])
     out = Console(highlight=False)
-    problem = with_objective(load_problem(args.instance, rounding=args.rounding), args.objective)
+    if is_json(args.instance):
+        problem = load_problem(args.instance, rounding=args.rounding)
+    else:
+        # fleet=True: vehicle types, depots and route limits are judged here (issue 28).
+        fleet_instance = read_instance(args.instance, args.rounding, fleet=True)
+        if fleet_instance.fleet is not None:
+            from hqts.cli.check_fleet import run_fleet
+
+            return run_fleet(args, fleet_instance)
+        problem = VroomProblem.from_instance(fleet_instance)
+    problem = with_objective(problem, args.objective)
     instance = problem.instance
     # With the instance, a number that is no customer (999, 0, -3) is a malformed file:
     # exit 2 naming the line, as --initial does, rather than a verdict on the other routes.
@@ -102,6 +123,8 @@ def run(args: argparse.Namespace) -> int:
         # A VROOM answer's summary.cost is VROOM's own objective (travel time by default).
         said = "summary.cost" if is_json(args.solution) else "Cost line"
         out.print(f"note: the file's {said} says {sol.cost:g}, recomputed {total:g}")
+    if args.json:
+        _write_json(args.json, instance, report, labels, sol.cost)
     if report.feasible:
         out.print("FEASIBLE")
         return 0
@@ -115,3 +138,36 @@ def _labels(sol: object) -> list[int | None]:
     routes = getattr(sol, "routes", ())
     labels = list(getattr(sol, "labels", ()))
     return labels if len(labels) == len(routes) else [None] * len(routes)
+
+
+def _write_json(path: str, instance: object, report: object, labels: list[int],
+                cost_line: float | None) -> None:  # fmt: skip
+    """``--json`` of today's CVRPTW: the same verdict as the text, one entry per route."""
+    from hqts.cli.common import write_json
+
+    routes = [
+        {
+            "route": k,
+            "customers": list(rep.customers),
+            "distance": rep.distance,
+            "duration": rep.duration,
+            "load": rep.load,
+            "overload": rep.overload,
+            "lateness": rep.lateness,
+            "feasible": rep.feasible,
+        }
+        for k, rep in zip(labels, report.routes, strict=True)  # type: ignore[attr-defined]
+    ]
+    write_json(
+        path,
+        {
+            "instance": instance.name,  # type: ignore[attr-defined]
+            "feasible": report.feasible,  # type: ignore[attr-defined]
+            "cost": report.cost,  # type: ignore[attr-defined]
+            "distance": report.distance,  # type: ignore[attr-defined]
+            "duration": report.duration,  # type: ignore[attr-defined]
+            "cost_line": cost_line,
+            "routes": routes,
+            "violations": list(report.violations),  # type: ignore[attr-defined]
+        },
+    )

@@ -21,7 +21,7 @@ from hqts.errors import InstanceError
 from hqts.instance import ROUNDINGS, Instance, Rounding, distance_matrix
 from hqts.io._common import HEADER_RE, Parsed, read_lines
 from hqts.io.solomon import parse_solomon
-from hqts.io.vrplib import is_fleet, no_window_horizon, parse_tokens, tokenize
+from hqts.io.vrplib import fleet_field, no_window_horizon, parse_tokens, tokenize
 from hqts.validation import find_problem
 
 logger = logging.getLogger(__name__)
@@ -57,7 +57,16 @@ ReadRounding = Literal["auto", "dimacs", "exact", "round"]
 READ_ROUNDINGS: tuple[ReadRounding, ...] = ("auto", *ROUNDINGS)
 
 
-def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance:
+#: Why a fleet instance is refused where only today's CVRPTW is handled.
+FLEET_REFUSAL = (
+    "vehicle types, several depots, route limits or site dependence (a fleet instance, "
+    "PyVRP's dialect) are not handled by the search yet; `hqts check` judges a solution of it"
+)
+
+
+def read_instance(
+    path: str | Path, rounding: ReadRounding = "auto", *, fleet: bool = False
+) -> Instance:
     """Read and validate a CVRPTW instance: VRPLIB, Solomon's layout or a VROOM JSON problem.
 
     Parameters
@@ -72,6 +81,12 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
         (a customer must be servable on a route of its own) use it too. An explicit matrix
         (VRPLIB ``EXPLICIT``, VROOM JSON) is taken as given, whatever ``rounding`` says; see
         :func:`matrix_convention` for how its totals are shown.
+    fleet
+        Accept a real fleet (:mod:`hqts.io.vrplib_fleet`: several depots, vehicle types,
+        route limits, costs per vehicle, site dependence), returned with its
+        :class:`~hqts.fleet.Fleet`. By default such a file is refused (:data:`FLEET_REFUSAL`),
+        naming the field that makes it one, so that code that handles only one depot and
+        identical vehicles never drops a field silently.
 
     Returns
     -------
@@ -106,7 +121,10 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
         )
     if fmt == "vrplib":
         tok = tokenize(lines, p)
-        if is_fleet(tok):  # vehicle types, several depots, route limits: PyVRP's dialect
+        found = fleet_field(tok)
+        if found is not None:  # vehicle types, several depots, route limits: PyVRP's dialect
+            if not fleet:
+                raise InstanceError(FLEET_REFUSAL, p, found[1], found[0])
             from hqts.io.vrplib_fleet import read_fleet
 
             return read_fleet(tok, p, rounding)

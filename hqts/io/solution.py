@@ -164,9 +164,17 @@ def _route_label(
 
 
 def write_solution(
-    path: str | Path, routes: Sequence[Sequence[int]], cost: float, **extra: object
+    path: str | Path,
+    routes: Sequence[Sequence[int]],
+    cost: float,
+    instance: Instance | None = None,
+    **extra: object,
 ) -> None:
     """Write routes as a VRPLIB ``.sol`` file (empty routes are left out).
+
+    For an ``instance`` with more than one vehicle type or depot, ``routes[k]`` is vehicle
+    ``k``'s and the file is vehicle-aligned, every vehicle written, unused ones empty
+    (:func:`hqts.io.solution_fleet.write_vehicle_solution`).
 
     The file is written to a temporary file beside ``path`` and moved onto it, so that a
     failed write (a full disk) leaves any previous file as it was.
@@ -176,6 +184,12 @@ def write_solution(
     OSError
         When the file cannot be written.
     """
+    if instance is not None:
+        from hqts.io.solution_fleet import needs_vehicle_alignment, write_vehicle_solution
+
+        if needs_vehicle_alignment(instance):
+            write_vehicle_solution(path, instance, routes, cost)
+            return
     data: dict[str, object] = {"Cost": cost, **extra}
     with atomic_path(path) as tmp:
         vrplib.write_solution(str(tmp), [list(map(int, r)) for r in routes if len(r)], data)

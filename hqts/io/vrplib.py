@@ -642,17 +642,30 @@ def tokenize(lines: list[Line], path: Path) -> _Tokens:
     return _tokenize(lines, path)
 
 
-def is_fleet(tok: _Tokens) -> bool:
-    """Whether the file describes a real fleet (:mod:`hqts.io.vrplib_fleet` reads it): a fleet
-    ``TYPE``, a fleet field, several depots, or more than one load dimension."""
+def fleet_field(tok: _Tokens) -> tuple[str, int | None] | None:
+    """The first field that makes the file a real fleet (:mod:`hqts.io.vrplib_fleet` reads it),
+    with its line: a fleet ``TYPE``, a fleet field, several depots, or more than one load
+    dimension; ``None`` for today's CVRPTW."""
     spec = tok.specs.get("TYPE")
-    return (
-        (spec is not None and spec.value.upper() in FLEET_TYPES)
-        or any(k in tok.specs for k in FLEET_SPECS)
-        or any(k in tok.section_line for k in FLEET_SECTIONS)
-        or len(tok.depots) > 1
-        or any(len(r.values) > 1 for r in tok.sections.get("DEMAND_SECTION", ()))
-    )
+    if spec is not None and spec.value.upper() in FLEET_TYPES:
+        return "TYPE", spec.line
+    for k in FLEET_SPECS:
+        if k in tok.specs:
+            return k, tok.specs[k].line
+    for k in FLEET_SECTIONS:
+        if k in tok.section_line:
+            return k, tok.section_line[k]
+    if len(tok.depots) > 1:
+        return "DEPOT_SECTION", tok.depots[1][1]
+    for r in tok.sections.get("DEMAND_SECTION", ()):
+        if len(r.values) > 1:
+            return "DEMAND_SECTION", r.line
+    return None
+
+
+def is_fleet(tok: _Tokens) -> bool:
+    """Whether :func:`fleet_field` finds a fleet field."""
+    return fleet_field(tok) is not None
 
 
 def parse_vrplib(lines: list[Line], path: Path) -> Parsed:

@@ -1,0 +1,196 @@
+"""``hqts check`` on a fleet instance: each route's vehicle, type, depot and cost parts.
+
+Called by :mod:`hqts.cli.check` when the instance has a :class:`~hqts.fleet.Fleet`; the
+routes of the ``.sol`` are vehicle-aligned (:mod:`hqts.io.solution_fleet`) and judged by
+:func:`hqts.evaluation_fleet.check_fleet_solution`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from hqts.errors import InputError
+from hqts.evaluation_fleet import FleetCheckReport, FleetRouteReport
+from hqts.instance import Instance
+
+
+def _n(value: float) -> str:
+    """A total as printed: integers without decimals (PyVRP's scaled units), else 1 decimal."""
+    v = float(value)
+    if math.isinf(v):
+        return "inf"
+    return str(int(round(v))) if abs(v - round(v)) < 1e-9 else str(round(v, 4))
+
+
+def _finite(value: float) -> float | None:
+    """JSON has no infinity: an unlimited capacity or duration is ``null``."""
+    return None if math.isinf(value) else value
+
+
+def route_line(instance: Instance, rep: FleetRouteReport) -> str:
+    """One summary line: vehicle, type, depot, stops, distance, duration, load, cost parts."""
+    fleet = instance.fleet
+    assert fleet is not None
+    vt = fleet.vehicle_types[rep.vehicle_type]
+    load = "/".join(
+        f"{_n(x)}/{_n(c)}" if len(rep.loads) == 1 else f"{_n(x)}:{_n(c)}"
+        for x, c in zip(rep.loads, rep.capacity, strict=True)
+    )
+    end = "open" if rep.end_depot is None else f"{rep.end_depot}"
+    depot = f"depot {rep.start_depot}" + ("" if end == str(rep.start_depot) else f"->{end}")
+    name = f" ({vt.name})" if vt.name else ""
+    return (
+        f"Route #{rep.vehicle + 1}: vehicle {rep.vehicle + 1} type {rep.vehicle_type + 1}{name} "
+        f"{depot}  {len(rep.customers)} stops  distance {_n(rep.distance)}  "
+        f"duration {_n(rep.route_duration)} ({_n(rep.start_time)}-{_n(rep.end_time)})  "
+        f"load {load}  cost {_n(rep.cost)} = fixed {_n(rep.fixed_cost)} + distance "
+        f"{_n(rep.distance_cost)} + duration {_n(rep.duration_cost)}  "
+        + ("ok" if rep.feasible else "INFEASIBLE")
+    )
+
+
+def report_doc(
+    instance: Instance, report: FleetCheckReport, agrees: str | None, cost_line: float | None
+) -> dict[str, Any]:
+    """The ``--json`` document of a fleet check."""
+    fleet = instance.fleet
+    assert fleet is not None
+    routes = [
+        {
+            "route": r.vehicle + 1,
+            "vehicle": r.vehicle + 1,
+            "vehicle_type": r.vehicle_type + 1,
+            "start_depot": r.start_depot,
+            "end_depot": r.end_depot,
+            "clients": list(r.customers),
+            "distance": r.distance,
+            "duration": r.route_duration,
+            "start_time": r.start_time,
+            "end_time": r.end_time,
+            "load": list(r.loads),
+            "capacity": [_finite(c) for c in r.capacity],
+            "cost": r.cost,
+            "fixed_cost": r.fixed_cost,
+            "distance_cost": r.distance_cost,
+            "duration_cost": r.duration_cost,
+            "feasible": r.feasible,
+            "violations": list(r.violations),
+        }
+        for r in report.routes
+    ]
+    return {
+        "instance": instance.name,
+        "type": fleet.kind,
+        "scale": fleet.scale,
+        "feasible": report.feasible,
+        "cost": report.cost,
+        "fixed_cost": report.fixed_cost,
+        "distance_cost": report.distance_cost,
+        "duration_cost": report.duration_cost,
+        "distance": report.distance,
+        "duration": report.duration,
+        "vehicles_used": [
+            {"vehicle_type": t + 1, "used": u, "available": vt.num_available}
+            for t, (u, vt) in enumerate(zip(report.vehicles_used, fleet.vehicle_types, strict=True))
+        ],
+        "cost_line": cost_line,
+        "cost_line_agrees": agrees,
+        "routes": routes,
+        "violations": list(report.violations),
+    }
+
+
+def run_fleet(args: argparse.Namespace, instance: Instance) -> int:
+    """``hqts check`` of a vehicle-aligned ``.sol`` against a fleet instance."""
+    from rich.console import Console
+
+    from hqts.cli.common import write_json
+    from hqts.evaluation_fleet import check_fleet_solution, cost_line_agrees
+    from hqts.io import read_solution
+    from hqts.io.solution_fleet import vehicle_routes
+
+    if args.objective is not None:
+        raise InputError(
+            "a fleet instance's objective is its costs per vehicle (fixed, "
+            "distance, duration); --objective does not apply",
+            args.instance,
+            None,
+            "--objective",
+        )
+    out = Console(highlight=False, markup=False, soft_wrap=True)
+    sol = read_solution(args.solution, instance)
+    routes = vehicle_routes(sol, instance)
+    report = check_fleet_solution(instance, routes)
+    used = [r.vehicle + 1 for r in report.routes]
+    if args.route is not None and args.route not in used:
+        raise InputError(
+            f"Route #{args.route} is not a used vehicle of the file", args.solution, None, "--route"
+        )
+    for rep in report.routes:
+        if args.route is not None and rep.vehicle + 1 != args.route:
+            continue
+        out.print(route_line(instance, rep))
+        if not args.summary:
+            _print_stops(out, instance, rep)
+    _print_totals(out, instance, report)
+    agrees = None if sol.cost is None else cost_line_agrees(instance, report, sol.cost)
+    if sol.cost is not None:
+        if agrees == "source":
+            out.print(
+                f"the file's Cost line {_n(sol.cost)} is this cost in the source paper's "
+                f"units ({instance.fleet.kind if instance.fleet else ''}: costs / 100, "
+                "unrounded distances), and agrees"
+            )
+        elif agrees is None:
+            out.print(
+                f"note: the file's Cost line says {_n(sol.cost)}, recomputed {_n(report.cost)}"
+            )
+    if getattr(args, "json", None):
+        write_json(args.json, report_doc(instance, report, agrees, sol.cost))
+    if report.feasible:
+        out.print("FEASIBLE")
+        return 0
+    out.print("INFEASIBLE:")
+    for v in report.violations:
+        out.print(f"  - {v}")
+    return 1
+
+
+def _print_stops(out: Any, instance: Instance, rep: FleetRouteReport) -> None:
+    from rich.table import Table
+
+    table = Table(box=None, pad_edge=False, show_edge=False)
+    for col in ("stop", "ready", "due", "arrival", "wait", "start", "late", "load"):
+        table.add_column(col, justify="right")
+    for s in rep.stops:
+        depot = s.customer < instance.num_depots
+        name = f"depot {s.customer}" if depot else str(s.customer)
+        table.add_row(
+            name,
+            _n(instance.ready[s.customer]),
+            _n(instance.due[s.customer]),
+            _n(s.arrival),
+            _n(s.wait),
+            _n(s.start),
+            _n(s.lateness) if s.lateness > 0 else "",
+            _n(s.load),
+        )
+    out.print(table)
+
+
+def _print_totals(out: Any, instance: Instance, report: FleetCheckReport) -> None:
+    fleet = instance.fleet
+    assert fleet is not None
+    per_type = "  ".join(
+        f"type {t + 1}: {u}/{vt.num_available}"
+        for t, (u, vt) in enumerate(zip(report.vehicles_used, fleet.vehicle_types, strict=True))
+    )
+    units = "" if fleet.scale == 1 else f"  (PyVRP's units: times and distances x {fleet.scale})"
+    out.print(
+        f"Total cost {_n(report.cost)} = fixed {_n(report.fixed_cost)} + distance "
+        f"{_n(report.distance_cost)} + duration {_n(report.duration_cost)}  distance "
+        f"{_n(report.distance)}  vehicles {report.num_routes}/{fleet.num_vehicles} "
+        f"({per_type}){units}"
+    )
