@@ -715,6 +715,11 @@ def write_instance(path: str | Path, instance: Instance) -> None:
     OSError
         When the file cannot be written; a previous file is then left as it was.
     """
+    if instance.fleet is not None:
+        from hqts.io.vrplib_fleet import write_fleet_instance
+
+        write_fleet_instance(path, instance)
+        return
     if not instance.timed_by_distance and not np.array_equal(instance.duration, instance.distance):
         raise ValueError(
             f"{instance.name}: travel time differs from distance, and a VRPLIB file holds one "

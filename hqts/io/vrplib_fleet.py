@@ -478,3 +478,172 @@ def _cross_check(
         raise InstanceError(message, path, line, "DEMAND_SECTION")
     line = nodes.window_lines[node] if node is not None else None
     raise InstanceError(message, path, line, "TIME_WINDOW_SECTION")
+
+
+# --- writing -------------------------------------------------------------------------------
+
+
+def _unscaled(x: float, scale: int) -> str:
+    """A value in the file's units: ``x / scale`` written so that reading gives ``x`` back."""
+    v = float(x) / scale if scale != 1 else float(x)
+    return str(int(v)) if v.is_integer() else repr(v)
+
+
+def _refuse_unwritable(instance: Instance) -> None:
+    """VRPLIB has no field for these; write VROOM JSON or keep the instance in Python."""
+    fleet = instance.fleet
+    assert fleet is not None
+    for t, vt in enumerate(fleet.vehicle_types):
+        what = None
+        if vt.end_depot != vt.start_depot:
+            what = "an end depot other than the start depot (or an open route)"
+        elif vt.tw_early != 0.0 or vt.tw_late != INF:
+            what = "a shift window"
+        elif vt.unit_duration_cost != 0.0:
+            what = "a cost per unit of duration"
+        if what is not None:
+            raise ValueError(
+                f"{instance.name}: vehicle type {t + 1} has {what}, which PyVRP's "
+                "VRPLIB dialect cannot express"
+            )
+    if not instance.timed_by_distance and not np.array_equal(instance.duration, instance.distance):
+        raise ValueError(
+            f"{instance.name}: travel time differs from distance, and a VRPLIB file "
+            "holds one matrix"
+        )
+    due = instance.due
+    if np.isinf(due).any() and not (np.isinf(due).all() and not instance.ready.any()):
+        raise ValueError(f"{instance.name}: some nodes have windows and others none")
+
+
+def _per_vehicle_lines(instance: Instance) -> list[str]:
+    """The vehicle fields, as one header when every vehicle agrees, else as a section."""
+    fleet = instance.fleet
+    assert fleet is not None
+    sc = fleet.scale
+    per = [fleet.vehicle_types[t] for t in fleet.vehicle_types_per_vehicle()]
+    out: list[str] = []
+    fields = (
+        ("CAPACITY", lambda vt: " ".join(_unscaled(c, 1) for c in vt.capacity), "inf"),
+        ("VEHICLES_DEPOT", lambda vt: str(vt.start_depot + 1), None),
+        ("VEHICLES_FIXED_COST", lambda vt: _unscaled(vt.fixed_cost, sc), "0"),
+        ("VEHICLES_UNIT_DISTANCE_COST", lambda vt: _unscaled(vt.unit_distance_cost, 1), "1"),
+        ("VEHICLES_MAX_DURATION", lambda vt: _inf_or(vt.max_duration, sc), "inf"),
+        ("VEHICLES_MAX_DISTANCE", lambda vt: _inf_or(vt.max_distance, sc), "inf"),
+    )
+    sections: list[str] = []
+    for key, value, default in fields:
+        vals = [value(vt) for vt in per]
+        if all(v == default for v in vals) or (key == "VEHICLES_DEPOT" and fleet.num_depots == 1):
+            continue
+        if "inf" in " ".join(vals).split():
+            raise ValueError(f"{instance.name}: {key} is unlimited for some vehicles only")
+        if len(set(vals)) == 1 and key != "VEHICLES_DEPOT":
+            out.append(f"{key}: {vals[0]}")
+        else:
+            sections.append(f"{key}_SECTION")
+            sections.extend(f"{k + 1}\t{v.replace(' ', chr(9))}" for k, v in enumerate(vals))
+    if any(vt.allowed_clients is not None for vt in per):
+        sections.append("VEHICLES_ALLOWED_CLIENTS_SECTION")
+        everyone = range(fleet.num_depots, instance.num_nodes)
+        for k, vt in enumerate(per):
+            nodes = everyone if vt.allowed_clients is None else sorted(vt.allowed_clients)
+            sections.append("\t".join([str(k + 1), *(str(c + 1) for c in nodes)]))
+    return out + ["@SECTIONS"] + sections
+
+
+def _inf_or(x: float, scale: int) -> str:
+    return "inf" if x == INF else _unscaled(x, scale)
+
+
+def _node_lines(instance: Instance) -> list[str]:
+    """Coordinates or matrix, demand, windows and service times, by node id (depots first)."""
+    fleet = instance.fleet
+    assert fleet is not None
+    sc = fleet.scale
+    out: list[str] = []
+    coords = instance.coords
+    derived = coords is not None and np.array_equal(instance.distance, _expected(instance))
+    out.append(f"EDGE_WEIGHT_TYPE: {'EUC_2D' if derived else 'EXPLICIT'}")
+    if not derived:
+        out.append("EDGE_WEIGHT_FORMAT: FULL_MATRIX")
+    if coords is not None:
+        out.append("NODE_COORD_SECTION")
+        out.extend(
+            f"{i + 1}\t{_unscaled(x, 1)}\t{_unscaled(y, 1)}" for i, (x, y) in enumerate(coords)
+        )
+    if not derived:
+        out.append("EDGE_WEIGHT_SECTION")
+        out.extend("\t".join(_unscaled(v, sc) for v in row) for row in instance.distance)
+    out.append("DEMAND_SECTION")
+    out.extend(
+        "\t".join([str(i + 1), *(_unscaled(q, 1) for q in row)])
+        for i, row in enumerate(fleet.demand)
+    )
+    if not np.isinf(instance.due).all():
+        out.append("TIME_WINDOW_SECTION")
+        out.extend(
+            f"{i + 1}\t{_unscaled(a, sc)}\t{_unscaled(b, sc)}"
+            for i, (a, b) in enumerate(zip(instance.ready, instance.due, strict=True))
+        )
+    if instance.service.any():
+        out.append("SERVICE_TIME_SECTION")
+        out.extend(f"{i + 1}\t{_unscaled(s, sc)}" for i, s in enumerate(instance.service))
+    return out
+
+
+def _expected(instance: Instance) -> NDArray[np.float64] | None:
+    """The matrix the reader makes from the coordinates, under the instance's convention."""
+    fleet = instance.fleet
+    assert fleet is not None and instance.coords is not None
+    if fleet.scale != 1:
+        return np.round(fleet.scale * pyvrp_euclidean(instance.coords))
+    return distance_matrix(instance.coords, instance.rounding)
+
+
+def write_fleet_instance(path: str | Path, instance: Instance) -> None:
+    """Write a fleet instance in PyVRP's VRPLIB dialect; :func:`read_fleet` reads it back equal.
+
+    The ``TYPE`` is the instance's own (``Fleet.kind``), or ``CVRPTW`` (which keeps
+    ``Fleet.scale = 1`` on reading back); values are written in the file's units (divided by
+    ``Fleet.scale``). The matrix is written as ``EXPLICIT`` unless the coordinates give it.
+
+    Raises
+    ------
+    ValueError
+        For what the dialect cannot express: an end depot other than the start (or an open
+        route), a shift window, a unit duration cost, travel times apart from distances,
+        some vehicles unlimited in a field where others are limited.
+    """
+    from hqts.atomic import atomic_path
+
+    fleet = instance.fleet
+    assert fleet is not None
+    _refuse_unwritable(instance)
+    kind = fleet.kind or "CVRPTW"
+    if (kind in FLEET_TYPES) != (fleet.scale == EXACT_SCALE) or fleet.scale not in (1, EXACT_SCALE):
+        raise ValueError(
+            f"{instance.name}: TYPE {kind} is read with scale "
+            f"{EXACT_SCALE if kind in FLEET_TYPES else 1}, not {fleet.scale}"
+        )
+    head, sections = _split(_per_vehicle_lines(instance))
+    lines = [
+        f"NAME: {instance.name}",
+        f"TYPE: {kind}",
+        f"DIMENSION: {instance.num_nodes}",
+        f"VEHICLES: {fleet.num_vehicles}",
+        *head,
+        *_node_lines(instance),
+        *sections,
+        "DEPOT_SECTION",
+        *(str(i + 1) for i in range(fleet.num_depots)),
+        "-1",
+        "EOF",
+    ]
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def _split(lines: list[str]) -> tuple[list[str], list[str]]:
+    k = lines.index("@SECTIONS")
+    return lines[:k], lines[k + 1 :]
