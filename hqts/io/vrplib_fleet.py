@@ -282,7 +282,9 @@ def _capacities(
     _nonneg(pv, path, "capacity")
     for vals, line in zip(pv.values, pv.lines, strict=True):
         if len(vals) != dims:
-            where = next((ln for ln in nodes.demand_lines if ln is not None), line)
+            # The first row that needs a dimension this vehicle lacks says where it is wrong.
+            over = [i for i in range(len(nodes.demand)) if nodes.demand[i, len(vals) :].any()]
+            where = nodes.demand_lines[over[0]] if over else nodes.demand_lines[0]
             raise InstanceError(
                 f"the demand has {dims} load dimension(s), but {pv.field} gives {len(vals)} "
                 f"(line {line}): a demand dimension no vehicle has"
@@ -598,14 +600,15 @@ def _expected(instance: Instance) -> NDArray[np.float64] | None:
     assert fleet is not None and instance.coords is not None
     if fleet.scale != 1:
         return np.round(fleet.scale * pyvrp_euclidean(instance.coords))
-    return distance_matrix(instance.coords, instance.rounding)
+    # What the reader makes of the coordinates under ``auto`` for this TYPE.
+    return distance_matrix(instance.coords, _convention(fleet.kind or None, "auto")[1])  # type: ignore[arg-type]
 
 
 def write_fleet_instance(path: str | Path, instance: Instance) -> None:
     """Write a fleet instance in PyVRP's VRPLIB dialect; :func:`read_fleet` reads it back equal.
 
-    The ``TYPE`` is the instance's own (``Fleet.kind``), or ``CVRPTW`` (which keeps
-    ``Fleet.scale = 1`` on reading back); values are written in the file's units (divided by
+    The ``TYPE`` is the instance's own (``Fleet.kind``), none for an instance built in Python
+    (read back with ``Fleet.scale = 1``); values are written in the file's units (divided by
     ``Fleet.scale``). The matrix is written as ``EXPLICIT`` unless the coordinates give it.
 
     Raises
@@ -620,16 +623,17 @@ def write_fleet_instance(path: str | Path, instance: Instance) -> None:
     fleet = instance.fleet
     assert fleet is not None
     _refuse_unwritable(instance)
-    kind = fleet.kind or "CVRPTW"
+    kind = fleet.kind
     if (kind in FLEET_TYPES) != (fleet.scale == EXACT_SCALE) or fleet.scale not in (1, EXACT_SCALE):
         raise ValueError(
-            f"{instance.name}: TYPE {kind} is read with scale "
+            f"{instance.name}: TYPE {kind or '(none)'} is read with scale "
             f"{EXACT_SCALE if kind in FLEET_TYPES else 1}, not {fleet.scale}"
         )
     head, sections = _split(_per_vehicle_lines(instance))
     lines = [
         f"NAME: {instance.name}",
-        f"TYPE: {kind}",
+        # No TYPE line for an instance built in Python (kind ""): PyVRP reads such files too.
+        *([f"TYPE: {kind}"] if kind else []),
         f"DIMENSION: {instance.num_nodes}",
         f"VEHICLES: {fleet.num_vehicles}",
         *head,
