@@ -227,8 +227,14 @@ def check_solution(instance: Instance, routes: Sequence[Sequence[int]]) -> Check
     Returns
     -------
     CheckReport
-        With a human-readable line per violation in ``violations``.
+        With a human-readable line per violation in ``violations``. For an instance with a
+        fleet, a :class:`hqts.evaluation_fleet.FleetCheckReport`: ``routes[k]`` is then
+        vehicle ``k``'s route (:func:`hqts.evaluation_fleet.check_fleet_solution`).
     """
+    if instance.fleet is not None:
+        from hqts.evaluation_fleet import check_fleet_solution
+
+        return check_fleet_solution(instance, routes)
     n = instance.num_customers
     seen: dict[int, int] = {}
     unknown: list[int] = []

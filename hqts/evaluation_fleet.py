@@ -238,10 +238,10 @@ def evaluate_fleet_route(
 ) -> FleetRouteReport:
     """Simulate one route of a fleet instance and judge it against its vehicle type.
 
-    The schedule leaves the start depot as late as the windows allow without lengthening
-    the route (the segment's latest start), so that its end minus its start is the route's
-    duration; a route that misses a window is shown from its earliest start instead, where
-    each late stop says by how much.
+    The schedule leaves the start depot as late as it can without arriving later at the end
+    (PyVRP's start time), so that its end minus its start is the route's duration; a route
+    that misses a window is shown from its earliest start, where each late stop says by how
+    much.
 
     Parameters
     ----------
@@ -257,10 +257,13 @@ def evaluate_fleet_route(
     vt = fleet.vehicle_types[vehicle_type]
     where = f"Route #{vehicle + 1} (vehicle {vehicle + 1}, type {vehicle_type + 1})"
     seg = _min_duration(instance, vt, route)
-    on_time = seg.time_warp <= FEASIBILITY_TOL
-    lo = _windows(fleet, vt)[0]
-    start_time = seg.late if on_time and math.isfinite(seg.late) else lo
+    start_time = _windows(fleet, vt)[0]
     w = _walk(instance, vt, route, start_time, where)
+    if seg.time_warp <= FEASIBILITY_TOL and not w.violations:
+        # Leave as late as arriving no later allows (PyVRP's start time): the same end, and
+        # end minus start is the route's duration.
+        start_time = w.end_time - seg.duration
+        w = _walk(instance, vt, route, start_time, where)
     distance = _fsum(instance, w.legs)
     duration = seg.duration
     violations = w.violations + _limits(vt, w, distance, duration, where)
