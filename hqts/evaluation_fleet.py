@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import cast
 
 from hqts.evaluation import CheckReport, RouteReport, StopReport
 from hqts.fleet import INF, Fleet, VehicleType
@@ -86,6 +87,11 @@ class FleetCheckReport(CheckReport):
     distance_cost: float = 0.0
     duration_cost: float = 0.0
     vehicles_used: tuple[int, ...] = ()
+
+    @property
+    def fleet_routes(self) -> tuple[FleetRouteReport, ...]:
+        """``routes``, typed as what they are."""
+        return cast(tuple[FleetRouteReport, ...], self.routes)
 
 
 @dataclass(frozen=True)
@@ -434,7 +440,7 @@ def source_cost(instance: Instance, report: FleetCheckReport) -> float | None:
         return None
     xy = instance.coords
     total: list[float] = []
-    for r in report.routes:
+    for r in report.fleet_routes:
         vt = fleet.vehicle_types[r.vehicle_type]
         nodes = [r.start_depot, *r.customers] + ([] if r.end_depot is None else [r.end_depot])
         legs = [math.dist(xy[a], xy[b]) for a, b in zip(nodes[:-1], nodes[1:], strict=True)]

@@ -434,7 +434,7 @@ def fleet_instance(
         rounding=rounding,  # type: ignore[arg-type]
         distance=dist,
         source=source,
-        duration=dur,
+        duration=dur,  # type: ignore[arg-type]  # None: travel time is the distance
         objective=objective,  # type: ignore[arg-type]
         fleet=fleet,
     )

@@ -45,7 +45,7 @@ def test_cost_has_fixed_distance_and_duration_parts() -> None:
     inst = make([VAN, TRUCK])
     rep = check_fleet_solution(inst, [(2, 3), (), (4,)])
     assert rep.feasible, rep.violations
-    van, truck = rep.routes
+    van, truck = rep.fleet_routes
     # 0 -> 10 -> 20 -> 0: distance 40; duration 40 travel + 2 service.
     assert (van.distance, van.route_duration) == (40.0, 42.0)
     assert (van.fixed_cost, van.distance_cost, van.duration_cost) == (100.0, 80.0, 21.0)
@@ -114,7 +114,7 @@ def test_open_route_and_other_end_depot() -> None:
     inst = make([open_, across])
     rep = check_fleet_solution(inst, [(2, 3), (4,)])
     assert rep.feasible, rep.violations
-    a, b = rep.routes
+    a, b = rep.fleet_routes
     assert a.end_depot is None and a.distance == 20.0 and a.cost == 21.0  # no way back
     assert b.end_depot == 1 and b.distance == 100.0 and b.stops[-1].customer == 1
 
@@ -180,7 +180,7 @@ def test_bks_is_feasible_with_its_cost_and_pyvrp_agrees(folder: str, name: str) 
     assert sol.is_feasible()  # type: ignore[attr-defined]
     assert rep.cost == pyvrp_cost(sol)
     # Route by route: distance, and the duration with the start slid as PyVRP slides it.
-    ours = {r.vehicle: r for r in rep.routes}
+    ours = {r.vehicle: r for r in rep.fleet_routes}
     used = [k for k, r in enumerate(routes) if r]
     for k, theirs in zip(used, sol.routes(), strict=True):  # type: ignore[attr-defined]
         assert ours[k].distance == theirs.distance()
@@ -236,4 +236,4 @@ def test_both_judges_find_a_route_over_its_maximum_duration() -> None:
 def test_unlimited_values_stay_unlimited() -> None:
     inst = make([VehicleType(1, (INF, INF), 0, 0), TRUCK])
     rep = check_fleet_solution(inst, [(2, 3, 4)])
-    assert rep.feasible and math.isinf(rep.routes[0].capacity[0])
+    assert rep.feasible and math.isinf(rep.fleet_routes[0].capacity[0])

@@ -39,13 +39,10 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from hqts.evaluation import check_solution, round_cost
-    from hqts.io import read_solution
-    from hqts.io.vroom import is_json, load_problem, read_vroom_solution
-
     from hqts.cli.common import plan_outputs
-    from hqts.io import read_instance
-    from hqts.io.vroom import VroomProblem
+    from hqts.evaluation import check_solution, round_cost
+    from hqts.io import read_instance, read_solution
+    from hqts.io.vroom import VroomProblem, is_json, load_problem, read_vroom_solution
 
     plan_outputs([("--json", args.json)], [args.instance, args.solution])
     out = Console(highlight=False)

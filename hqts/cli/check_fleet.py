@@ -78,7 +78,7 @@ def report_doc(
             "feasible": r.feasible,
             "violations": list(r.violations),
         }
-        for r in report.routes
+        for r in report.fleet_routes
     ]
     return {
         "instance": instance.name,
@@ -123,12 +123,12 @@ def run_fleet(args: argparse.Namespace, instance: Instance) -> int:
     sol = read_solution(args.solution, instance)
     routes = vehicle_routes(sol, instance)
     report = check_fleet_solution(instance, routes)
-    used = [r.vehicle + 1 for r in report.routes]
+    used = [r.vehicle + 1 for r in report.fleet_routes]
     if args.route is not None and args.route not in used:
         raise InputError(
             f"Route #{args.route} is not a used vehicle of the file", args.solution, None, "--route"
         )
-    for rep in report.routes:
+    for rep in report.fleet_routes:
         if args.route is not None and rep.vehicle + 1 != args.route:
             continue
         out.print(route_line(instance, rep))

@@ -594,7 +594,7 @@ def _node_lines(instance: Instance) -> list[str]:
     return out
 
 
-def _expected(instance: Instance) -> NDArray[np.float64] | None:
+def _expected(instance: Instance) -> NDArray[np.float64]:
     """The matrix the reader makes from the coordinates, under the instance's convention."""
     fleet = instance.fleet
     assert fleet is not None and instance.coords is not None

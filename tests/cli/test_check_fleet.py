@@ -79,7 +79,9 @@ def test_check_refuses_objective_on_a_fleet(tmp_path: Path) -> None:
     assert main(["check", str(vrp), str(sol), "--objective", "duration"]) == 2
 
 
-def test_check_of_a_shared_bks_agrees_with_its_cost_line(capsys: pytest.CaptureFixture[str]) -> None:
+def test_check_of_a_shared_bks_agrees_with_its_cost_line(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     vrp = shared_instance("hfvrp", "X110-HD.vrp")
     assert main(["check", str(vrp), str(vrp.with_suffix(".sol")), "--summary"]) == 0
     out = capsys.readouterr().out
