@@ -376,7 +376,7 @@ def fleet_instance(
         how the matrix was made; it is taken as given).
     """
     from hqts.instance import Instance
-    from hqts.validation import _matrix, _vector
+    from hqts.validation import _matrix
 
     if not vehicle_types:
         raise InstanceError("a fleet needs at least one vehicle type", field="vehicle_types")
@@ -385,25 +385,9 @@ def fleet_instance(
     dist = _matrix("distance", distance, None)
     n1 = dist.shape[0]
     dur = None if duration is None else _matrix("duration", duration, n1)
-    vec = {k: _vector(k, v, n1) for k, v in (("ready", ready), ("service", service))}
-    due_v = np.array(due, dtype=np.float64)
-    if due_v.shape != (n1,) or np.isnan(due_v).any():
-        raise InstanceError(f"must have {n1} numbers (inf allowed)", field="due")
-    try:
-        dem = np.array(demand, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InstanceError(f"not numbers ({exc})", field="demand") from None
-    if dem.ndim == 1:
-        dem = dem[:, None]
-    if dem.ndim != 2 or dem.shape[0] != n1 or dem.shape[1] < 1:
-        raise InstanceError(f"must be ({n1},) or ({n1}, D), got shape {dem.shape}", field="demand")
-    if int(num_depots) != num_depots or not 1 <= num_depots < n1:
-        raise InstanceError(f"must be in 1..{n1 - 1}, got {num_depots!r}", field="num_depots")
-    d = int(num_depots)
-    if depots is None:
-        depots = [Depot(float(vec["ready"][i]), float(due_v[i])) for i in range(d)]
-    elif len(depots) != d:
-        raise InstanceError(f"has {len(depots)} entries; num_depots is {d}", field="depots")
+    vec, due_v, dem = _node_arrays(n1, ready, due, service, demand)
+    d = int(num_depots) if int(num_depots) == num_depots else -1
+    depots = _depots_of(d, n1, depots, vec["ready"], due_v)
     if (vec["service"] < 0).any() or (vec["service"][:d] != 0).any():
         raise InstanceError("must be >= 0, and 0 at the depots", field="service")
     bad = np.flatnonzero(vec["ready"] > due_v)
@@ -414,11 +398,7 @@ def fleet_instance(
     ready_v = vec["ready"].copy()
     for i, dep in enumerate(fleet.depots):
         ready_v[i], due_v[i] = dep.tw_early, dep.tw_late
-    xy = None
-    if coords is not None:
-        xy = np.array(coords, dtype=np.float64)
-        if xy.shape != (n1, 2):
-            raise InstanceError(f"must be {n1} x 2, got shape {xy.shape}", field="coords")
+    xy = _coords(coords, n1)
     caps = [vt.capacity[0] for vt in fleet.vehicle_types]
     if objective not in ("distance", "duration"):
         raise InstanceError(f"unknown objective {objective!r}", field="objective")
@@ -438,3 +418,51 @@ def fleet_instance(
         objective=objective,  # type: ignore[arg-type]
         fleet=fleet,
     )
+
+
+def _node_arrays(
+    n1: int, ready: object, due: object, service: object, demand: object
+) -> tuple[dict[str, NDArray[np.float64]], NDArray[np.float64], NDArray[np.float64]]:
+    """The per-node arrays of :func:`fleet_instance`, checked: ``({ready, service}, due,
+    demand)``; ``due`` may be infinite (no window), ``demand`` is ``(n1, D)``."""
+    from hqts.validation import _vector
+
+    vec = {k: _vector(k, v, n1) for k, v in (("ready", ready), ("service", service))}
+    due_v = np.array(due, dtype=np.float64)
+    if due_v.shape != (n1,) or np.isnan(due_v).any():
+        raise InstanceError(f"must have {n1} numbers (inf allowed)", field="due")
+    try:
+        dem = np.array(demand, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InstanceError(f"not numbers ({exc})", field="demand") from None
+    if dem.ndim == 1:
+        dem = dem[:, None]
+    if dem.ndim != 2 or dem.shape[0] != n1 or dem.shape[1] < 1:
+        raise InstanceError(f"must be ({n1},) or ({n1}, D), got shape {dem.shape}", field="demand")
+    return vec, due_v, dem
+
+
+def _coords(coords: object | None, n1: int) -> NDArray[np.float64] | None:
+    if coords is None:
+        return None
+    xy = np.array(coords, dtype=np.float64)
+    if xy.shape != (n1, 2):
+        raise InstanceError(f"must be {n1} x 2, got shape {xy.shape}", field="coords")
+    return xy
+
+
+def _depots_of(
+    d: int,
+    n1: int,
+    depots: Sequence[Depot] | None,
+    ready: NDArray[np.float64],
+    due: NDArray[np.float64],
+) -> Sequence[Depot]:
+    """The depots: as given, or each depot node's ``[ready, due]`` as its opening window."""
+    if not 1 <= d < n1:
+        raise InstanceError(f"must be an integer in 1..{n1 - 1}", field="num_depots")
+    if depots is None:
+        return [Depot(float(ready[i]), float(due[i])) for i in range(d)]
+    if len(depots) != d:
+        raise InstanceError(f"has {len(depots)} entries; num_depots is {d}", field="depots")
+    return depots

@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING, Any
 
 from hqts.cli.common import add_objective, add_rounding, with_objective
 from hqts.errors import InputError
 from hqts.tolerances import FEASIBILITY_TOL
+
+if TYPE_CHECKING:
+    from hqts.evaluation import CheckReport
+    from hqts.instance import Instance
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -40,22 +45,17 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     from hqts.cli.common import plan_outputs
-    from hqts.evaluation import check_solution, round_cost
-    from hqts.io import read_instance, read_solution
-    from hqts.io.vroom import VroomProblem, is_json, load_problem, read_vroom_solution
+    from hqts.evaluation import check_solution
+    from hqts.io import read_solution
+    from hqts.io.vroom import is_json, read_vroom_solution
 
     plan_outputs([("--json", args.json)], [args.instance, args.solution])
     out = Console(highlight=False)
-    if is_json(args.instance):
-        problem = load_problem(args.instance, rounding=args.rounding)
-    else:
-        # fleet=True: vehicle types, depots and route limits are judged here (issue 28).
-        fleet_instance = read_instance(args.instance, args.rounding, fleet=True)
-        if fleet_instance.fleet is not None:
-            from hqts.cli.check_fleet import run_fleet
+    problem = _load(args)
+    if problem.instance.fleet is not None:
+        from hqts.cli.check_fleet import run_fleet
 
-            return run_fleet(args, fleet_instance)
-        problem = VroomProblem.from_instance(fleet_instance)
+        return run_fleet(args, problem.instance)
     problem = with_objective(problem, args.objective)
     instance = problem.instance
     # With the instance, a number that is no customer (999, 0, -3) is a malformed file:
@@ -107,19 +107,7 @@ def run(args: argparse.Namespace) -> int:
                 f"{s.lateness:.1f}" if s.lateness > 0 else "", f"{s.load:g}",
             )  # fmt: skip
         out.print(table)
-    total = round_cost(instance, report.distance)
-    duration = round_cost(instance, report.duration)
-    timed = "" if instance.timed_by_distance else f"  duration {duration}"
-    out.print(
-        f"Total distance {total}{timed}  routes {report.num_routes}/{instance.num_vehicles}"
-        + ("  (objective: duration)" if instance.objective == "duration" else "")
-    )
-    # The file's cost is compared with what the instance minimises.
-    total = round_cost(instance, report.cost)
-    if sol.cost is not None and abs(sol.cost - total) > FEASIBILITY_TOL:
-        # A VROOM answer's summary.cost is VROOM's own objective (travel time by default).
-        said = "summary.cost" if is_json(args.solution) else "Cost line"
-        out.print(f"note: the file's {said} says {sol.cost:g}, recomputed {total:g}")
+    _print_total(out, instance, report, sol.cost, is_json(args.solution))
     if args.json:
         _write_json(args.json, instance, report, labels, sol.cost)
     if report.feasible:
@@ -131,14 +119,47 @@ def run(args: argparse.Namespace) -> int:
     return 1
 
 
+def _print_total(
+    out: Any, instance: Any, report: Any, cost_line: float | None, vroom_answer: bool
+) -> None:
+    """The totals line, and a note when the file's own cost disagrees with the recomputed."""
+    from hqts.evaluation import round_cost
+
+    total = round_cost(instance, report.distance)
+    duration = round_cost(instance, report.duration)
+    timed = "" if instance.timed_by_distance else f"  duration {duration}"
+    out.print(
+        f"Total distance {total}{timed}  routes {report.num_routes}/{instance.num_vehicles}"
+        + ("  (objective: duration)" if instance.objective == "duration" else "")
+    )
+    # The file's cost is compared with what the instance minimises.
+    total = round_cost(instance, report.cost)
+    if cost_line is not None and abs(cost_line - total) > FEASIBILITY_TOL:
+        # A VROOM answer's summary.cost is VROOM's own objective (travel time by default).
+        said = "summary.cost" if vroom_answer else "Cost line"
+        out.print(f"note: the file's {said} says {cost_line:g}, recomputed {total:g}")
+
+
+def _load(args: argparse.Namespace) -> Any:
+    """The instance as a :class:`hqts.io.vroom.VroomProblem`; a VRPLIB fleet is read too
+    (``fleet=True``: vehicle types, depots and route limits are judged here, issue 28)."""
+    from hqts.io import read_instance
+    from hqts.io.vroom import VroomProblem, is_json, load_problem
+
+    if is_json(args.instance):
+        return load_problem(args.instance, rounding=args.rounding)
+    return VroomProblem.from_instance(read_instance(args.instance, args.rounding, fleet=True))
+
+
 def _labels(sol: object) -> list[int | None]:
     routes = getattr(sol, "routes", ())
     labels = list(getattr(sol, "labels", ()))
     return labels if len(labels) == len(routes) else [None] * len(routes)
 
 
-def _write_json(path: str, instance: object, report: object, labels: list[int],
-                cost_line: float | None) -> None:  # fmt: skip
+def _write_json(
+    path: str, instance: Instance, report: CheckReport, labels: list[int], cost_line: float | None
+) -> None:
     """``--json`` of today's CVRPTW: the same verdict as the text, one entry per route."""
     from hqts.cli.common import write_json
 
@@ -153,18 +174,16 @@ def _write_json(path: str, instance: object, report: object, labels: list[int],
             "lateness": rep.lateness,
             "feasible": rep.feasible,
         }
-        for k, rep in zip(labels, report.routes, strict=True)  # type: ignore[attr-defined]
+        for k, rep in zip(labels, report.routes, strict=True)
     ]
-    write_json(
-        path,
-        {
-            "instance": instance.name,  # type: ignore[attr-defined]
-            "feasible": report.feasible,  # type: ignore[attr-defined]
-            "cost": report.cost,  # type: ignore[attr-defined]
-            "distance": report.distance,  # type: ignore[attr-defined]
-            "duration": report.duration,  # type: ignore[attr-defined]
-            "cost_line": cost_line,
-            "routes": routes,
-            "violations": list(report.violations),  # type: ignore[attr-defined]
-        },
-    )
+    doc = {
+        "instance": instance.name,
+        "feasible": report.feasible,
+        "cost": report.cost,
+        "distance": report.distance,
+        "duration": report.duration,
+        "cost_line": cost_line,
+        "routes": routes,
+        "violations": list(report.violations),
+    }
+    write_json(path, doc)

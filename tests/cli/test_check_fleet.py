@@ -98,3 +98,15 @@ def test_homogeneous_check_output_is_unchanged(
     out = capsys.readouterr().out.splitlines()
     assert out[0].startswith("Route #1: 2 stops  distance ")
     assert out[1].startswith("Total distance ") and out[-1] == "FEASIBLE"
+
+
+def test_homogeneous_check_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    vrp, sol = tmp_path / "t.vrp", tmp_path / "t.sol"
+    vrp.write_text(CVRPTW.format(extra="COMMENT : plain"))
+    sol.write_text("Route #1: 1\nRoute #2: 2\nCost 34.1\n")
+    assert main(["check", str(vrp), str(sol), "--summary", "--json", str(tmp_path / "c.json")]) == 0
+    doc = json.loads((tmp_path / "c.json").read_text())
+    assert doc["feasible"] and doc["cost"] == 20.0 + 20.0 and doc["cost_line"] == 34.1
+    assert [r["customers"] for r in doc["routes"]] == [[1], [2]]
+    # The output may not replace an input.
+    assert main(["check", str(vrp), str(sol), "--json", str(sol)]) == 2
