@@ -34,10 +34,10 @@ def route_line(instance: Instance, rep: FleetRouteReport) -> str:
     fleet = instance.fleet
     assert fleet is not None
     vt = fleet.vehicle_types[rep.vehicle_type]
-    load = "/".join(
-        f"{_n(x)}/{_n(c)}" if len(rep.loads) == 1 else f"{_n(x)}:{_n(c)}"
-        for x, c in zip(rep.loads, rep.capacity, strict=True)
-    )
+    if len(rep.loads) == 1:
+        load = f"{_n(rep.loads[0])}/{_n(rep.capacity[0])}"
+    else:  # one entry per load dimension
+        load = "(" + ", ".join(map(_n, rep.loads)) + ")/(" + ", ".join(map(_n, rep.capacity)) + ")"
     end = "open" if rep.end_depot is None else f"{rep.end_depot}"
     depot = f"depot {rep.start_depot}" + ("" if end == str(rep.start_depot) else f"->{end}")
     name = f" ({vt.name})" if vt.name else ""
@@ -118,6 +118,14 @@ def run_fleet(args: argparse.Namespace, instance: Instance) -> int:
             args.instance,
             None,
             "--objective",
+        )
+    from hqts.io.vroom import is_json
+
+    if is_json(args.solution):
+        raise InputError(
+            "a fleet instance is checked against a vehicle-aligned .sol ('Route #k'"
+            " = vehicle k); a VROOM answer is not read for it yet",
+            args.solution,
         )
     out = Console(highlight=False, markup=False, soft_wrap=True)
     sol = read_solution(args.solution, instance)

@@ -110,3 +110,13 @@ def test_homogeneous_check_json(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert [r["customers"] for r in doc["routes"]] == [[1], [2]]
     # The output may not replace an input.
     assert main(["check", str(vrp), str(sol), "--json", str(sol)]) == 2
+
+
+def test_check_refuses_a_vroom_answer_for_a_fleet(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    vrp, _ = files(tmp_path, "")
+    answer = tmp_path / "a.json"
+    answer.write_text('{"code": 0, "routes": []}')
+    assert main(["check", str(vrp), str(answer)]) == 2
+    assert "vehicle-aligned .sol" in capsys.readouterr().err

@@ -327,8 +327,8 @@ BAD_FILES: dict[str, tuple[int | None, str | None, str]] = {
     "vrplib_ready_after_due.vrp": (25, "TIME_WINDOW_SECTION", "ready time 70 after due date 60"),
     "vrplib_text_outside_section.vrp": (8, None, "outside any section"),
     "vrplib_too_few_coord_rows.vrp": (8, "NODE_COORD_SECTION", "has 5 rows, but DIMENSION is 6"),
-    # Two depots make a fleet instance (PyVRP's dialect): node 2, a depot, has a demand.
-    "vrplib_two_depots.vrp": (17, "DEMAND_SECTION", "depot node 2 has a demand"),
+    # Two depots make a fleet instance (PyVRP's dialect), which only `hqts check` reads.
+    "vrplib_two_depots.vrp": (31, "DEPOT_SECTION", "not handled by the search yet"),
     "vrplib_unknown_type.vrp": (2, "TYPE", "unknown TYPE 'TSP'"),
     "vrplib_unreachable_customer.vrp": (26, "TIME_WINDOW_SECTION", "earliest arrival 10"),
     "vrplib_wrong_value_count.vrp": (11, "NODE_COORD_SECTION", "expected a node id and 2 values"),
