@@ -336,3 +336,46 @@ def test_vehicle_aligned_sol_refuses_a_vehicle_the_fleet_lacks(tmp_path: Path) -
 def test_todays_sol_is_unchanged_for_todays_problem(tmp_path: Path) -> None:
     write_solution(tmp_path / "t.sol", [(1, 2), (), (3,)], 12.5)
     assert (tmp_path / "t.sol").read_text().splitlines()[:2] == ["Route #1: 1 2", "Route #2: 3"]
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "check"),
+    [
+        ("VEHICLES_MAX_DURATION: 400", "VEHICLES_MAX_DISTANCE: 50",
+         lambda vts: [vt.max_distance for vt in vts] == [50_000.0, 50_000.0]),
+        ("VEHICLES_MAX_DURATION: 400",
+         "VEHICLES_MAX_DISTANCE_SECTION\n1 50\n2 50\n3 60\nVEHICLES_MAX_DURATION_SECTION\n1 9\n"
+         "2 9\n3 8",
+         lambda vts: [(vt.max_distance, vt.max_duration) for vt in vts]
+         == [(50_000.0, 9000.0), (60_000.0, 8000.0)]),
+        ("VEHICLES_FIXED_COST_SECTION\n1 7\n2 7\n3 9\n", "",
+         lambda vts: [vt.fixed_cost for vt in vts] == [0.0, 0.0]),
+        ("VEHICLES_UNIT_DISTANCE_COST_SECTION\n1 1\n2 1\n3 2\n",
+         "VEHICLES_UNIT_DISTANCE_COST_SECTION\n1 1.5\n2 1.5\n3 2\n",
+         lambda vts: [vt.unit_distance_cost for vt in vts] == [1.5, 2.0]),
+    ],
+)  # fmt: skip
+def test_route_limits_and_costs_as_header_or_section(
+    tmp_path: Path, old: str, new: str, check: object
+) -> None:
+    assert old in SMALL
+    inst = read_instance(write(tmp_path, SMALL.replace(old, new)), fleet=True)
+    assert inst.fleet is not None and check(inst.fleet.vehicle_types)  # type: ignore[operator]
+
+
+def test_header_and_section_of_one_field_are_refused(tmp_path: Path) -> None:
+    text = SMALL.replace("VEHICLES_MAX_DURATION: 400", "VEHICLES_FIXED_COST: 3")
+    with pytest.raises(InstanceError) as info:
+        read_instance(write(tmp_path, text), fleet=True)
+    assert info.value.field == "VEHICLES_FIXED_COST_SECTION" and "keep one" in info.value.message
+
+
+def test_without_depot_section_node_1_is_the_depot(tmp_path: Path) -> None:
+    """As PyVRP reads it (the sdvrptw files have no DEPOT_SECTION)."""
+    text = SMALL.replace("DEPOT_SECTION\n1\n2\n-1\n", "").replace(
+        "3 2\nVEHICLES_FIXED", "3 1\nVEHICLES_FIXED"
+    )
+    text = text.replace("2 0 0\n3 3 1", "2 1 0\n3 3 1")  # node 2 is a client now
+    text = text.replace("VEHICLES_ALLOWED_CLIENTS_SECTION\n1 3 4 5 6\n2 3 4 5 6\n3 5 6\n", "")
+    inst = read_instance(write(tmp_path, text), fleet=True)
+    assert inst.num_depots == 1 and inst.num_customers == 5
