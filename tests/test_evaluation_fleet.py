@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import pytest
@@ -148,12 +150,19 @@ def bks(folder: str, name: str) -> tuple[Instance, tuple[tuple[int, ...], ...], 
     return inst, vehicle_routes(sol, inst), sol.cost
 
 
-def pyvrp_solution(folder: str, name: str, routes: Sequence[Sequence[int]]) -> object:
-    """A ``pyvrp.Solution`` of hqts's routes: vehicle ``k`` -> PyVRP's type of vehicle ``k``."""
+@functools.cache
+def pyvrp_data(folder: str, name: str) -> object:
+    """PyVRP's own reading of the file (``round_func="exact"``, the BKS's convention)."""
     pyvrp = pytest.importorskip("pyvrp")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # PyVRP's ScalingWarning on large MAX_VALUE edges
-        data = pyvrp.read(str(shared_instance(folder, f"{name}.vrp")), round_func="exact")
+        return pyvrp.read(str(shared_instance(folder, f"{name}.vrp")), round_func="exact")
+
+
+def pyvrp_solution(folder: str, name: str, routes: Sequence[Sequence[int]]) -> object:
+    """A ``pyvrp.Solution`` of hqts's routes: vehicle ``k`` -> PyVRP's type of vehicle ``k``."""
+    pyvrp = pytest.importorskip("pyvrp")
+    data: Any = pyvrp_data(folder, name)
     veh2type = {}
     for t, vt in enumerate(data.vehicle_types()):
         for v in map(int, vt.name.split(",")):
@@ -237,3 +246,25 @@ def test_unlimited_values_stay_unlimited() -> None:
     inst = make([VehicleType(1, (INF, INF), 0, 0), TRUCK])
     rep = check_fleet_solution(inst, [(2, 3, 4)])
     assert rep.feasible and math.isinf(rep.fleet_routes[0].capacity[0])
+
+
+@pytest.mark.parametrize(("folder", "name"), SAMPLES)
+def test_both_judges_agree_on_random_moves_of_the_bks(folder: str, name: str) -> None:
+    """60 solutions one move from the BKS (a client to a random vehicle and position): the
+    verdicts agree, and so do the costs of the feasible ones."""
+    inst, routes, _ = bks(folder, name)
+    rng = np.random.default_rng(28)
+    verdicts = []
+    for _ in range(60):
+        moved = [list(r) for r in routes]
+        src = rng.choice([k for k, r in enumerate(moved) if r])
+        c = moved[src].pop(int(rng.integers(len(moved[src]))))
+        dst = int(rng.integers(len(moved)))
+        moved[dst].insert(int(rng.integers(len(moved[dst]) + 1)), c)
+        rep = check_fleet_solution(inst, moved)
+        sol = pyvrp_solution(folder, name, moved)
+        assert rep.feasible == sol.is_feasible(), rep.violations  # type: ignore[attr-defined]
+        if rep.feasible:
+            assert rep.cost == pyvrp_cost(sol)
+        verdicts.append(rep.feasible)
+    assert not all(verdicts)  # the moves do break constraints
