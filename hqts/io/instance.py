@@ -20,7 +20,7 @@ from hqts.base.errors import InstanceError
 from hqts.io._common import HEADER_RE, Parsed, ReadRounding, matrix_convention, read_lines
 from hqts.io._common import READ_ROUNDINGS as READ_ROUNDINGS
 from hqts.io.solomon import parse_solomon
-from hqts.io.vrplib import no_window_horizon, parse_vrplib
+from hqts.io.vrplib import fleet_field, no_window_horizon, parse_tokens, tokenize
 from hqts.model.instance import Instance, Rounding, distance_matrix
 from hqts.model.validation import find_problem
 
@@ -55,7 +55,16 @@ def detect_format(lines: Sequence[str]) -> InstanceFormat | None:
     return None
 
 
-def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance:
+#: Why a fleet instance is refused where only today's CVRPTW is handled.
+FLEET_REFUSAL = (
+    "vehicle types, several depots, route limits or site dependence (a fleet instance, "
+    "PyVRP's dialect) are not handled by the search yet; `hqts check` judges a solution of it"
+)
+
+
+def read_instance(
+    path: str | Path, rounding: ReadRounding = "auto", *, fleet: bool = False
+) -> Instance:
     """Read and validate a CVRPTW instance: VRPLIB, Solomon's layout or a VROOM JSON problem.
 
     Parameters
@@ -70,6 +79,12 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
         (a customer must be servable on a route of its own) use it too. An explicit matrix
         (VRPLIB ``EXPLICIT``, VROOM JSON) is taken as given, whatever ``rounding`` says; see
         :func:`matrix_convention` for how its totals are shown.
+    fleet
+        Accept a real fleet (:mod:`hqts.io.vrplib_fleet`: several depots, vehicle types,
+        route limits, costs per vehicle, site dependence), returned with its
+        :class:`~hqts.model.fleet.Fleet`. By default such a file is refused (:data:`FLEET_REFUSAL`),
+        naming the field that makes it one, so that code that handles only one depot and
+        identical vehicles never drops a field silently.
 
     Returns
     -------
@@ -102,7 +117,18 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
             p,
             lines[0].number,
         )
-    parsed = parse_vrplib(lines, p) if fmt == "vrplib" else parse_solomon(lines, p)
+    if fmt == "vrplib":
+        tok = tokenize(lines, p)
+        found = fleet_field(tok)
+        if found is not None:  # vehicle types, several depots, route limits: PyVRP's dialect
+            if not fleet:
+                raise InstanceError(FLEET_REFUSAL, p, found[1], found[0])
+            from hqts.io.vrplib_fleet import read_fleet
+
+            return read_fleet(tok, p, rounding)
+        parsed = parse_tokens(tok, p)
+    else:
+        parsed = parse_solomon(lines, p)
     if len(parsed.demand) < 2:
         key = "DIMENSION" if fmt == "vrplib" else "CUSTOMER"
         where = next((ln.number for ln in lines if ln.text.strip().upper().startswith(key)), None)
@@ -126,6 +152,30 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
         instance.capacity,
     )
     return instance
+
+
+def write_instance(path: str | Path, instance: Instance) -> None:
+    """Write ``instance`` as a VRPLIB file that :func:`read_instance` reads back as it was.
+
+    Today's problem goes through :func:`hqts.io.vrplib.write_instance`; a real fleet through
+    :func:`hqts.io.vrplib_fleet.write_fleet_instance` (PyVRP's dialect), so that neither
+    writer needs the other.
+
+    Raises
+    ------
+    ValueError
+        When the instance holds what VRPLIB cannot say (see the two writers).
+    OSError
+        When the file cannot be written; a previous file is then left as it was.
+    """
+    if instance.fleet is not None:
+        from hqts.io.vrplib_fleet import write_fleet_instance
+
+        write_fleet_instance(path, instance)
+        return
+    from hqts.io.vrplib import write_instance as write_vrplib
+
+    write_vrplib(path, instance)
 
 
 def _build(parsed: Parsed, rounding: Rounding, path: Path) -> Instance:
