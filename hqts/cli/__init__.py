@@ -62,7 +62,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except HQTSError as exc:
-        print(f"hqts: {exc}", file=sys.stderr)
+        from hqts.cli.text import echo
+        from hqts.redact import redact_text
+
+        # A message may quote the file (a NAME, a field) or a cloud client's error: one line,
+        # no terminal commands, no token in any form.
+        echo(f"hqts: {redact_text(str(exc))}", stderr=True)
         return 2
     except Terminated:
         print("hqts: terminated", file=sys.stderr)

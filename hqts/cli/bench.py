@@ -19,6 +19,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from hqts.cli.text import markup_safe, plain
 from hqts.errors import InputError
 
 
@@ -177,7 +178,8 @@ def sweep_progress(
             if state.last is not None:
                 r = state.last
                 what = "error" if r.error else ("-" if r.distance is None else f"{r.distance:g}")
-                last = f"last: {r.instance} {r.label} s{r.seed} {what}"
+                # A file's name, read as markup by the progress column: escaped.
+                last = markup_safe(f"last: {r.instance} {r.label} s{r.seed} {what}")
             bar.update(
                 task,
                 total=state.total,
@@ -200,7 +202,7 @@ def print_summary(summary: Any, title: str) -> None:
     for s in summary.solvers:
         table.add_column(f"{s}\nmean gap % (feasible/runs)", justify="right")
     for fam in summary.families:
-        table.add_row(fam, *(summary.cell(fam, s) for s in summary.solvers))
+        table.add_row(plain(fam), *(summary.cell(fam, s) for s in summary.solvers))
     Console().print(table)
 
 
@@ -217,7 +219,7 @@ def print_records(records: Sequence[dict[str, object]], title: str) -> None:
     for rec in records:
         table.add_row(
             *(
-                "" if v is None else (f"{v:.2f}" if isinstance(v, float) else str(v))
+                "" if v is None else (f"{v:.2f}" if isinstance(v, float) else plain(v))
                 for v in rec.values()
             )
         )

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from hqts.cli.common import add_objective, add_rounding, with_objective
+from hqts.cli.text import echo, markup_safe
 from hqts.errors import InputError
 from hqts.tolerances import FEASIBILITY_TOL
 
@@ -82,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
             table.add_column(col, justify="right")
         for s in rep.stops:
             # By job id: a VROOM problem's own names (customer c elsewhere).
-            name = str(problem.job_ids[s.customer - 1]) if s.customer else "depot"
+            name = markup_safe(problem.job_ids[s.customer - 1]) if s.customer else "depot"
             table.add_row(
                 name, f"{instance.ready[s.customer]:g}", f"{instance.due[s.customer]:g}",
                 f"{s.arrival:.1f}", f"{s.wait:.1f}", f"{s.start:.1f}",
@@ -107,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     out.print("INFEASIBLE:")
     for v in report.violations:
-        out.print(f"  - {v}")
+        echo(f"  - {v}", out)
     return 1
 
 

@@ -23,6 +23,7 @@ from hqts.cli.bench import (
     print_records,
     sweep_progress,
 )
+from hqts.cli.text import markup_safe
 from hqts.errors import InputError
 
 #: The Solomon set, relative to the repository (where the tests also look for it).
@@ -171,7 +172,7 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
             task = bar.add_task("", total=None)
 
             def progress(done: int, total: int, what: str) -> None:
-                bar.update(task, completed=done, total=total, description=what)
+                bar.update(task, completed=done, total=total, description=markup_safe(what))
 
             outputs = run_tsptw(config, args.out, progress)
     for label, why in outputs.unavailable:

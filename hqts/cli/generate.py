@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from hqts.cli.common import plan_outputs, seed_value, write_outputs
+from hqts.cli.text import control_characters, escape_controls
 from hqts.errors import InputError
 from hqts.evaluation import check_solution, round_cost
 from hqts.generator import (
@@ -77,7 +78,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         default=0,
         help="random seed, an integer >= 0 (default 0); a negative seed is refused (exit 2)",
     )
-    p.add_argument("--name", default=None, help="instance NAME (default HQTS-<K><N>-s<seed>)")
+    p.add_argument(
+        "--name",
+        type=instance_name,
+        default=None,
+        help="instance NAME, one line of printable text (default HQTS-<K><N>-s<seed>)",
+    )
     p.add_argument(
         "--rounding", choices=ROUNDINGS, default="dimacs", help="distances for the plan's Cost"
     )
@@ -121,6 +127,19 @@ def run(args: argparse.Namespace) -> int:
     if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
         return 2
     return 0
+
+
+def instance_name(text: str) -> str:
+    """``--name``: refused when it holds a control character (a newline would end the NAME
+    line and start another, a file that cannot be read back; an escape sequence would
+    reach every terminal that shows the name)."""
+    bad = control_characters(text)
+    if bad:
+        raise argparse.ArgumentTypeError(
+            f"'{escape_controls(text)}' holds control characters ({', '.join(bad)}); "
+            "a NAME is one line of printable text"
+        )
+    return text
 
 
 def _generate(args: argparse.Namespace) -> GeneratedInstance:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -26,6 +25,7 @@ from hqts.cli.common import (
     write_json,
     write_outputs,
 )
+from hqts.cli.text import echo
 from hqts.evaluation import check_solution, round_cost
 from hqts.io import read_solution, write_solution
 from hqts.result import result_to_dict
@@ -266,14 +266,15 @@ def _warm_start(path: str, problem: Any, console: Any) -> Routes:
         sol = read_solution(path, instance)
     report = check_solution(instance, sol.routes)
     if report.feasible:
-        console.print(
+        echo(
             f"warm start: feasible, distance {round_cost(instance, report.distance)}, "
-            f"{report.num_routes} routes"
+            f"{report.num_routes} routes",
+            console,
         )
     else:
-        console.print(f"warm start {path} is infeasible; repairing it:")
+        echo(f"warm start {path} is infeasible; repairing it:", console)
         for v in report.violations:
-            console.print(f"  - {v}")
+            echo(f"  - {v}", console)
     return sol.routes
 
 
@@ -319,11 +320,11 @@ def _print_summary(
     status = "feasible" if result.feasible else "INFEASIBLE"
     gtxt = f"  gap {format_gap(gap)}% (BKS {bks:g})" if gap is not None and bks else ""
     note = "  (interrupted)" if result.interrupted else ""
-    Console().print(
+    echo(
         f"{name}: {objective} {distance}  "
         f"routes {result.num_routes}  {status}{gtxt}  "
         f"{result.runtime_s:.1f}s  {result.iterations} iterations  router {result.router}{note}",
-        highlight=False,
+        Console(),
     )
 
 
@@ -389,8 +390,8 @@ def _writers(
 
         if not instance.has_coordinates:
             # Not a failure: the other outputs are written and the exit code is the verdict's.
-            print(f"hqts: {target}: --plot: skipped: {instance.name} has no coordinates "
-                  "(only matrices), so there is no map to draw", file=sys.stderr)  # fmt: skip
+            echo(f"hqts: {target}: --plot: skipped: {instance.name} has no coordinates "
+                 "(only matrices), so there is no map to draw", stderr=True)  # fmt: skip
             return
 
         title = f"{instance.name}: distance {distance}, {result.num_routes} routes"

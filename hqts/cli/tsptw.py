@@ -23,6 +23,7 @@ from hqts.cli.common import (
     write_json,
     write_outputs,
 )
+from hqts.cli.text import echo
 from hqts.errors import InputError
 from hqts.instance import Instance
 from hqts.io import SolutionFile
@@ -154,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
     label = result.router + "".join(f"/{x}" for x in (result.formulation, result.sampler) if x)
     if result.info.get("fallback_used"):
         label += f" (fell back from {result.info.get('requested_sampler')})"
-    out.print(f"{instance.name}: {len(stops)} stops, router {label}")
+    echo(f"{instance.name}: {len(stops)} stops, router {label}", out)
     out.print(
         f"router {result.solve_time_s:.3f}s, status {result.info.get('status', '-')}, "
         f"feasible before repair: {'yes' if outcome.feasible_before else 'no'}, "

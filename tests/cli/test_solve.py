@@ -457,3 +457,20 @@ def test_a_classical_run_and_its_report_import_no_cqm_code(tmp_path: Path) -> No
     ).stdout
     assert out.strip().splitlines()[-1] == "[]"
     assert json.loads(js.read_text())["sampler"] is None
+
+
+# --- issue #30, item 6: the NAME is text, not markup nor terminal commands ------------------
+
+
+@pytest.mark.parametrize("kind", ["close-tag", "link", "escapes"])
+def test_solve_prints_a_hostile_name_as_text(
+    kind: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.cli.test_text import HOSTILE_NAMES, assert_shown_as_text, hostile_instance
+
+    name = HOSTILE_NAMES[kind]
+    path = hostile_instance(tmp_path, name)
+    js = tmp_path / "r.json"
+    assert main(["solve", str(path), "--iterations", "5", "--quiet", "--json", str(js)]) == 0
+    assert_shown_as_text(capsys.readouterr().out, name)
+    assert json.loads(js.read_text())["instance"] == name  # the file keeps it as it is

@@ -294,3 +294,18 @@ def test_route_1_of_a_sol_with_a_byte_order_mark_is_route_1(
     main(["tsptw", str(solomon_dir / "R101.vrp"), "--from-sol", str(bom), "--route", "1",
           "--json", str(out)])  # fmt: skip
     assert json.loads(out.read_text())["stops"] == [int(c) for c in first.split(":")[1].split()]
+
+
+@pytest.mark.parametrize("kind", ["close-tag", "link", "escapes"])
+def test_tsptw_prints_a_hostile_name_as_text(
+    kind: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # issue #30, item 6: `NAME: [/bold]oops` raised MarkupError; escapes reached the terminal
+    from tests.cli.test_text import HOSTILE_NAMES, assert_shown_as_text, hostile_instance
+
+    name = HOSTILE_NAMES[kind]
+    path = hostile_instance(tmp_path, name)
+    out = tmp_path / "r.json"
+    assert main(["tsptw", str(path), "--customers", "1,2,3", "--json", str(out)]) in (0, 1)
+    assert_shown_as_text(capsys.readouterr().out, name)
+    assert out.exists()
