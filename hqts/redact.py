@@ -10,7 +10,10 @@ install time also get a :class:`RedactingFilter`, for records made by another fa
 What is redacted: every secret value registered with :func:`add_secret` (the token found in
 ``DWAVE_API_TOKEN`` and, once read, in the dwave config file), and the value of any
 ``token: ...`` / ``token=...`` pair (``'token': '...'``, ``X-Auth-Token: ...``,
-``DWAVE_API_TOKEN=...``).
+``DWAVE_API_TOKEN=...``). A secret is redacted in every form it can take in a message: as
+given, stripped of whitespace, as its ``repr`` (an HTTP library quotes a header value it
+refuses as ``'...\\r\\n'``), and any run of :data:`MIN_FRAGMENT` or more of its characters
+(a message cut short, a token split across two lines).
 """
 
 from __future__ import annotations
@@ -27,6 +30,9 @@ __all__ = ["RedactingFilter", "add_secret", "install", "redact_text"]
 #: What replaces a secret.
 MASK = "***"
 
+#: A run of this many characters of a secret, anywhere in a text, is masked too.
+MIN_FRAGMENT = 8
+
 #: ``<something>token<quote?> : or = <quote?> value``; the value stops at a quote, blank,
 #: comma, semicolon, ampersand or closing bracket.
 _PAIR = re.compile(
@@ -35,6 +41,8 @@ _PAIR = re.compile(
 )
 
 _secrets: set[str] = set()
+#: Every run of MIN_FRAGMENT characters of every form of every secret.
+_fragments: set[str] = set()
 _lock = threading.Lock()
 _installed = False
 
@@ -45,20 +53,52 @@ def add_secret(value: str | None) -> None:
     Parameters
     ----------
     value
-        A token. Values under 6 characters are not registered: they would mask ordinary
+        A token, as found (it is also registered stripped of whitespace, and as its
+        ``repr``). Values under 6 characters are not registered: they would mask ordinary
         words and numbers, and no Leap token is that short.
     """
-    if value and len(value) >= 6 and value != MASK:
-        with _lock:
-            _secrets.add(value)
+    if not value:
+        return
+    forms = {f for f in (value, value.strip(), repr(value)[1:-1], repr(value.strip())[1:-1])
+             if len(f) >= 6 and f != MASK}  # fmt: skip
+    with _lock:
+        _secrets.update(forms)
+        for form in forms:
+            # Of the stripped form: a fragment " DEV-..." would also mask the blank before.
+            core = form.strip()
+            _fragments.update(
+                core[i : i + MIN_FRAGMENT] for i in range(len(core) - MIN_FRAGMENT + 1)
+            )
 
 
 def redact_text(text: str) -> str:
-    """``text`` with every registered secret and every ``token: value`` value masked."""
+    """``text`` with every form of every registered secret, any run of
+    :data:`MIN_FRAGMENT` characters of one, and every ``token: value`` value masked."""
     for secret in sorted(_secrets, key=len, reverse=True):  # longest first: no partial leak
         if secret in text:
             text = text.replace(secret, MASK)
-    return _PAIR.sub(_mask_pair, text)
+    return _PAIR.sub(_mask_pair, _mask_fragments(text))
+
+
+def _mask_fragments(text: str) -> str:
+    """``text`` with each stretch covered by fragments of a secret replaced by one mask."""
+    if not _fragments or len(text) < MIN_FRAGMENT:
+        return text
+    covered = [False] * len(text)
+    hit = False
+    for i in range(len(text) - MIN_FRAGMENT + 1):
+        if text[i : i + MIN_FRAGMENT] in _fragments:
+            covered[i : i + MIN_FRAGMENT] = [True] * MIN_FRAGMENT
+            hit = True
+    if not hit:
+        return text
+    out: list[str] = []
+    for i, ch in enumerate(text):
+        if not covered[i]:
+            out.append(ch)
+        elif i == 0 or not covered[i - 1]:
+            out.append(MASK)
+    return "".join(out)
 
 
 def _mask_pair(m: re.Match[str]) -> str:

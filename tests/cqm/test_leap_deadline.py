@@ -348,3 +348,109 @@ def test_vv_with_the_real_cloud_client_never_shows_the_token(tmp_path: Path) -> 
         if f.is_file():
             assert SECRET.encode() not in f.read_bytes(), f
     assert elapsed < 30, elapsed  # 8 s limit; the old retries alone took 36 s
+
+
+# --- issue #30, item 4: a token with whitespace around it leaks in no form ----------------------
+
+#: What `export DWAVE_API_TOKEN="$(cat token.txt)"` gives for a CRLF file with a leading tab.
+RAW_TOKEN = f"\t{SECRET}\r\n"
+
+
+def token_forms(raw: str) -> set[str]:
+    """Every form of a token that must not be shown: as given, stripped, their ``repr``,
+    and every run of 8 of its characters."""
+    clean = raw.strip()
+    forms = {raw, clean, repr(raw), repr(clean)}
+    return forms | {clean[i : i + 8] for i in range(len(clean) - 7)}
+
+
+def assert_no_token(text: str, raw: str = RAW_TOKEN) -> None:
+    shown = sorted(f for f in token_forms(raw) if f in text)
+    assert not shown, shown
+
+
+def test_the_token_is_stripped_of_whitespace(monkeypatch: pytest.MonkeyPatch) -> None:
+    from hqts.cqm.samplers.cloud import require_token, resolve_token
+
+    monkeypatch.setenv("DWAVE_API_TOKEN", RAW_TOKEN)
+    assert resolve_token() == SECRET
+    assert require_token() == SECRET
+    assert require_token(f"  {SECRET}\n") == SECRET
+    monkeypatch.setenv("DWAVE_API_TOKEN", " \r\n")  # only whitespace: no token
+    monkeypatch.setenv("DWAVE_CONFIG_FILE", os.devnull)
+    assert resolve_token() is None
+
+
+def test_the_http_librarys_error_shows_no_form_of_the_token() -> None:
+    # The real requests library refuses a header with CR/LF and quotes its repr; no network.
+    def request() -> None:
+        req = requests.Request("GET", "http://127.0.0.1:9/", headers={"X-Auth-Token": RAW_TOKEN})
+        requests.Session().prepare_request(req)
+
+    with pytest.raises(Exception) as err:
+        with_retries("D-Wave Leap", request, RAW_TOKEN, retries=1)
+    assert "InvalidHeader" in str(err.value)
+    assert_no_token(str(err.value))
+
+
+def test_a_fragment_of_the_token_is_redacted() -> None:
+    from hqts.redact import add_secret, redact_text
+
+    add_secret(RAW_TOKEN)
+    text = redact_text(f"cut: {SECRET[2:13]}| split: {SECRET[:20]}\n{SECRET[20:]} ok")
+    assert_no_token(text)
+    assert text.startswith("cut: ***| split: ***") and text.endswith(" ok")
+    assert redact_text("an ordinary line, 42 tokens") == "an ordinary line, 42 tokens"
+
+
+def _real_client_env(tmp_path: Path) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if not k.startswith("DWAVE")}
+    conf = tmp_path / "dwave.conf"
+    conf.write_text("")
+    env.update(
+        DWAVE_API_TOKEN=RAW_TOKEN,
+        DWAVE_CONFIG_FILE=str(conf),
+        HOME=str(tmp_path),
+        XDG_CACHE_HOME=str(tmp_path / "cache"),
+        XDG_CONFIG_HOME=str(tmp_path / "config"),
+        PYTHONPATH=str(ROOT),
+    )
+    return env
+
+
+def test_a_crlf_token_with_the_real_cloud_client_leaks_nowhere(tmp_path: Path) -> None:
+    # No mock: the real dwave-cloud-client and requests, with no route to D-Wave. Before,
+    # requests refused the CRLF header and its message (the token's repr) reached
+    # fallback_reason in --json and stderr.
+    out = tmp_path / "t.json"
+    argv = [sys.executable, "-m", "hqts", "tsptw", str(ROOT / "hqts" / "data" / "demo.vrp")]
+    argv += ["--customers", "1,2,3,4", "--router", "cqm", "--sampler", "leap"]
+    argv += ["--fallback", "highs", "--time-limit", "6", "--json", str(out)]
+    env = _real_client_env(tmp_path)
+    proc = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    doc = json.loads(out.read_text())
+    assert doc["info"]["fallback_used"] is True and doc["sampler"] == "highs"  # Leap was tried
+    assert_no_token(proc.stdout + proc.stderr + out.read_text())
+    for f in tmp_path.rglob("*"):
+        if f.is_file() and f.name != "dwave.conf":
+            assert_no_token(f.read_bytes().decode("utf-8", "replace"))
+
+
+def test_a_crlf_token_reaches_no_result_json_nor_html(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from hqts.cli import main
+    from hqts.cli.warmup import warmup
+
+    warmup()
+    for key, value in _real_client_env(tmp_path).items():
+        if key.startswith("DWAVE") or key in ("HOME", "XDG_CACHE_HOME", "XDG_CONFIG_HOME"):
+            monkeypatch.setenv(key, value)
+    js, page = tmp_path / "r.json", tmp_path / "r.html"
+    argv = ["solve", "--router", "cqm", "--sampler", "leap", "--fallback", "highs"]
+    argv += ["--iterations", "3", "--time-limit", "6", "--json", str(js), "--html", str(page)]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    doc = json.loads(js.read_text())
+    assert doc["requested_sampler"] == "leap" and doc["fallback_reason"]  # Leap was tried
+    assert_no_token(captured.out + captured.err + js.read_text() + page.read_text())

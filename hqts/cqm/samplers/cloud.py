@@ -11,7 +11,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar, cast
 
 from hqts.errors import SolverUnavailableError
-from hqts.redact import add_secret
+from hqts.redact import add_secret, redact_text
 from hqts.redact import install as install_redaction
 
 log = logging.getLogger(__name__)
@@ -76,9 +76,14 @@ def call_before(deadline: float | None, call: Callable[[], T], what: str) -> T:
 def resolve_token() -> str | None:
     """The Leap token from ``DWAVE_API_TOKEN`` or the dwave config file, or ``None``.
 
-    The token is never logged; a broken config file is reported without its content.
+    The token is stripped of whitespace: ``export DWAVE_API_TOKEN="$(cat token.txt)"`` of a
+    file with a CRLF ending, or a pasted leading tab, would otherwise reach the HTTP library,
+    which refuses the header and quotes it in its error. It is never logged, in any form
+    (:func:`hqts.redact.add_secret`); a broken config file is reported without its content.
     """
-    token = os.environ.get("DWAVE_API_TOKEN")
+    raw = os.environ.get("DWAVE_API_TOKEN")
+    add_secret(raw)  # every form of it, stripped or not, from here on
+    token = clean_token(raw)
     if token:
         return token
     try:
@@ -90,11 +95,16 @@ def resolve_token() -> str | None:
     except Exception as exc:  # a broken config file must not crash, nor print its content
         log.warning("could not read the dwave config file (%s)", type(exc).__name__)
         return None
-    token = config.get("token")
-    if not token:
+    found = config.get("token")
+    add_secret(None if found is None else str(found))
+    return clean_token(None if found is None else str(found))
+
+
+def clean_token(token: str | None) -> str | None:
+    """``token`` stripped of leading and trailing whitespace; ``None`` when nothing is left."""
+    if token is None:
         return None
-    add_secret(str(token))
-    return str(token)
+    return token.strip() or None
 
 
 def require_token(token: str | None = None) -> str:
@@ -105,7 +115,8 @@ def require_token(token: str | None = None) -> str:
     SolverUnavailableError
         When there is none, with a message that says how to set one.
     """
-    found = token or resolve_token()
+    add_secret(token)
+    found = clean_token(token) or resolve_token()
     if not found:
         raise SolverUnavailableError(NO_TOKEN_MESSAGE)
     # From here on the cloud client may log its configuration: keep the token out of it.
@@ -115,8 +126,10 @@ def require_token(token: str | None = None) -> str:
 
 
 def redact(text: str, token: str | None) -> str:
-    """``text`` with every occurrence of the token replaced by ``***``."""
-    return text.replace(token, "***") if token else text
+    """``text`` with the token in every form (as given, stripped, its ``repr``, any run of
+    8 of its characters) and every other registered secret replaced by ``***``."""
+    add_secret(token)
+    return redact_text(text)
 
 
 def _retryable() -> tuple[type[BaseException], ...]:
