@@ -83,3 +83,17 @@ def gap_pct(distance: float | None, bks: float | None) -> float | None:
     if bks is None or not (math.isfinite(bks) and bks > 0):
         return None
     return 100.0 * (distance - bks) / bks
+
+
+#: Above this many percent a gap is written in scientific notation (a BKS of 1e-300 would
+#: otherwise print a 300-digit number).
+_HUGE_GAP = 1e6
+
+
+def format_gap(gap: float) -> str:
+    """A gap in percent with two decimals, never ``-0.00`` (a tie with the BKS is 0.00);
+    three significant digits beyond a million percent (``8.33e+304``)."""
+    if not math.isfinite(gap) or abs(gap) >= _HUGE_GAP:
+        return f"{gap:.3g}"
+    # round() first, then + 0.0: -0.0 + 0.0 is +0.0, and -0.004 rounds to -0.0.
+    return f"{round(gap, 2) + 0.0:.2f}"

@@ -238,6 +238,7 @@ def terminate_as_interrupt() -> Iterator[None]:
 
 
 def format_gap(gap: float) -> str:
-    """A gap in percent with two decimals, never ``-0.00`` (a tie with the BKS is 0.00)."""
-    # round() first, then + 0.0: -0.0 + 0.0 is +0.0, and -0.004 rounds to -0.0.
-    return f"{round(gap, 2) + 0.0:.2f}"
+    """A gap for the terminal: :func:`hqts.bks.format_gap`."""
+    from hqts.bks import format_gap as gap_text
+
+    return gap_text(gap)

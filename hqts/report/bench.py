@@ -107,11 +107,12 @@ def family_figure(summary: Any) -> Any:
         fams = [f for f in summary.families if (f, s) in summary.mean_gap]
         fig.add_trace(
             go.Bar(
-                x=fams,
+                # Plotly reads labels as its own HTML subset: file text goes in escaped.
+                x=[esc(f) for f in fams],
                 y=[summary.mean_gap[(f, s)] for f in fams],
-                name=s,
+                name=esc(s),
                 marker={"color": route_colour(k)},
-                customdata=[summary.cell(f, s) for f in fams],
+                customdata=[esc(summary.cell(f, s)) for f in fams],
                 hovertemplate="%{x}: %{customdata}<extra>" + esc(s) + "</extra>",
                 meta={"role": "family-gap", "solver": s},
             )
@@ -168,8 +169,8 @@ def scatter_figure(
                 y=[b for _, _, b in pts],
                 mode="markers",
                 marker={"size": 9, "color": route_colour(k + 1)},
-                name=f"{p} vs {h}",
-                text=[i for i, _, _ in pts],
+                name=esc(f"{p} vs {h}"),
+                text=[esc(i) for i, _, _ in pts],
                 hovertemplate=(
                     "<b>%{text}</b><br>"
                     + esc(h)

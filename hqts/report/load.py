@@ -16,6 +16,7 @@ from typing import Any, Literal
 from hqts.errors import InputError
 from hqts.experiments.runs import CSV_FIELDS
 from hqts.instance import Instance, Rounding
+from hqts.report.validate import check_result_doc
 
 #: Columns a bench CSV must have: those of ``hqts bench`` up to ``error``.
 BENCH_COLUMNS = CSV_FIELDS[: CSV_FIELDS.index("error") + 1]
@@ -74,6 +75,7 @@ def _result_doc(path: Path, text: str) -> dict[str, Any]:
         for r in routes
     ):
         raise InputError("'routes' must be a list of lists of customer numbers", path)
+    check_result_doc(doc, path)
     return doc
 
 

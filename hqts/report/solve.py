@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from hqts.bks import format_gap
 from hqts.evaluation import CheckReport, check_solution, round_cost
 from hqts.instance import Instance
 from hqts.report.page import (
@@ -355,7 +356,7 @@ def facts(doc: Mapping[str, Any], instance: Instance, check: CheckReport) -> lis
     dist_text = str(distance)
     claimed = doc.get("distance")
     if isinstance(claimed, (int, float)) and abs(float(claimed) - check.distance) > 1e-3:
-        dist_text += f' <span class="bad">(the result says {claimed:g})</span>'
+        dist_text += f' <span class="bad">(the result says {esc(f"{claimed:g}")})</span>'
     sampler, fallback = _sampler_text(doc)
     stats = doc.get("stats") or {}
     claimed_name = doc.get("instance")
@@ -369,8 +370,8 @@ def facts(doc: Mapping[str, Any], instance: Instance, check: CheckReport) -> lis
         ("instance", f"{esc(instance.name)} {_source_html(doc.get('source'))}{named}"),
         ("distance", dist_text),
         ("verdict", verdict),
-        ("best known", "none known" if bks is None else f"{float(bks):g}"),
-        ("gap to best known", "no best known" if gap is None else f"{float(gap):.2f} %"),
+        ("best known", "none known" if bks is None else esc(f"{float(bks):g}")),
+        ("gap to best known", "no best known" if gap is None else f"{format_gap(gap)} %"),
         ("routes", f"{check.num_routes} (at most {instance.num_vehicles})"),
         ("router", esc(doc.get("router") or "")),
         ("formulation", esc(doc.get("formulation") or "none (not a CQM router)")),
@@ -386,7 +387,8 @@ def facts(doc: Mapping[str, Any], instance: Instance, check: CheckReport) -> lis
         ("iterations", esc(doc.get("iterations", ""))),
         (
             "router calls",
-            f"{stats.get('router_calls', 0)} (+{stats.get('cache_hits', 0)} "
+            # Counts, checked as such (hqts.report.validate); escaped all the same.
+            f"{esc(stats.get('router_calls', 0))} (+{esc(stats.get('cache_hits', 0))} "
             "answered by the route cache)",
         ),
     ]

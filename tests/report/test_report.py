@@ -654,3 +654,148 @@ def test_bench_report_in_chromium(browser: Any, tmp_path: Path) -> None:
         page, docs / "report-bench.png", clip={"x": 0, "y": 0, "width": 1280, "height": 1100}
     )
     assert 10_000 < png.stat().st_size < 300_000
+
+
+# ------------------------------------------------ hostile input (issue #30, items 5 and 17)
+
+#: Markup that would add an element or an attribute to the page if it went in unescaped.
+PAYLOAD = "\"'><script>alert(1)</script><img src=x onerror=alert(2)>&amp;"
+
+
+def page_shape(html: str) -> set[tuple[str, tuple[str, ...]]]:
+    """The ``(tag, attribute names)`` of every start tag of a page."""
+    return {(t, tuple(sorted(a))) for t, a in tags(html)}
+
+
+#: Every field of a result JSON the solve report reads (``stats.calls[0].sampler``: a call's).
+REPORTED_FIELDS = (
+    "instance", "source", "rounding", "router", "formulation", "sampler", "distance", "bks",
+    "gap_pct", "runtime_s", "time_limit_s", "iterations", "seed", "interrupted", "feasible",
+    "stats", "stats.router_calls", "stats.cache_hits", "stats.calls", "stats.calls[0].sampler",
+    "history", "history[0].elapsed_s", "history[0].best_distance", "history[0].iteration",
+)  # fmt: skip
+
+
+def _set_field(doc: dict[str, Any], field: str, value: object) -> None:
+    """Set ``doc`` at a JSON path such as ``stats.calls[0].sampler``."""
+    *parents, last = field.replace("[", ".").replace("]", "").split(".")
+    node: Any = doc
+    for key in parents:
+        node = node[int(key)] if key.isdigit() else node[key]
+    node[int(last) if last.isdigit() else last] = value
+
+
+def _render_or_refuse(
+    argv: list[str], page: Path, field: str, expected: set[tuple[str, tuple[str, ...]]],
+    capsys: pytest.CaptureFixture[str],
+) -> str:  # fmt: skip
+    """Run ``hqts report``: either a page with no element nor attribute beyond ``expected``,
+    or one line on stderr naming ``field``, exit 2 and no page. Returns which."""
+    page.unlink(missing_ok=True)
+    code = main(argv)
+    err = capsys.readouterr().err.strip()
+    if code == 2:
+        assert len(err.splitlines()) == 1 and f": {field}" in err, (field, err)
+        assert not page.exists()
+        return "refused"
+    assert code == 0, (field, err)
+    html = page.read_text(encoding="utf-8")
+    assert page_shape(html) <= expected, (field, page_shape(html) - expected)
+    assert "<script>alert(1)" not in html and "onerror=alert(2)>" not in html, field
+    return "rendered"
+
+
+def test_a_hostile_result_json_adds_nothing_to_the_page(
+    demo: Instance, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    benign = tmp_path / "benign.json"
+    benign.write_text(json.dumps(result_doc(demo, FEASIBLE)))
+    out = tmp_path / "benign.html"
+    assert main(["report", str(benign), "-o", str(out), "--instance", str(demo.source)]) == 0
+    expected = page_shape(out.read_text(encoding="utf-8"))
+    outcome = {}
+    for field in REPORTED_FIELDS:
+        doc = result_doc(demo, FEASIBLE)
+        doc.setdefault("time_limit_s", 3.0)
+        _set_field(doc, field, PAYLOAD)
+        res, page = tmp_path / "hostile.json", tmp_path / "hostile.html"
+        res.write_text(json.dumps(doc))
+        argv = ["report", str(res), "-o", str(page), "--instance", str(demo.source)]
+        outcome[field] = _render_or_refuse(argv, page, field, expected, capsys)
+    # Text is shown (escaped); a number, a count or a flag holding text is refused.
+    shown = {"instance", "source", "rounding", "router", "formulation", "sampler",
+             "stats.calls[0].sampler"}  # fmt: skip
+    assert {f for f, o in outcome.items() if o == "rendered"} == shown
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "expected"),
+    [
+        ("stats.router_calls", PAYLOAD, "is not a whole number >= 0"),
+        ("stats.cache_hits", PAYLOAD, "is not a whole number >= 0"),
+        ("stats.router_calls", 2.5, "is not a whole number >= 0"),
+        ("bks", "abc", "is not a finite number > 0"),
+        ("bks", [1], "is not a finite number > 0"),
+        ("gap_pct", "abc", "is not a finite number"),
+        ("runtime_s", "abc", "is not a finite number of seconds"),
+        ("time_limit_s", PAYLOAD, "is not a number of seconds > 0"),
+        ("iterations", "12", "is not a whole number >= 0"),
+        ("seed", PAYLOAD, "is not an integer"),
+        ("distance", "x", "is not a finite number >= 0"),
+        ("interrupted", "yes", "is not true or false"),
+        ("instance", 5, "is not a string"),
+        ("stats", "x", "is not an object"),
+        ("stats.calls", 5, "is not an array"),
+        ("stats.calls[0]", "x", "is not an object"),
+        ("history", {"t": 1}, "is not an array"),
+        ("history[0]", {"t": "a"}, "history[0].elapsed_s: missing"),
+        ("history[0].elapsed_s", "a", "is not a finite number of seconds"),
+        ("history[1].iteration", -1, "is not a whole number >= 0"),
+    ],
+)
+def test_a_malformed_result_field_is_one_line_naming_its_path(
+    field: str, value: object, expected: str, demo: Instance, tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:  # fmt: skip
+    doc = result_doc(demo, FEASIBLE)
+    if field == "history[0]":
+        doc["history"][0] = value
+    elif field == "stats.calls[0]":
+        doc["stats"]["calls"] = [value]
+    elif "[" in field:
+        head, rest = field.split("[", 1)
+        index, key = rest.split("].")
+        doc[head][int(index)][key] = value
+    elif "." in field:
+        head, key = field.split(".")
+        doc[head][key] = value
+    else:
+        doc[field] = value
+    res = tmp_path / "bad.json"
+    res.write_text(json.dumps(doc))
+    out = tmp_path / "o.html"
+    err = _bad(capsys, ["report", str(res), "-o", str(out), "--instance", str(demo.source)])
+    assert err.startswith(f"hqts: {res}: {field}") and expected in err, err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("column", ["instance", "solver", "router", "seed", "time_limit",
+                                    "distance", "routes", "feasible", "bks", "gap_pct",
+                                    "runtime_s", "error", "solution", "info"])  # fmt: skip
+def test_a_hostile_bench_csv_adds_nothing_to_the_page(
+    column: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    benign = _bench_csv(tmp_path)
+    page = tmp_path / "benign.html"
+    assert main(["report", str(benign), "-o", str(page)]) == 0
+    expected = page_shape(page.read_text(encoding="utf-8"))
+    with benign.open(newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    hostile = tmp_path / "hostile.csv"
+    with hostile.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({**row, column: f"{row[column]}{PAYLOAD}"})
+    argv = ["report", str(hostile), "-o", str(tmp_path / "hostile.html")]
+    _render_or_refuse(argv, tmp_path / "hostile.html", "", expected, capsys)
