@@ -50,3 +50,21 @@ def test_gap_is_none_when_either_side_is_unknown() -> None:
     assert gap_pct(math.inf, 100.0) is None
     assert gap_pct(100.0, None) is None
     assert gap_pct(100.0, 0.0) is None
+
+
+def test_a_huge_gap_is_written_in_three_digits() -> None:
+    # issue #30, item 18: --bks 1e-300 printed a gap of 300 digits
+    from hqts.bks import format_gap, gap_pct
+
+    gap = gap_pct(832.8, 1e-300)
+    assert gap is not None and format_gap(gap) == "8.33e+304"
+    assert format_gap(12.345) == "12.35" and format_gap(-0.001) == "0.00"
+    assert format_gap(999_999.0) == "999999.00" and format_gap(1e6) == "1e+06"
+
+
+def test_solve_with_a_tiny_bks_prints_a_short_gap(capsys: pytest.CaptureFixture[str]) -> None:
+    from hqts.cli import main
+
+    assert main(["solve", "--iterations", "5", "--bks", "1e-300", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "e+304% (BKS 1e-300)" in out and len(out) < 300, out

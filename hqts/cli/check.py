@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
 
     from hqts.evaluation import check_solution, round_cost
     from hqts.io import read_solution
-    from hqts.io.vroom import is_json, load_problem, read_vroom_solution
+    from hqts.io.vroom import is_json, is_json_answer, load_problem, read_vroom_solution
 
     out = Console(highlight=False)
     problem = with_objective(load_problem(args.instance, rounding=args.rounding), args.objective)
@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     # With the instance, a number that is no customer (999, 0, -3) is a malformed file:
     # exit 2 naming the line, as --initial does, rather than a verdict on the other routes.
     # A VROOM answer names jobs by id (a VRPLIB or Solomon instance's job c is customer c).
-    if is_json(args.solution):
+    if is_json_answer(args.solution):
         sol = read_vroom_solution(args.solution, problem)
     else:
         sol = read_solution(args.solution, instance)

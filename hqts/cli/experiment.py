@@ -130,6 +130,11 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
             configs = tuple(RouterSpec.parse(r) for r in parse_list(args.routers, "--routers"))
         except InputError as exc:
             raise InputError(exc.message, field="--routers") from None
+        for c in configs:
+            try:
+                c.check()  # an unknown name is a typo: say which, and the valid ones
+            except InputError as exc:
+                raise InputError(f"{c.label}: {exc.message}", field="--routers") from None
         if any(c.needs_cloud for c in configs):
             from hqts.cqm.samplers.cloud import require_token
 

@@ -257,10 +257,10 @@ def _warm_up(console: Any) -> float:
 def _warm_start(path: str, problem: Any, console: Any) -> Routes:
     """The routes of ``--initial`` (a ``.sol`` or a VROOM answer), saying whether they are
     feasible (and why not)."""
-    from hqts.io.vroom import is_json, read_vroom_solution
+    from hqts.io.vroom import is_json_answer, read_vroom_solution
 
     instance = problem.instance
-    if is_json(path):
+    if is_json_answer(path):
         sol = read_vroom_solution(path, problem)
     else:
         sol = read_solution(path, instance)

@@ -359,7 +359,8 @@ def run_tsptw(
     results = out / "tsptw_results.csv"
     usable, missing = available_routers(config.configs, config.cloud)
     if not usable:
-        raise SolverUnavailableError("no router can run here")
+        why = "; ".join(f"{cfg.label}: {reason}" for cfg, reason in missing)
+        raise SolverUnavailableError(f"no router can run here ({why})")
 
     nl_validation = config.nl_validation and _has_dwave_optimization()
     rng = np.random.default_rng(config.seed)

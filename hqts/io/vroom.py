@@ -282,6 +282,8 @@ def _vehicles(doc: dict[str, Any], path: Path) -> _Fleet:
         if _int(v["end_index"], f"{f}.end_index", path, 0) != start:
             raise _fail(f"{f}.end_index", "different start and end depots are not supported", path)
         cap = _amount(v["capacity"], f"{f}.capacity", path) if "capacity" in v else None
+        if cap is not None and cap <= 0:
+            raise _fail(f"{f}.capacity[0]", f"must be a positive number, got {cap:g}", path)
         window = _window(v["time_window"], f"{f}.time_window", path) if "time_window" in v else None
         this = {
             "start_index": start,
@@ -444,6 +446,14 @@ def _objective(
             )
         per_hour = _number(c.get("per_hour", 3600), "vehicles[0].costs.per_hour", path)
         per_km = _number(c.get("per_km", 0), "vehicles[0].costs.per_km", path)
+        if per_hour and per_km and "per_hour" not in c:
+            raise _fail(
+                "vehicles[0].costs",
+                f"per_km {per_km:g} with VROOM's default per_hour of 3600 (VROOM adds it when "
+                "per_hour is not given) is a cost of both time and distance, which is not "
+                'supported; to minimise distance, add "per_hour": 0',
+                path,
+            )
         if per_hour and per_km:
             raise _fail(
                 "vehicles[0].costs", "a cost of both time and distance is not supported", path
@@ -612,6 +622,16 @@ def is_json(path: str | Path) -> bool:
     return head[:1] == b"{"
 
 
+def is_json_answer(path: str | Path) -> bool:
+    """Whether a solution file is JSON (an object, or an array, refused with a clear line)."""
+    try:
+        with Path(path).open("rb") as fh:
+            head = fh.read(4096).lstrip(b"\xef\xbb\xbf \t\r\n")
+    except OSError:
+        return False
+    return head[:1] in (b"{", b"[")
+
+
 def load_problem(path: str | Path, rounding: ReadRounding = "auto") -> VroomProblem:
     """Any instance file as a :class:`VroomProblem`: a VROOM JSON problem keeps its names,
     another layout (:func:`hqts.io.read_instance`) is named by customer number."""
@@ -757,8 +777,20 @@ def read_vroom_solution(path: str | Path, problem: VroomProblem) -> SolutionFile
         doc = load_json(p)
     except InstanceError as exc:
         raise SolutionFileError(exc.message, exc.path, exc.line) from None
+    if isinstance(doc, list):
+        raise SolutionFileError(
+            "the file holds a JSON array; a VROOM answer is one JSON object with a "
+            '"routes" array of {"vehicle", "steps"} objects', p
+        )  # fmt: skip
     if not isinstance(doc, dict) or not isinstance(doc.get("routes"), list):
         raise SolutionFileError("no routes array: not a VROOM answer", p, None, "routes")
+    if any(isinstance(r, list) for r in doc["routes"]):
+        # Routes as lists of customer numbers: the result document of `hqts solve --json`.
+        raise SolutionFileError(
+            "this is hqts's result JSON (hqts solve --json), not an answer to check; pass "
+            "the .sol file of hqts solve --sol, or the VROOM answer of hqts solve --vroom-json",
+            p, None, "routes[0]",
+        )  # fmt: skip
     customer = problem.customer_of()
     routes: list[tuple[int, ...]] = []
     for k, route in enumerate(doc["routes"]):
@@ -771,14 +803,15 @@ def read_vroom_solution(path: str | Path, problem: VroomProblem) -> SolutionFile
                 continue
             key = "id" if "id" in step else "job"
             job = step.get(key)
-            if job not in customer or isinstance(job, bool):
+            # An array or an object is no id (and cannot be looked up): refused as such.
+            if isinstance(job, bool) or not isinstance(job, int | float) or job not in customer:
                 raise SolutionFileError(
                     f"{json.dumps(job)} is not a job id of the problem",
                     p,
                     None,
                     f"routes[{k}].steps[{s}].{key}",
                 )
-            stops.append(customer[job])
+            stops.append(customer[int(job)])
         routes.append(tuple(stops))
     labels = tuple(range(1, len(routes) + 1))
     cost = doc.get("summary", {}).get("cost") if isinstance(doc.get("summary"), dict) else None

@@ -78,6 +78,20 @@ class RouterSpec:
         sampler = self.sampler or (default[0] if default else None)
         return sampler in CLOUD_SAMPLERS
 
+    def check(self) -> None:
+        """Check the names without building the router (no import, no token needed).
+
+        Raises
+        ------
+        InputError
+            Naming the unknown router, formulation or sampler and the valid ones.
+        """
+        _check_combination(self.router, self.formulation, self.sampler, None, None)
+        if self.formulation is not None and self.formulation not in FORMULATIONS:
+            raise InputError(
+                f"unknown formulation {self.formulation!r}; choose from {', '.join(FORMULATIONS)}"
+            )
+
     def build(self, fallback: str | None = None, time_limit_s: float | None = None) -> Router:
         """:func:`make_router` of this spec."""
         return make_router(self.router, self.formulation, self.sampler, fallback, time_limit_s)

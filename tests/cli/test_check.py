@@ -101,3 +101,57 @@ def test_route_option_prints_the_route_labelled_k_only(tmp_path: Path) -> None:
     last = routes[-1]  # labelled Route #1
     assert text.count("Route #") == 1 and f"Route #1: {len(last)} stops" in text
     assert main(["check", str(demo_instance_path()), str(sol), "--route", "99"]) == 2
+
+
+# --- issue #30, items 17 and 18: a JSON that is no answer gets a line that helps ----------------
+
+
+def _check_err(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    return err
+
+
+def test_check_on_hqts_result_json_says_what_to_pass(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from hqts.cli.common import demo_path
+
+    res, answer = tmp_path / "r.json", tmp_path / "a.json"
+    argv = ["solve", "--iterations", "5", "--quiet", "--json", str(res)]
+    argv += ["--vroom-json", str(answer)]
+    assert main(argv) == 0
+    capsys.readouterr()
+    err = _check_err(["check", str(demo_path()), str(res)], capsys)
+    assert err.startswith(f"hqts: {res}: routes[0]: this is hqts's result JSON")
+    assert "--sol" in err and "--vroom-json" in err
+    assert main(["check", str(demo_path()), str(answer), "--summary"]) == 0  # as it says
+
+
+def test_check_on_a_top_level_json_array(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from hqts.cli.common import demo_path
+
+    bad = tmp_path / "a.json"
+    bad.write_text('[{"routes": []}]')
+    err = _check_err(["check", str(demo_path()), str(bad)], capsys)
+    assert "the file holds a JSON array; a VROOM answer is one JSON object" in err
+
+
+def test_check_on_a_step_id_that_is_an_array(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+
+    from hqts.cli.common import demo_path
+
+    answer = tmp_path / "a.json"
+    assert main(["solve", "--iterations", "5", "--quiet", "--vroom-json", str(answer)]) == 0
+    doc = json.loads(answer.read_text())
+    doc["routes"][0]["steps"][1]["id"] = [102]
+    answer.write_text(json.dumps(doc))
+    capsys.readouterr()
+    err = _check_err(["check", str(demo_path()), str(answer)], capsys)
+    assert err == f"hqts: {answer}: routes[0].steps[1].id: [102] is not a job id of the problem"

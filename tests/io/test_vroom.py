@@ -321,3 +321,50 @@ def test_pyvroom_reads_our_problem_and_we_read_its_answer(tmp_path: Path) -> Non
     report = hqts.check_solution(pr.instance, sol.routes)
     assert report.feasible, report.violations
     assert report.distance == json.loads(answer.read_text())["summary"]["cost"]
+
+
+# ------------------------------------------ messages that help (issue #30, items 17 and 18)
+
+
+def test_a_zero_capacity_names_the_file_and_the_json_path(tmp_path: Path) -> None:
+    doc = problem()
+    for v in doc["vehicles"]:
+        v["capacity"] = [0]
+    for job in doc["jobs"]:
+        job.pop("delivery", None)
+        job.pop("amount", None)
+    path = write(tmp_path, doc)
+    with pytest.raises(InstanceError) as info:
+        read_vroom(path)
+    assert str(info.value) == f"{path}: vehicles[0].capacity[0]: must be a positive number, got 0"
+
+
+def test_per_km_alone_names_vrooms_hidden_per_hour_default(tmp_path: Path) -> None:
+    doc = problem()
+    for v in doc["vehicles"]:
+        v["costs"] = {"per_km": 1000}
+    path = write(tmp_path, doc)
+    with pytest.raises(InstanceError) as info:
+        read_vroom(path)
+    assert info.value.field == "vehicles[0].costs"
+    assert "VROOM's default per_hour of 3600" in info.value.message
+    assert '"per_hour": 0' in info.value.message
+    for v in doc["vehicles"]:  # as the message says: distance is then minimised
+        v["costs"] = {"per_km": 1000, "per_hour": 0}
+    assert read_vroom(write(tmp_path, doc)).instance.objective == "distance"
+
+
+@pytest.mark.parametrize("bad", [[102], {"id": 4}, None])
+def test_an_answer_step_id_that_is_no_scalar_is_named(tmp_path: Path, bad: object) -> None:
+    pr = read_vroom(write(tmp_path, problem()))
+    answer = {"routes": [{"steps": [{"type": "start"}, {"type": "job", "id": bad}]}]}
+    with pytest.raises(SolutionFileError) as info:
+        read_vroom_solution(write(tmp_path, answer, "a.json"), pr)
+    assert info.value.field == "routes[0].steps[1].id"
+    assert f"{json.dumps(bad)} is not a job id of the problem" == info.value.message
+
+
+def test_a_top_level_array_answer_says_what_an_answer_is(tmp_path: Path) -> None:
+    pr = read_vroom(write(tmp_path, problem()))
+    with pytest.raises(SolutionFileError, match="the file holds a JSON array; a VROOM answer"):
+        read_vroom_solution(write(tmp_path, [{"routes": []}], "a.json"), pr)
