@@ -787,8 +787,8 @@ def read_vroom_solution(path: str | Path, problem: VroomProblem) -> SolutionFile
     if any(isinstance(r, list) for r in doc["routes"]):
         # Routes as lists of customer numbers: the result document of `hqts solve --json`.
         raise SolutionFileError(
-            "this is hqts's result JSON (hqts solve --json), not an answer to check; pass "
-            "the .sol file of hqts solve --sol, or the VROOM answer of hqts solve --vroom-json",
+            "this is hqts's result JSON (hqts solve --json), not a solution file; pass the "
+            ".sol file of hqts solve --sol, or the VROOM answer of hqts solve --vroom-json",
             p, None, "routes[0]",
         )  # fmt: skip
     customer = problem.customer_of()
