@@ -39,6 +39,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _configure_logging(level: int) -> None:
+    """As :func:`logging.basicConfig` (nothing when the root logger has handlers already),
+    with the control characters of each line escaped (:class:`hqts.cli.text.PlainFormatter`)."""
+    from hqts.cli.text import PlainFormatter
+
+    root = logging.getLogger()
+    if root.handlers:
+        return
+    handler = logging.StreamHandler()
+    handler.setFormatter(PlainFormatter("%(levelname)s %(name)s: %(message)s"))
+    root.addHandler(handler)
+    root.setLevel(level)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``hqts`` console script; returns the exit code."""
     # A time limit covers the whole command: run as the console script (no argv given),
@@ -46,10 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     started_at = STARTED_AT if argv is None else time.perf_counter()
     parser = build_parser()
     args = parser.parse_args(argv)
-    logging.basicConfig(
-        level=logging.WARNING - 10 * min(args.verbose, 2),
-        format="%(levelname)s %(name)s: %(message)s",
-    )
+    _configure_logging(logging.WARNING - 10 * min(args.verbose, 2))
     # The README promises that the Leap token is never logged, by any library (-vv shows
     # dwave-cloud-client's DEBUG records, which hold its whole configuration).
     from hqts.redact import install as redact_logs

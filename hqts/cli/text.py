@@ -10,11 +10,19 @@ and every table cell or progress field through :func:`plain` or :func:`markup_sa
 
 from __future__ import annotations
 
+import logging
 import sys
 import unicodedata
 from typing import Any
 
-__all__ = ["control_characters", "echo", "escape_controls", "markup_safe", "plain"]
+__all__ = [
+    "PlainFormatter",
+    "control_characters",
+    "echo",
+    "escape_controls",
+    "markup_safe",
+    "plain",
+]
 
 #: Unicode categories shown escaped: controls (C0, DEL, C1) and format characters (the
 #: bidirectional overrides, zero-width joiners), which can make a line read other than it is.
@@ -83,3 +91,11 @@ def echo(line: object, console: Any = None, *, stderr: bool = False) -> None:
         print(text, file=sys.stderr if stderr else sys.stdout)
         return
     console.print(text, markup=False, highlight=False, emoji=False)
+
+
+class PlainFormatter(logging.Formatter):
+    """A log formatter whose line (level, logger, message) has its control characters
+    escaped: a warning may quote a file. A traceback after it keeps its lines."""
+
+    def formatMessage(self, record: logging.LogRecord) -> str:  # noqa: N802 - logging's name
+        return escape_controls(super().formatMessage(record))

@@ -70,3 +70,14 @@ def test_error_messages_escape_control_characters(
     assert main(["solve", str(bad), "--iterations", "1", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "b\\x1b]0;x\\x07.vrp" in err and "\x1b" not in err and len(err.splitlines()) == 1
+
+
+def test_log_lines_escape_control_characters() -> None:
+    import logging
+
+    from hqts.cli.text import PlainFormatter
+
+    record = logging.LogRecord("hqts.io", logging.WARNING, __file__, 1, "NAME %s", ("a\x1b[2J",),
+                               None)  # fmt: skip
+    line = PlainFormatter("%(levelname)s %(name)s: %(message)s").format(record)
+    assert line == "WARNING hqts.io: NAME a\\x1b[2J"
