@@ -12,6 +12,7 @@ from hqts.cli.common import add_objective, add_rounding, with_objective
 if TYPE_CHECKING:
     from hqts.check.evaluation import CheckReport
     from hqts.model.instance import Instance
+from hqts.cli.text import echo, markup_safe
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -47,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     from hqts.check.evaluation import check_solution
     from hqts.cli.common import plan_outputs
     from hqts.io import read_solution
-    from hqts.io.vroom import is_json, read_vroom_solution
+    from hqts.io.vroom import is_json, is_json_answer, read_vroom_solution
 
     plan_outputs([("--json", args.json)], [args.instance, args.solution])
     out = Console(highlight=False)
@@ -61,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     # With the instance, a number that is no customer (999, 0, -3) is a malformed file:
     # exit 2 naming the line, as --initial does, rather than a verdict on the other routes.
     # A VROOM answer names jobs by id (a VRPLIB or Solomon instance's job c is customer c).
-    if is_json(args.solution):
+    if is_json_answer(args.solution):
         sol = read_vroom_solution(args.solution, problem)
     else:
         sol = read_solution(args.solution, instance)
@@ -100,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
             table.add_column(col, justify="right")
         for s in rep.stops:
             # By job id: a VROOM problem's own names (customer c elsewhere).
-            name = str(problem.job_ids[s.customer - 1]) if s.customer else "depot"
+            name = markup_safe(problem.job_ids[s.customer - 1]) if s.customer else "depot"
             table.add_row(
                 name, f"{instance.ready[s.customer]:g}", f"{instance.due[s.customer]:g}",
                 f"{s.arrival:.1f}", f"{s.wait:.1f}", f"{s.start:.1f}",
@@ -115,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     out.print("INFEASIBLE:")
     for v in report.violations:
-        out.print(f"  - {v}")
+        echo(f"  - {v}", out)
     return 1
 
 

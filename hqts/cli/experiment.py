@@ -24,6 +24,7 @@ from hqts.cli.bench import (
     print_records,
     sweep_progress,
 )
+from hqts.cli.text import markup_safe
 
 #: The Solomon set, relative to the repository (where the tests also look for it).
 DEFAULT_INSTANCE_DIR = Path("../shared/instances/solomon")
@@ -129,6 +130,11 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
             configs = tuple(RouterSpec.parse(r) for r in parse_list(args.routers, "--routers"))
         except InputError as exc:
             raise InputError(exc.message, field="--routers") from None
+        for c in configs:
+            try:
+                c.check()  # an unknown name is a typo: say which, and the valid ones
+            except InputError as exc:
+                raise InputError(f"{c.label}: {exc.message}", field="--routers") from None
         if any(c.needs_cloud for c in configs):
             from hqts.cqm.samplers.cloud import require_token
 
@@ -171,7 +177,7 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
             task = bar.add_task("", total=None)
 
             def progress(done: int, total: int, what: str) -> None:
-                bar.update(task, completed=done, total=total, description=what)
+                bar.update(task, completed=done, total=total, description=markup_safe(what))
 
             outputs = run_tsptw(config, args.out, progress)
     for label, why in outputs.unavailable:
