@@ -141,8 +141,48 @@ def writable(path: str | Path, option: str | None = None) -> Path:
     return p
 
 
+def file_identity(path: str | Path) -> set[object]:
+    """What makes two paths one file: the resolved path and, for an existing file, its
+    device and inode (so that symbolic links, ``..`` and hard links all compare equal)."""
+    keys: set[object] = {os.path.realpath(path)}
+    with contextlib.suppress(OSError, ValueError):
+        st = os.stat(path)
+        keys.add((st.st_dev, st.st_ino))
+    return keys
+
+
+def refuse_inputs(
+    outputs: Sequence[tuple[str, str | Path | None]], inputs: Sequence[str | Path | None]
+) -> None:
+    """Refuse an output that is one of the command's input files.
+
+    Every command that writes files calls this (through :func:`plan_outputs`) before any
+    work, so that an output never replaces what the run read: the instance, a ``--bks`` or
+    ``--initial`` solution, the best-known ``.sol`` found beside the instance, a result
+    JSON, a bench's instances.
+
+    Raises
+    ------
+    InputError
+        ``FILE: OPTION: is an input of this command (INPUT); writing it would destroy it``.
+    """
+    read: dict[object, Path] = {}
+    for src in inputs:
+        if src is not None and str(src) != "":
+            for key in file_identity(src):
+                read.setdefault(key, Path(src))
+    for option, path in outputs:
+        if path is None or str(path) == "":
+            continue
+        hit = next((read[k] for k in file_identity(path) if k in read), None)
+        if hit is not None:
+            same = "" if os.path.realpath(hit) == os.path.realpath(path) else f" ({hit})"
+            raise InputError(f"is an input of this command{same}; writing it would destroy it",
+                             path, None, option)  # fmt: skip
+
+
 def plan_outputs(
-    outputs: Sequence[tuple[str, str | Path | None]], inputs: Sequence[str | Path] = ()
+    outputs: Sequence[tuple[str, str | Path | None]], inputs: Sequence[str | Path | None] = ()
 ) -> dict[str, Path]:
     """Check, before any work, every output file a command was asked to write.
 
@@ -151,7 +191,8 @@ def plan_outputs(
     outputs
         ``(option, path)`` pairs, e.g. ``("--sol", args.sol)``; a ``None`` path is skipped.
     inputs
-        Files the command reads (the instance): an output must not replace one of them.
+        Files the command reads: an output must not replace one of them, whether named by
+        the same path, through a symbolic link or as a hard link (:func:`refuse_inputs`).
 
     Returns
     -------
@@ -161,23 +202,21 @@ def plan_outputs(
     Raises
     ------
     InputError
-        When a path cannot be written, or two options name the same file (the second write
-        would destroy the first).
+        When a path cannot be written, is an input, or two options name the same file (the
+        second write would destroy the first).
     """
+    refuse_inputs(outputs, inputs)
     planned: dict[str, Path] = {}
-    seen: dict[str, str] = {}
-    read = {os.path.realpath(p) for p in inputs}
+    seen: dict[object, str] = {}
     for option, path in outputs:
         if path is None or str(path) == "":
             continue
         p = Path(path)
-        key = os.path.realpath(p)
-        if key in seen:
-            raise InputError(f"{seen[key]} and {option} name the same file", p)
-        if key in read:
-            raise InputError("is an input of this command; writing it would destroy it", p,
-                             None, option)  # fmt: skip
-        seen[key] = option
+        keys = file_identity(p)
+        twin = next((seen[k] for k in keys if k in seen), None)
+        if twin is not None:
+            raise InputError(f"{twin} and {option} name the same file", p)
+        seen.update(dict.fromkeys(keys, option))
         writable(p, option)
         planned[option] = p
     return planned

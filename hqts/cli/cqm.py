@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from hqts.atomic import atomic_path
-from hqts.cli.common import add_rounding, parse_customers, writable
+from hqts.cli.common import add_rounding, parse_customers, plan_outputs
 from hqts.errors import InputError
 
 
@@ -52,7 +52,7 @@ def run_export(args: argparse.Namespace) -> int:
     from hqts.cqm.models import build_cvrptw_cqm, build_tsptw_cqm
     from hqts.io import looks_like_tsptw, read_instance, read_tsptw
 
-    out = writable(args.output, "--output")
+    out = plan_outputs([("--output", args.output)], inputs=[args.instance])["--output"]
     tsptw = looks_like_tsptw(args.instance)
     instance = read_tsptw(args.instance) if tsptw else read_instance(args.instance, args.rounding)
     n = instance.num_customers

@@ -41,20 +41,20 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 
 def run(args: argparse.Namespace) -> int:
-    from hqts.atomic import check_writable
+    from hqts.cli.common import plan_outputs
     from hqts.report import write_bench_html, write_solve_html
-    from hqts.report.load import load_result_instance, read_report_input
+    from hqts.report.load import instance_candidates, load_result_instance, read_report_input
     from hqts.report.page import require_plotly
 
     src = Path(args.input)
     out = Path(args.out) if args.out else src.with_suffix(".html")
-    if out.resolve() == src.resolve():
-        raise InputError("the report would overwrite its input; give -o", out)
-    why = check_writable(out)
-    if why:
-        raise InputError(f"cannot write: {why}", out)
-    require_plotly()
+    plan_outputs([("--out", out)], inputs=[src, args.instance])
     given = read_report_input(src)
+    if given.kind == "result" and given.doc is not None:
+        # The instance the result names (its "source") is an input too.
+        named = [p for p in instance_candidates(given.doc, src) if p.is_file()]
+        plan_outputs([("--out", out)], inputs=named)
+    require_plotly()
     if given.kind == "result":
         assert given.doc is not None
         instance = load_result_instance(given.doc, src, args.instance)

@@ -225,7 +225,7 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
             ("--html", args.html),
             ("--vroom-json", args.vroom_json),
         ],  # fmt: skip
-        inputs=[path],
+        inputs=_inputs(args, path),
     )
     if "--plot" in outputs:
         from hqts.plot import plot_format
@@ -236,6 +236,24 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
 
         require_plotly()
     return outputs
+
+
+def _inputs(args: argparse.Namespace, path: str) -> list[str | Path]:
+    """Every file the run reads: the instance, ``--initial``, and the best-known solution
+    (``--bks FILE`` or the ``.sol`` beside the instance that :func:`find_bks` reads)."""
+    from hqts.bks import bks_path
+
+    files: list[str | Path] = [path]
+    if args.initial:
+        files.append(args.initial)
+    if args.bks is None:
+        files.append(bks_path(path))
+    else:
+        try:
+            float(args.bks)
+        except ValueError:
+            files.append(args.bks)
+    return files
 
 
 def _warm_up(console: Any) -> float:
