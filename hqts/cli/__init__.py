@@ -59,8 +59,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         # Plain `hqts` behaves like `hqts solve` on the bundled demo instance.
         args = parser.parse_args(["solve", *(argv or sys.argv[1:])])
     args.started_at = started_at
+    from hqts.cli.stdout import StdoutError, guarded_stdout, silence_stdout
+
     try:
-        return int(args.func(args))
+        with guarded_stdout():
+            return int(args.func(args))
+    except StdoutError as exc:
+        print(f"hqts: {exc}", file=sys.stderr)
+        silence_stdout()
+        return 2
     except HQTSError as exc:
         print(f"hqts: {exc}", file=sys.stderr)
         return 2
@@ -70,8 +77,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("hqts: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:
-        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

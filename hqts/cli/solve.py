@@ -204,12 +204,14 @@ def _run(args: argparse.Namespace) -> int:
             live.stop()
     if early:
         result = dataclasses.replace(result, interrupted=True)
-    # The summary comes first: whatever happens to the files, the user sees the result.
     distance = round_cost(instance, result.distance)
     gap = gap_pct(distance, bks) if result.feasible else None
-    _print_summary(result, instance.name, distance, gap, bks, instance.objective)
+    # The files come first, the summary after: a closed pipe or a full stdout
+    # (``| head -c1``, ``> /dev/full``) then loses no file.
     writers = _writers(args, path, problem, router, result, distance, gap, bks)
-    if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
+    written = write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()])
+    _print_summary(result, instance.name, distance, gap, bks, instance.objective)
+    if not written:
         return 2
     return 0 if result.feasible else 1
 

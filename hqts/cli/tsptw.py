@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -129,9 +130,6 @@ def _route_of(sol: SolutionFile, k: int) -> tuple[int, ...]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rich.console import Console
-    from rich.table import Table
-
     from hqts.evaluation import evaluate_route, round_cost
     from hqts.repair import fix_route
     from hqts.routing.registry import make_router
@@ -149,31 +147,7 @@ def run(args: argparse.Namespace) -> int:
     runtime = time.perf_counter() - started
     report = evaluate_route(instance, outcome.route)
     cost = round_cost(instance, report.distance)
-
-    out = Console(highlight=False)
-    label = result.router + "".join(f"/{x}" for x in (result.formulation, result.sampler) if x)
-    if result.info.get("fallback_used"):
-        label += f" (fell back from {result.info.get('requested_sampler')})"
-    out.print(f"{instance.name}: {len(stops)} stops, router {label}")
-    out.print(
-        f"router {result.solve_time_s:.3f}s, status {result.info.get('status', '-')}, "
-        f"feasible before repair: {'yes' if outcome.feasible_before else 'no'}, "
-        f"repair: {outcome.step}"
-    )
-    table = Table(box=None, pad_edge=False, show_edge=False)
-    for col in ("stop", "ready", "due", "arrival", "wait", "start", "late"):
-        table.add_column(col, justify="right")
-    for s in report.stops:
-        table.add_row(
-            str(s.customer) if s.customer else "depot",
-            f"{instance.ready[s.customer]:g}", f"{instance.due[s.customer]:g}",
-            f"{s.arrival:.1f}", f"{s.wait:.1f}", f"{s.start:.1f}",
-            f"{s.lateness:.1f}" if s.lateness > 0 else "",
-        )  # fmt: skip
-    out.print(table)
     feasible = report.time_feasible
-    out.print(f"route {' '.join(map(str, outcome.route))}")
-    out.print(f"distance {cost}  feasible {'yes' if feasible else 'NO'}  time {runtime:.3f}s")
 
     def write_doc(target: Path) -> None:
         write_json(
@@ -197,9 +171,47 @@ def run(args: argparse.Namespace) -> int:
             },
         )
 
-    if not write_outputs([(opt, p, write_doc) for opt, p in outputs.items()]):
+    # The file first, the table after: a closed pipe or a full stdout then loses nothing.
+    written = write_outputs([(opt, p, write_doc) for opt, p in outputs.items()])
+    _show(instance, stops, result, outcome, report, runtime)
+    if not written:
         return 2
     return 0 if feasible else 1
+
+
+def _show(instance: Instance, stops: list[int], result: Any, outcome: Any, report: Any,
+          runtime: float) -> None:  # fmt: skip
+    """Print the route, its schedule table and the verdict."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from hqts.evaluation import round_cost
+
+    cost = round_cost(instance, report.distance)
+    feasible = report.time_feasible
+    out = Console(highlight=False)
+    label = result.router + "".join(f"/{x}" for x in (result.formulation, result.sampler) if x)
+    if result.info.get("fallback_used"):
+        label += f" (fell back from {result.info.get('requested_sampler')})"
+    out.print(f"{instance.name}: {len(stops)} stops, router {label}")
+    out.print(
+        f"router {result.solve_time_s:.3f}s, status {result.info.get('status', '-')}, "
+        f"feasible before repair: {'yes' if outcome.feasible_before else 'no'}, "
+        f"repair: {outcome.step}"
+    )
+    table = Table(box=None, pad_edge=False, show_edge=False)
+    for col in ("stop", "ready", "due", "arrival", "wait", "start", "late"):
+        table.add_column(col, justify="right")
+    for s in report.stops:
+        table.add_row(
+            str(s.customer) if s.customer else "depot",
+            f"{instance.ready[s.customer]:g}", f"{instance.due[s.customer]:g}",
+            f"{s.arrival:.1f}", f"{s.wait:.1f}", f"{s.start:.1f}",
+            f"{s.lateness:.1f}" if s.lateness > 0 else "",
+        )  # fmt: skip
+    out.print(table)
+    out.print(f"route {' '.join(map(str, outcome.route))}")
+    out.print(f"distance {cost}  feasible {'yes' if feasible else 'NO'}  time {runtime:.3f}s")
 
 
 def _jsonable(info: dict[str, object]) -> dict[str, object]:

@@ -457,3 +457,33 @@ def test_a_classical_run_and_its_report_import_no_cqm_code(tmp_path: Path) -> No
     ).stdout
     assert out.strip().splitlines()[-1] == "[]"
     assert json.loads(js.read_text())["sampler"] is None
+
+
+def _run_with_broken_stdout(args: list[str], how: str) -> tuple[int, str]:
+    """Run ``hqts ARGS`` in a real process whose stdout is a closed pipe or ``/dev/full``."""
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    cmd = [sys.executable, "-m", "hqts", *args]
+    if how == "full":
+        with open("/dev/full", "w") as full:
+            proc = subprocess.run(cmd, stdout=full, stderr=subprocess.PIPE, env=env, timeout=300)
+        return proc.returncode, proc.stderr.decode()
+    # `| true`: the reader is gone before the summary is printed.
+    child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    assert child.stdout is not None and child.stderr is not None
+    child.stdout.close()
+    err = child.stderr.read().decode()
+    return child.wait(timeout=300), err
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs Linux's /dev/full")
+@pytest.mark.parametrize("how", ["pipe", "full"])
+def test_a_broken_stdout_loses_no_file(tmp_path: Path, how: str) -> None:
+    js, sol = tmp_path / "s.json", tmp_path / "s.sol"
+    rc, err = _run_with_broken_stdout(
+        ["solve", "--iterations", "20", "--quiet", "--json", str(js), "--sol", str(sol)], how
+    )
+    assert json.loads(js.read_text())["iterations"] == 20
+    assert read_solution(sol).routes
+    assert "Traceback" not in err and "Exception ignored" not in err
+    assert rc == 2
+    assert err.strip().splitlines()[-1].startswith("hqts: stdout: cannot write the summary (")

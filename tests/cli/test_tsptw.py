@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from hqts.cli import main
+from hqts.cli.common import demo_path
 
 TSPTW = """\
 5
@@ -294,3 +298,22 @@ def test_route_1_of_a_sol_with_a_byte_order_mark_is_route_1(
     main(["tsptw", str(solomon_dir / "R101.vrp"), "--from-sol", str(bom), "--route", "1",
           "--json", str(out)])  # fmt: skip
     assert json.loads(out.read_text())["stops"] == [int(c) for c in first.split(":")[1].split()]
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs Linux's /dev/full")
+def test_a_full_stdout_loses_no_file(tmp_path: Path) -> None:
+    js = tmp_path / "t.json"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run(
+            [sys.executable, "-m", "hqts", "tsptw", str(demo_path()), "--customers", "1,2,3",
+             "--json", str(js)],
+            stdout=full, stderr=subprocess.PIPE, env=env, timeout=300,
+        )  # fmt: skip
+    err = proc.stderr.decode()
+    assert json.loads(js.read_text())["stops"] == [1, 2, 3]
+    assert "Traceback" not in err and proc.returncode == 2
+    assert err.strip().splitlines() == [
+        "hqts: stdout: cannot write the summary (No space left on device); the files, if any, "
+        "were written before it"
+    ]
