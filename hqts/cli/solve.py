@@ -126,16 +126,23 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.set_defaults(func=run)
 
 
-def _stop(args: argparse.Namespace, started_at: float):  # type: ignore[no-untyped-def]
+def _time_limit(args: argparse.Namespace) -> float | None:
+    """``--time-limit``, or the default one when no stopping option is given."""
+    if args.time_limit is None and args.iterations is None and args.no_improvement is None:
+        return DEFAULT_TIME_LIMIT
+    return args.time_limit  # type: ignore[no-any-return]
+
+
+def _stop(args: argparse.Namespace, started_at: float, reserve_s: float = 0.0):  # type: ignore[no-untyped-def]
     criteria: list = []  # type: ignore[type-arg]
-    limit = args.time_limit
-    if limit is None and args.iterations is None and args.no_improvement is None:
-        limit = DEFAULT_TIME_LIMIT
+    limit = _time_limit(args)
     if limit is not None:
-        # Leave a margin for checking and writing the results (0.1-0.3 s at 5,000
-        # customers) and for the interpreter's exit (about 0.35 s measured, mostly numba's
-        # teardown), so that the command returns within the limit.
-        criteria.append(MaxRuntime(max(0.0, limit - EXIT_MARGIN_S), started_at=started_at))
+        # Leave a margin for checking the results and building the JSON document (0.1-0.3
+        # s at 5,000 customers) and for the interpreter's exit (about 0.35 s measured,
+        # mostly numba's teardown), plus what the requested files are expected to take
+        # (``reserve_s``, see hqts.cli.reserve), so that the command returns within the limit.
+        budget = max(0.0, limit - EXIT_MARGIN_S - reserve_s)
+        criteria.append(MaxRuntime(budget, started_at=started_at))
     if args.iterations is not None:
         criteria.append(MaxIterations(args.iterations))
     if args.no_improvement is not None:
@@ -191,7 +198,9 @@ def _run(args: argparse.Namespace) -> int:
         early = True  # Ctrl-C while compiling: return the start, as a later Ctrl-C would
     instance = problem.instance
     bks = find_bks(path, args.bks)
-    stop = MaxIterations(0) if early else _stop(args, started)
+    estimates = [] if early else _rehearse(args, outputs, instance.num_customers)
+    reserve = sum(e.estimate_s for e in estimates)
+    stop = MaxIterations(0) if early else _stop(args, started, reserve)
     router = _make_router(args, None)
     initial = _warm_start(args.initial, problem, console) if args.initial else None
     live, callback = _live_line(args, console, instance, bks)
@@ -204,6 +213,12 @@ def _run(args: argparse.Namespace) -> int:
             live.stop()
     if early:
         result = dataclasses.replace(result, interrupted=True)
+    limit = _time_limit(args)
+    if limit is not None and not early and not result.interrupted and result.iterations == 0 \
+            and args.iterations != 0:  # fmt: skip
+        from hqts.cli.reserve import too_short_message
+
+        print(too_short_message(limit, time.perf_counter() - started, estimates), file=sys.stderr)
     distance = round_cost(instance, result.distance)
     gap = gap_pct(distance, bks) if result.feasible else None
     # The files come first, the summary after: a closed pipe or a full stdout
@@ -238,6 +253,17 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
 
         require_plotly()
     return outputs
+
+
+def _rehearse(args: argparse.Namespace, outputs: dict[str, Path], num_customers: int) -> list:  # type: ignore[type-arg]
+    """Under a time limit, rehearse the requested writers (:mod:`hqts.cli.reserve`) to
+    know how much of the limit to keep for them."""
+    if _time_limit(args) is None or not outputs:
+        return []
+    from hqts.cli.reserve import rehearse
+
+    suffixes = {opt: p.suffix for opt, p in outputs.items()}
+    return rehearse(list(outputs), suffixes, num_customers, _writers, args)
 
 
 def _inputs(args: argparse.Namespace, path: str) -> list[str | Path]:

@@ -487,3 +487,40 @@ def test_a_broken_stdout_loses_no_file(tmp_path: Path, how: str) -> None:
     assert "Traceback" not in err and "Exception ignored" not in err
     assert rc == 2
     assert err.strip().splitlines()[-1].startswith("hqts: stdout: cannot write the summary (")
+
+
+_EVERY_OUTPUT = ["--json", "o.json", "--html", "o.html", "--plot", "o.png", "--sol", "o.sol",
+                 "--vroom-json", "ov.json"]  # fmt: skip
+
+
+def _wall(args: list[str], cwd: Path) -> tuple[float, subprocess.CompletedProcess[str]]:
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "hqts", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=600)  # fmt: skip
+    return time.perf_counter() - t0, proc
+
+
+def test_the_time_limit_holds_with_every_output(tmp_path: Path) -> None:
+    """The search keeps time for the files: on main the writes came after the limit."""
+    pytest.importorskip("plotly")
+    # What start-up and the five writers take on this machine now, without a search.
+    base, _ = _wall(["solve", "--iterations", "0", "--quiet", *_EVERY_OUTPUT], tmp_path)
+    limit = round(1.5 * base + 2.0, 1)
+    wall, proc = _wall(["solve", "--time-limit", str(limit), "--quiet", *_EVERY_OUTPUT],
+                       tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((tmp_path / "o.json").read_text())["feasible"]
+    assert wall <= limit + 1.0, f"{wall:.2f} s for --time-limit {limit} (no search: {base:.2f})"
+
+
+def test_a_limit_too_short_to_search_says_so(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    js = tmp_path / "o.json"
+    rc = main(["solve", "--time-limit", "0.01", "--quiet", "--json", str(js)])
+    assert rc in (0, 1)
+    assert json.loads(js.read_text())["iterations"] == 0
+    err = capsys.readouterr().err
+    assert "hqts: --time-limit 0.01 was too short to search: 0 iterations" in err
+    assert "kept for writing --json" in err
