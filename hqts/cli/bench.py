@@ -269,11 +269,12 @@ def solver_versions(solvers: Sequence[str]) -> dict[str, str | None]:
 
 def write_bench_html_if_possible(csv_path: Path) -> Path | None:
     """Write ``<out>.html`` beside the CSV; without plotly, say so and write nothing."""
+    from hqts.experiments.sidefiles import SideFiles
     from hqts.report import write_bench_html
     from hqts.report.page import ReportUnavailableError
 
     try:
-        return write_bench_html(csv_path.with_suffix(".html"), csv_path)
+        return write_bench_html(SideFiles.of(csv_path).html, csv_path)
     except ReportUnavailableError as exc:
         print(f"hqts: no HTML report: {exc}", file=sys.stderr)
         return None
@@ -292,6 +293,7 @@ def check_out(out: Path) -> None:
     """Refuse, before any run, a ``--out`` that cannot take bench rows."""
     from hqts.atomic import check_writable
     from hqts.experiments.results import ResultsCSV
+    from hqts.experiments.sidefiles import check_side_files
 
     if out.suffix.lower() != ".csv":
         raise InputError("must end in .csv", out, field="--out")
@@ -300,6 +302,15 @@ def check_out(out: Path) -> None:
         if why is not None:
             raise InputError(f"cannot be written: {why}", out, field="--out")
     ResultsCSV(out).check()
+    check_side_files(out)
+
+
+def check_inputs(out: Path, instances: Sequence[Path]) -> None:
+    """Refuse a ``--out`` whose CSV or side files would replace one of the instances."""
+    from hqts.cli.common import refuse_inputs
+    from hqts.experiments.sidefiles import SideFiles
+
+    refuse_inputs([("--out", p) for p in (out, *SideFiles.of(out).paths())], instances)
 
 
 def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
@@ -319,6 +330,7 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
     not_instances: list[tuple[Path, str]] = []
     instances = expand_instances(args.instances, not_instances)
     report_skipped(not_instances)
+    check_inputs(out, instances)
     specs = plan_runs(instances, solvers, seeds, args.time_limit, routers)
     write_run_info(
         out.parent,

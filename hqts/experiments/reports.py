@@ -148,7 +148,9 @@ def write_csv(path: str | Path, records: Sequence[dict[str, object]]) -> Path:
     return p
 
 
-def save_figure(fig: Any, path: str | Path, dpi: int = 150) -> Path:
+def save_figure(
+    fig: Any, path: str | Path, dpi: int = 150, metadata: dict[str, str] | None = None
+) -> Path:
     """``fig.savefig`` to a temporary file beside ``path``, then moved onto it; the figure
     is closed either way.
 
@@ -159,14 +161,15 @@ def save_figure(fig: Any, path: str | Path, dpi: int = 150) -> Path:
     p = Path(path)
     try:
         with atomic_path(p) as tmp:
-            fig.savefig(tmp, dpi=dpi, format=p.suffix.lstrip(".") or "png")
+            fig.savefig(tmp, dpi=dpi, format=p.suffix.lstrip(".") or "png", metadata=metadata)
     finally:
         plt.close(fig)
     return p
 
 
-def plot_family_gaps(summary: Summary, path: str | Path) -> Path:
-    """Grouped bars: mean gap per family, one bar per solver."""
+def plot_family_gaps(summary: Summary, path: str | Path, title: str | None = None) -> Path:
+    """Grouped bars: mean gap per family, one bar per solver; ``title`` goes into the PNG's
+    ``Title`` text chunk (the bench's marker, :mod:`hqts.experiments.sidefiles`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -185,7 +188,7 @@ def plot_family_gaps(summary: Summary, path: str | Path) -> Path:
     ax.axhline(0, color="black", linewidth=0.6)
     ax.legend(fontsize="small")
     fig.tight_layout()
-    return save_figure(fig, path, dpi=150)
+    return save_figure(fig, path, dpi=150, metadata={"Title": title} if title else None)
 
 
 @dataclass(frozen=True)
@@ -200,13 +203,15 @@ class BenchReport:
 
 def write_bench_report(csv_path: str | Path) -> BenchReport:
     """Summarise a results CSV: ``<stem>.md`` (per family and per instance), ``<stem>.png``
-    (mean gap per family) and ``<stem>_instances.csv`` beside it."""
+    (mean gap per family) and ``<stem>_instances.csv`` beside it, ``<stem>`` being the
+    CSV's whole name without ``.csv`` (:class:`hqts.experiments.sidefiles.SideFiles`)."""
+    from hqts.experiments.sidefiles import SideFiles, png_title
+
     store = ResultsCSV(csv_path)
     rows = store.latest()
     summary = summarize(rows)
     per_instance = instance_table(rows)
-    base = store.path.with_suffix("")
-    md = base.with_suffix(".md")
+    side = SideFiles.of(store.path)
     text = [
         f"# Benchmark summary: `{store.path.name}`\n",
         "Mean gap to the BKS, `100 (distance - BKS) / BKS`, over feasible runs (feasible/runs).\n",
@@ -214,7 +219,7 @@ def write_bench_report(csv_path: str | Path) -> BenchReport:
         "\n## Per instance\n",
         markdown_table(per_instance),
     ]
-    atomic_write_text(md, "\n".join(text))
-    png = plot_family_gaps(summary, base.with_suffix(".png"))
-    inst_csv = write_csv(base.parent / f"{base.name}_instances.csv", per_instance)
-    return BenchReport(summary, md, png, inst_csv)
+    atomic_write_text(side.markdown, "\n".join(text))
+    png = plot_family_gaps(summary, side.png, png_title(store.path))
+    inst_csv = write_csv(side.instances_csv, per_instance)
+    return BenchReport(summary, side.markdown, png, inst_csv)
