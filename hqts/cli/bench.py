@@ -134,6 +134,12 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--out", default="results.csv", type=Path, help="results CSV (default results.csv)"
     )
+    p.add_argument(
+        "--wait",
+        action="store_true",
+        help="when another bench is writing the same CSV, wait for it to end instead of "
+        "exiting with code 2",
+    )
     add_sweep_options(p)
     p.set_defaults(func=run)
 
@@ -314,10 +320,9 @@ def check_inputs(out: Path, instances: Sequence[Path]) -> None:
 
 
 def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
-    from hqts.experiments.reports import write_bench_report
-    from hqts.experiments.runinfo import write_run_info
+    from hqts.experiments.lock import sweep_lock
     from hqts.experiments.runs import check_router, check_solvers
-    from hqts.experiments.sweep import expand_instances, plan_runs, run_sweep
+    from hqts.experiments.sweep import expand_instances, plan_runs
 
     solvers = parse_list(args.solvers, "--solvers")
     routers = parse_list(args.router, "--router")
@@ -332,6 +337,27 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
     report_skipped(not_instances)
     check_inputs(out, instances)
     specs = plan_runs(instances, solvers, seeds, args.time_limit, routers)
+    with sweep_lock(out, wait=args.wait):
+        return _locked_run(args, argv, out, specs, instances, solvers, routers, seeds)
+
+
+def _locked_run(
+    args: argparse.Namespace,
+    argv: Sequence[str] | None,
+    out: Path,
+    specs: Sequence[Any],
+    instances: Sequence[Path],
+    solvers: Sequence[str],
+    routers: Sequence[str],
+    seeds: Sequence[int],
+) -> int:
+    """The sweep and its reports, under the CSV's lock (:mod:`hqts.experiments.lock`)."""
+    from hqts.experiments.reports import write_bench_report
+    from hqts.experiments.runinfo import write_run_info
+    from hqts.experiments.sweep import run_sweep
+
+    # Checked again under the lock: another bench may have written the CSV meanwhile.
+    check_out(out)
     write_run_info(
         out.parent,
         argv,
@@ -359,11 +385,12 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
                 timeout_s=args.timeout,
             )
     finally:
-        report = write_bench_report(out) if out.exists() else None
+        has_rows = out.exists() and out.stat().st_size > 0
+        report = write_bench_report(out) if has_rows else None
         runtimes = runtime_records(out) if report is not None else []
         if report is not None:
             add_runtime_section(report.markdown, runtimes)
-        html = write_bench_html_if_possible(out) if out.exists() else None
+        html = write_bench_html_if_possible(out) if has_rows else None
     failed = sum(not r.ok for r in rows)
     skipped = len(specs) - len(rows)
     print(
