@@ -320,6 +320,7 @@ def check_inputs(out: Path, instances: Sequence[Path]) -> None:
 
 
 def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
+    from hqts.cli.common import terminate_as_interrupt
     from hqts.experiments.lock import sweep_lock
     from hqts.experiments.runs import check_router, check_solvers
     from hqts.experiments.sweep import expand_instances, plan_runs
@@ -337,7 +338,9 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
     report_skipped(not_instances)
     check_inputs(out, instances)
     specs = plan_runs(instances, solvers, seeds, args.time_limit, routers)
-    with sweep_lock(out, wait=args.wait):
+    # SIGTERM (kill, a batch scheduler, timeout) ends the sweep as Ctrl-C does: the runs
+    # under way are killed and reaped, the reports are written, and the exit code is 143.
+    with terminate_as_interrupt(), sweep_lock(out, wait=args.wait):
         return _locked_run(args, argv, out, specs, instances, solvers, routers, seeds)
 
 

@@ -9,10 +9,13 @@ only. Protocol: ``benchmarks/README.md``.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import math
+import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -481,14 +484,7 @@ def run_isolated(spec: RunSpec, timeout_s: float | None = None) -> RunRow:
     t0 = time.perf_counter()
     row = RunRow(spec.name, spec.solver, spec.router, spec.seed, spec.time_limit)
     try:
-        proc = subprocess.run(
-            [sys.executable, "-m", "hqts.experiments.runs", "--child"],
-            input=payload,
-            capture_output=True,
-            text=True,
-            timeout=timeout_s,
-            check=False,
-        )
+        returncode, stdout, stderr = _run_child(payload, timeout_s)
     except subprocess.TimeoutExpired:
         row.runtime_s = time.perf_counter() - t0
         row.error = f"timed out: killed after {timeout_s:g} s (limit {spec.time_limit:g} s)"
@@ -497,13 +493,60 @@ def run_isolated(spec: RunSpec, timeout_s: float | None = None) -> RunRow:
         except Exception:  # noqa: BLE001
             pass
         return row
-    for line in reversed(proc.stdout.splitlines()):
+    for line in reversed(stdout.splitlines()):
         if line.startswith(_ROW_MARK):
             return RunRow(**json.loads(line[len(_ROW_MARK) :]))
-    tail = " ".join(proc.stderr.strip().splitlines()[-3:])
+    tail = " ".join(stderr.strip().splitlines()[-3:])
     row.runtime_s = time.perf_counter() - t0
-    row.error = f"crashed (exit code {proc.returncode}): {tail}"[:500]
+    row.error = f"crashed (exit code {returncode}): {tail}"[:500]
     return row
+
+
+#: The solver processes this process has started and not yet reaped (see :func:`kill_children`).
+_CHILDREN: set[subprocess.Popen[str]] = set()
+
+
+def _run_child(payload: str, timeout_s: float) -> tuple[int, str, str]:
+    """Run one child, killed and reaped on a time-out and on any exception (Ctrl-C, the
+    SIGTERM a sweep turns into :class:`~hqts.errors.Terminated`), so that it never
+    outlives its supervisor."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hqts.experiments.runs", "--child"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    _CHILDREN.add(proc)
+    try:
+        stdout, stderr = proc.communicate(payload, timeout=timeout_s)
+    except BaseException:
+        proc.kill()
+        proc.wait()
+        raise
+    finally:
+        _CHILDREN.discard(proc)
+    return proc.returncode, stdout, stderr
+
+
+def kill_children() -> None:
+    """Kill and reap every solver process this process started (see :func:`_run_child`)."""
+    for proc in list(_CHILDREN):
+        with contextlib.suppress(OSError):
+            proc.kill()
+        with contextlib.suppress(OSError, subprocess.TimeoutExpired):
+            proc.wait(timeout=5)
+
+
+def worker_init() -> None:
+    """Initializer of a sweep's pool workers: SIGTERM kills the worker's solver child and
+    then the worker, at once (the sweep sends it when it is itself ended)."""
+
+    def on_term(signum: int, frame: object) -> None:
+        kill_children()
+        os._exit(128 + signum)
+
+    signal.signal(signal.SIGTERM, on_term)
 
 
 def _child_main() -> int:

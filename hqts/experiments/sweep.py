@@ -8,7 +8,10 @@ processes (:class:`concurrent.futures.ProcessPoolExecutor`) or an existing Dask 
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import os
+import signal
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
@@ -22,6 +25,7 @@ from hqts.experiments.runs import (
     RunSpec,
     SweepProgress,
     _work,
+    worker_init,
 )
 
 logger = logging.getLogger(__name__)
@@ -230,7 +234,7 @@ def _sweep_pool(
 ) -> None:
     # The pool workers only supervise: each run is its own child process (run_isolated),
     # so a crash cannot break the pool, and there is one solver process per job.
-    pool = ProcessPoolExecutor(max_workers=jobs)
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
     futures: dict[Future[RunRow], RunSpec] = {
         pool.submit(_work, s, isolate, timeout_s): s for s in todo
     }
@@ -248,11 +252,32 @@ def _sweep_pool(
             if not finished:
                 report(min(jobs, sum(f.running() for f in pending)))
     except BaseException:
-        # Ctrl-C: do not wait for the runs under way (their solver processes get the same
-        # SIGINT from the terminal); what finished is already in the CSV.
-        pool.shutdown(wait=False, cancel_futures=True)
+        # Ctrl-C or SIGTERM: do not wait for the runs under way, end them; what finished
+        # is already in the CSV.
+        _end_workers(pool)
         raise
     pool.shutdown(wait=True)
+
+
+def _end_workers(pool: ProcessPoolExecutor) -> None:
+    """End a pool at once, its workers' solver processes first.
+
+    Each worker kills its child on SIGTERM (:func:`~hqts.experiments.runs.worker_init`);
+    the workers are then reaped, so that no solver outlives the sweep (a SIGTERM to the
+    bench alone would otherwise leave them running to their time limit, reparented).
+    """
+    # The executor keeps no public list of its processes.
+    workers = list(getattr(pool, "_processes", {}).values())
+    for proc in workers:
+        with contextlib.suppress(OSError, ValueError):
+            if proc.is_alive():
+                os.kill(proc.pid, signal.SIGTERM)
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in workers:
+        proc.join(timeout=5)
+        if proc.is_alive():
+            proc.kill()
+            proc.join(timeout=5)
 
 
 def _sweep_dask(
