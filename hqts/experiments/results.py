@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from hqts.errors import InputError
-from hqts.experiments.runs import CSV_FIELDS, RunRow
+from hqts.experiments.runs import CSV_FIELDS, LEGACY_CSV_FIELDS, RunRow, RunSpec
 
 logger = logging.getLogger(__name__)
 
@@ -230,9 +230,19 @@ class ResultsCSV:
         self.path = Path(path)
         self._warned: set[int] = set()
 
+    def columns(self) -> tuple[str, ...]:
+        """The header of the file: :data:`CSV_FIELDS`, or the older
+        :data:`LEGACY_CSV_FIELDS` (no ``instance_sha256``) of a file not yet migrated."""
+        try:
+            with self.path.open("rb") as fh:
+                first = fh.readline().rstrip(b"\r\n")
+        except OSError:
+            return CSV_FIELDS
+        return LEGACY_CSV_FIELDS if first == ",".join(LEGACY_CSV_FIELDS).encode() else CSV_FIELDS
+
     def scan(self) -> CSVScan:
         """The file's sound rows and damage (see :func:`scan_csv`)."""
-        scan = scan_csv(self.path, CSV_FIELDS, _check_run_record)
+        scan = scan_csv(self.path, self.columns(), _check_run_record)
         for line in scan.damaged_lines:
             if line not in self._warned:  # once per line, however often the file is read
                 self._warned.add(line)
@@ -243,11 +253,19 @@ class ResultsCSV:
 
     def check(self) -> None:
         """Raise :class:`hqts.errors.InputError` when the file cannot take bench rows."""
-        scan_csv(self.path, CSV_FIELDS, _check_run_record)
+        scan_csv(self.path, self.columns(), _check_run_record)
 
     def repair(self) -> int:
         """Cut a damaged last row off the file; return the lines removed."""
         return repair_tail(self.path, self.scan())
+
+    def migrate(self, specs: Sequence[RunSpec] = ()) -> Path | None:
+        """Give a CSV of the older layout the ``instance_sha256`` column; see
+        :func:`migrate_legacy_csv`. Returns the copy of the old file, or ``None`` when
+        there was nothing to migrate."""
+        if self.columns() != LEGACY_CSV_FIELDS:
+            return None
+        return migrate_legacy_csv(self.path, specs)
 
     def rows(self) -> list[RunRow]:
         """Every sound row, in file order (a damaged last line is left out)."""
@@ -266,7 +284,71 @@ class ResultsCSV:
 
     def append(self, row: RunRow) -> None:
         """Append one row (writing the header first in a new file) and flush it to disk."""
+        self.migrate()  # an older file takes the new column first; no-op otherwise
         append_record(self.path, CSV_FIELDS, row.to_csv(), _check_run_record)
+
+
+def migrate_legacy_csv(path: str | Path, specs: Sequence[RunSpec] = ()) -> Path:
+    """Rewrite a results CSV of the older layout (runs keyed by file stem) with the
+    ``instance_sha256`` column, losing nothing.
+
+    The old file is first copied to ``<csv>.v1`` (``<csv>.v1.2``, ... if taken). A row
+    written before content keys names its instance by the file stem only; when exactly one
+    instance of the sweep about to run (``specs``) has that stem, the row is that
+    instance's: it gets its hash and its name, and its run is not done again. A stem that
+    several instances share (``a/X.vrp``, ``b/X.vrp``) cannot be told apart: such rows are
+    kept as they were, by name, with a warning, and their runs are done again. Damaged
+    records are kept byte for byte (they stay damaged, hence ignored).
+
+    Returns
+    -------
+    Path
+        The copy of the old file.
+    """
+    import shutil
+
+    from hqts.atomic import atomic_write_bytes
+
+    p = Path(path)
+    data = p.read_bytes()
+    backup = _free_name(p.with_name(p.name + ".v1"))
+    shutil.copy2(p, backup)
+    by_stem: dict[str, set[tuple[str, str]]] = {}
+    for s in specs:
+        if s.sha256:
+            by_stem.setdefault(Path(s.instance).stem, set()).add((s.sha256, s.name))
+    out = io.BytesIO()
+    out.write((",".join(CSV_FIELDS) + "\n").encode())
+    for _, line, _, chunk in list(_split_records(data))[1:]:
+        fields_ = _parse_record(chunk)
+        if fields_ is None or len(fields_) != len(LEGACY_CSV_FIELDS):
+            out.write(chunk)  # damaged (or blank): kept as it was
+            continue
+        rec = dict(zip(LEGACY_CSV_FIELDS, fields_, strict=True))
+        owners = by_stem.get(rec["instance"], set())
+        if len(owners) == 1:
+            rec["instance_sha256"], rec["instance"] = next(iter(owners))
+        elif len(owners) > 1:
+            logger.warning("%s:%d: a row of %s from before runs were keyed by content: "
+                           "%d instances have that name, so its run is done again",
+                           p, line, rec["instance"], len(owners))  # fmt: skip
+        buf = io.StringIO()
+        csv.DictWriter(buf, fieldnames=list(CSV_FIELDS), lineterminator="\n",
+                       restval="").writerow(rec)  # fmt: skip
+        out.write(buf.getvalue().encode("utf-8"))
+    atomic_write_bytes(p, out.getvalue())
+    logger.warning("%s: added the instance_sha256 column (runs are now keyed by content); "
+                   "the file as it was is kept in %s", p, backup)  # fmt: skip
+    return backup
+
+
+def _free_name(path: Path) -> Path:
+    """``path``, or ``path.2``, ``path.3``, ... : the first that does not exist."""
+    k, candidate = 1, path
+    while candidate.exists():
+        k += 1
+        candidate = path.with_name(f"{path.name}.{k}")
+    return candidate
 
 
 def read_records(path: str | Path, columns: Sequence[str] | None = None) -> list[dict[str, str]]:

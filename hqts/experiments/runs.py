@@ -46,7 +46,15 @@ CSV_FIELDS = (
     "error",
     "solution",
     "info",
+    "instance_sha256",
 )
+
+#: The columns of a results CSV written before runs were keyed by content: still read, and
+#: migrated to :data:`CSV_FIELDS` before a sweep appends to it.
+LEGACY_CSV_FIELDS = CSV_FIELDS[:-1]
+
+#: Hex digits of the instance file's SHA-256 kept in the ``instance_sha256`` column.
+SHA_DIGITS = 16
 
 #: Solvers the harness knows (the keys of :data:`BENCH_SOLVERS`).
 SOLVERS = ("hqts", "ortools", "pyvrp", "vroom")
@@ -81,6 +89,12 @@ class RunSpec:
     router
         HQTS only: the router, ``name[:formulation[:sampler]]`` (e.g. ``"classical"``,
         ``"cqm:tsptw-arrival:highs"``); empty for the baselines.
+    display
+        The instance's name in the CSV: its path relative to the sweep's root, without the
+        suffix (``R101``, ``a/X``); empty: the file stem.
+    sha256
+        Content hash of the instance file (:func:`file_sha256`): two files with one name
+        are two instances, one content under two names is one.
     """
 
     instance: str
@@ -88,11 +102,13 @@ class RunSpec:
     seed: int
     time_limit: float
     router: str = ""
+    display: str = ""
+    sha256: str = ""
 
     @property
     def name(self) -> str:
-        """The instance name as written in the CSV (the file stem)."""
-        return Path(self.instance).stem
+        """The instance name as written in the CSV: :attr:`display`, else the file stem."""
+        return self.display or Path(self.instance).stem
 
     @property
     def label(self) -> str:
@@ -100,8 +116,16 @@ class RunSpec:
         return solver_label(self.solver, self.router)
 
     def key(self) -> tuple[str, str, str, int, str]:
-        """Identity of the run in the CSV (used to resume)."""
-        return run_key(self.name, self.solver, self.router, self.seed, self.time_limit)
+        """Identity of the run in the CSV (used to resume): the instance file's content
+        hash when known (:func:`file_sha256`), else its name."""
+        inst = self.sha256 or f"name:{self.name}"
+        return run_key(inst, self.solver, self.router, self.seed, self.time_limit)
+
+    def blank_row(self) -> RunRow:
+        """The row of this run, before it has a result."""
+        row = RunRow(self.name, self.solver, self.router, self.seed, self.time_limit)
+        row.instance_sha256 = self.sha256
+        return row
 
 
 @dataclass
@@ -132,6 +156,9 @@ class RunRow:
         The routes, customers separated by spaces and routes by ``|``.
     info
         Solver details, as JSON.
+    instance_sha256
+        The first 16 hex digits of the instance file's SHA-256: with the solver, router,
+        seed and limit, the run's identity (empty in rows of older CSVs).
     """
 
     instance: str
@@ -148,6 +175,7 @@ class RunRow:
     error: str = ""
     solution: str = ""
     info: str = ""
+    instance_sha256: str = ""
 
     @property
     def label(self) -> str:
@@ -159,7 +187,9 @@ class RunRow:
         return not self.error
 
     def key(self) -> tuple[str, str, str, int, str]:
-        return run_key(self.instance, self.solver, self.router, self.seed, self.time_limit)
+        """As :meth:`RunSpec.key`: a row from before content keys (no hash) goes by name."""
+        inst = self.instance_sha256 or f"name:{self.instance}"
+        return run_key(inst, self.solver, self.router, self.seed, self.time_limit)
 
     def route_list(self) -> list[list[int]]:
         """The routes of :attr:`solution` as lists of customers."""
@@ -208,6 +238,7 @@ class RunRow:
             error=str(rec.get("error") or ""),
             solution=str(rec.get("solution") or ""),
             info=str(rec.get("info") or ""),
+            instance_sha256=str(rec.get("instance_sha256") or ""),
         )
 
 
@@ -245,6 +276,17 @@ ProgressCallback = Callable[[SweepProgress], None]
 def solver_label(solver: str, router: str = "") -> str:
     """``hqts/<router>`` for HQTS, the solver's name for a baseline."""
     return f"{solver}/{router}" if router else solver
+
+
+def file_sha256(path: str | Path) -> str:
+    """The first :data:`SHA_DIGITS` hex digits of a file's SHA-256 (``""`` if unreadable)."""
+    import hashlib
+
+    try:
+        data = Path(path).read_bytes()
+    except OSError:
+        return ""
+    return hashlib.sha256(data).hexdigest()[:SHA_DIGITS]
 
 
 def run_key(
@@ -434,7 +476,7 @@ def execute(spec: RunSpec) -> RunRow:
     from hqts.evaluation import check_solution, round_cost
     from hqts.io import read_instance
 
-    row = RunRow(spec.name, spec.solver, spec.router, spec.seed, spec.time_limit)
+    row = spec.blank_row()
     try:
         row.bks = find_bks(spec.instance)
     except Exception as exc:  # noqa: BLE001 - a bad .sol must not stop the run
@@ -482,7 +524,7 @@ def run_isolated(spec: RunSpec, timeout_s: float | None = None) -> RunRow:
         timeout_s = spec.time_limit + max(spec.time_limit, DEFAULT_GRACE_S)
     payload = json.dumps(asdict(spec))
     t0 = time.perf_counter()
-    row = RunRow(spec.name, spec.solver, spec.router, spec.seed, spec.time_limit)
+    row = spec.blank_row()
     try:
         returncode, stdout, stderr = _run_child(payload, timeout_s)
     except subprocess.TimeoutExpired:

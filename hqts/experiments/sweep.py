@@ -25,6 +25,7 @@ from hqts.experiments.runs import (
     RunSpec,
     SweepProgress,
     _work,
+    file_sha256,
     worker_init,
 )
 
@@ -105,16 +106,46 @@ def plan_runs(
 ) -> list[RunSpec]:
     """Every (instance, solver[, router], seed) run of a sweep, instance by instance.
 
-    HQTS gets one run per router; the baselines ignore the routers.
+    HQTS gets one run per router; the baselines ignore the routers. An instance is known
+    by its content (:func:`~hqts.experiments.runs.file_sha256`) and named by its path
+    relative to the sweep's root (:func:`instance_names`): ``a/X.vrp`` and ``b/X.vrp`` are
+    two instances, ``a/X`` and ``b/X``; a file with the same content as an earlier one is
+    the same instance, run once, with a warning.
     """
+    paths = [Path(p).resolve() for p in instances]
+    names = instance_names(paths)
     specs: list[RunSpec] = []
-    for inst in instances:
-        path = str(Path(inst).resolve())
+    first: dict[str, Path] = {}
+    for path in paths:
+        sha = file_sha256(path)
+        if sha and sha in first:
+            if first[sha] != path:
+                logger.warning("%s has the same content as %s: one instance, run once",
+                               path, first[sha])  # fmt: skip
+            continue
+        if sha:
+            first[sha] = path
         for solver in solvers:
             for router in routers if solver == "hqts" else ("",):
                 for seed in seeds:
-                    specs.append(RunSpec(path, solver, int(seed), float(time_limit), router))
+                    specs.append(RunSpec(str(path), solver, int(seed), float(time_limit),
+                                         router, names[path], sha))  # fmt: skip
     return specs
+
+
+def instance_names(paths: Sequence[Path]) -> dict[Path, str]:
+    """The CSV name of each instance: its path relative to the sweep's root (the deepest
+    folder holding them all), in ``/`` form and without the suffix (``R101``, ``a/X``); with
+    the suffix when two files differ only by it (``X.vrp``, ``X.txt``)."""
+    if not paths:
+        return {}
+    root = Path(os.path.commonpath([str(p.parent) for p in paths]))
+    rel = {p: p.relative_to(root) for p in paths}
+    bare = {p: r.with_suffix("").as_posix() for p, r in rel.items()}
+    count: dict[str, set[Path]] = {}
+    for p, name in bare.items():
+        count.setdefault(name, set()).add(p)
+    return {p: (rel[p].as_posix() if len(count[bare[p]]) > 1 else bare[p]) for p in paths}
 
 
 def _connect(scheduler: Any) -> tuple[Any, bool]:
@@ -172,6 +203,9 @@ def run_sweep(
     # A row cut by a crash of the last sweep is cut off now, before anything is appended,
     # and its run is done again.
     store.repair()
+    # A CSV of the older layout (runs keyed by file stem) gets the content key first, its
+    # rows matched to this sweep's instances, so that they still count as done.
+    store.migrate(specs)
     todo = _still_to_do(specs, store.done_keys(retry_errors))
     skipped = len(specs) - len(todo)
     if skipped:
@@ -219,7 +253,7 @@ def _still_to_do(specs: Sequence[RunSpec], done: set[Any]) -> list[RunSpec]:
 
 
 def _error_row(spec: RunSpec, exc: BaseException) -> RunRow:
-    row = RunRow(spec.name, spec.solver, spec.router, spec.seed, spec.time_limit)
+    row = spec.blank_row()
     row.error = f"{type(exc).__name__}: {exc}".replace("\n", " ")[:500]
     return row
 
