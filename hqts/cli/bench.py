@@ -332,11 +332,11 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
     for r in routers:
         check_router(r)
     out: Path = args.out
-    check_out(out)
     not_instances: list[tuple[Path, str]] = []
     instances = expand_instances(args.instances, not_instances)
-    report_skipped(not_instances)
     check_inputs(out, instances)
+    check_out(out)
+    report_skipped(not_instances)
     specs = plan_runs(instances, solvers, seeds, args.time_limit, routers)
     # SIGTERM (kill, a batch scheduler, timeout) ends the sweep as Ctrl-C does: the runs
     # under way are killed and reaped, the reports are written, and the exit code is 143.

@@ -82,3 +82,14 @@ def test_report_refuses_to_replace_the_instance_its_result_names(
     capsys.readouterr()
     _refused(capsys, ["report", str(res), "-o", str(gen)], gen)
     _refused(capsys, ["report", str(res), "-o", str(res)], res)
+
+
+def test_bench_refuses_side_files_that_are_its_instances(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    inst = tmp_path / "r.md"  # an instance under an odd name, named on its own
+    inst.write_bytes((DATA / "gen100.vrp").read_bytes())
+    line = _refused(capsys, ["bench", str(inst), "--solvers", "pyvrp", "--time-limit", "0.2",
+                             "--seeds", "1", "--out", str(tmp_path / "r.csv")], inst)  # fmt: skip
+    assert line.startswith(f"hqts: {inst}: --out: is an input")
+    assert not (tmp_path / "r.csv").exists()
