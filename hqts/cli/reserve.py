@@ -2,31 +2,42 @@
 
 ``--time-limit`` covers everything, the files included, and some writers are slow: the
 HTML report builds one plotly figure per route, ``--plot`` imports matplotlib. So before
-the search each requested writer is *rehearsed* on the warm-up's tiny instance (12
-customers), into a temporary folder that is then removed:
+the search each requested writer is *rehearsed* on two samples of the instance itself,
+its first :data:`SMALL` and :data:`LARGE` customers (:meth:`hqts.instance.Instance.subset`,
+solved by construction only), into a temporary folder that is then removed:
 
-1. a first, cold write pays the one-time costs (imports, templates) that the real write
-   would otherwise pay after the search;
-2. a second, warm write measures what is left, which grows with the instance: every writer
-   does work per stop (a row, a marker, a schedule entry), so the real write is estimated
-   as the warm time scaled by ``customers / 12``.
+1. a first, cold write of the small sample pays the one-time costs (imports, templates)
+   that the real write would otherwise pay after the search;
+2. warm writes of both samples give the cost per customer (routes grow with the customers
+   on one instance), and the real write is estimated by a straight line through them,
+   ``t(LARGE) + slope * (n - LARGE)`` with the slope at least 0; an instance of at most
+   ``LARGE`` customers is rehearsed whole, and its estimate is a measurement.
 
-The search then stops that much earlier. The estimate overstates the fixed part of a write
-(it is scaled too), so the limit errs on the side of holding. The rehearsal itself runs
-inside the limit, as everything does.
+The search then stops that much earlier. The rehearsal itself runs inside the limit, as
+everything does; a writer whose rehearsal fails reserves nothing (the real write reports
+its own error).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import logging
 import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-#: Customers of the rehearsal instance (:func:`hqts.cli.warmup._tiny`).
-REHEARSAL_CUSTOMERS = 12
+from hqts.instance import Instance
+
+#: Customers of the two rehearsal samples.
+SMALL, LARGE = 10, 40
+
+#: Factor on every estimate: on a loaded machine (load 13 on 2 cores) a write took up to
+#: 1.5 times its rehearsal's prediction a few seconds later.
+SAFETY = 1.5
+
+logger = logging.getLogger(__name__)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,9 +51,9 @@ class WriteEstimate:
     cold_s
         The first rehearsal write (imports and other one-time costs included).
     warm_s
-        The second rehearsal write, at 12 customers.
+        The warm rehearsal writes, small and large sample together.
     estimate_s
-        ``warm_s`` scaled to the instance's customers: the time reserved.
+        The expected time of the real write: the time reserved.
     """
 
     option: str
@@ -57,11 +68,11 @@ WritersFactory = Callable[..., dict[str, Callable[[Path], None]]]
 def rehearse(
     options: Sequence[str],
     suffixes: dict[str, str],
-    num_customers: int,
+    instance: Instance,
     make_writers: WritersFactory,
     args: argparse.Namespace,
 ) -> list[WriteEstimate]:
-    """Rehearse each writer of ``options`` twice on the tiny instance; see the module doc.
+    """Rehearse each writer of ``options`` on two samples of ``instance``; see the module doc.
 
     Parameters
     ----------
@@ -69,35 +80,56 @@ def rehearse(
         The output options given, e.g. ``["--json", "--html"]``.
     suffixes
         The file suffix of each option's target (matplotlib picks the format by it).
-    num_customers
-        Customers of the instance the real run solves.
+    instance
+        The instance the real run solves.
     make_writers
         :func:`hqts.cli.solve._writers`, called as for the real result.
     args
         The command's arguments (passed on to ``make_writers``).
     """
-    if not options:
+    n = instance.num_customers
+    sizes = sorted({min(n, SMALL), min(n, LARGE)})
+    if not options or n == 0:
         return []
-    from hqts.cli.warmup import _tiny
+    with tempfile.TemporaryDirectory(prefix="hqts-rehearsal-") as folder:
+        source = Path(folder) / "rehearsal.vrp"  # never written: the writers only name it
+        t0 = time.perf_counter()
+        samples = [_sample_writers(instance, k, make_writers, args, source) for k in sizes]
+        # Checking the answer and building the result document, before any file: at most
+        # linear in the customers (the small sample's first call also pays imports).
+        prepared = (time.perf_counter() - t0) * max(1.0, n / sizes[-1])
+        out = [WriteEstimate("results", 0.0, 0.0, SAFETY * prepared)]
+        for option in options:
+            if option == "--plot" and not instance.has_coordinates:
+                continue  # skipped with a message after the search: nothing to reserve
+            target = Path(folder) / f"out{suffixes.get(option, '')}"
+            try:
+                cold = _timed(samples[0][option], target)
+                warm = [_timed(w[option], target) for w in samples]
+            except Exception as exc:  # noqa: BLE001 - the real write reports it
+                logger.debug("rehearsal of %s failed: %s", option, exc)
+                continue
+            slope = (
+                max(0.0, (warm[-1] - warm[0]) / (sizes[-1] - sizes[0])) if len(sizes) > 1 else 0.0
+            )
+            estimate = warm[-1] + slope * (n - sizes[-1])
+            out.append(WriteEstimate(option, cold, sum(warm), SAFETY * estimate))
+    return out
+
+
+def _sample_writers(
+    instance: Instance, k: int, make_writers: WritersFactory, args: argparse.Namespace,
+    source: Path,
+) -> dict[str, Callable[[Path], None]]:  # fmt: skip
+    """The writers of the construction of ``instance``'s first ``k`` customers."""
     from hqts.io.vroom import VroomProblem
     from hqts.solver import solve
     from hqts.stop import MaxIterations
 
-    tiny = _tiny()
-    result = solve(tiny, MaxIterations(0), seed=0)
-    problem = VroomProblem.from_instance(tiny)
-    scale = max(1.0, num_customers / REHEARSAL_CUSTOMERS)
-    out: list[WriteEstimate] = []
-    with tempfile.TemporaryDirectory(prefix="hqts-rehearsal-") as folder:
-        source = Path(folder) / "rehearsal.vrp"  # never written: the writers only name it
-        writers = make_writers(args, str(source), problem, None, result, result.distance,
-                               None, None)  # fmt: skip
-        for option in options:
-            target = Path(folder) / f"out{suffixes.get(option, '')}"
-            cold = _timed(writers[option], target)
-            warm = _timed(writers[option], target)
-            out.append(WriteEstimate(option, cold, warm, warm * scale))
-    return out
+    sample = instance if k == instance.num_customers else instance.subset(list(range(1, k + 1)))
+    result = solve(sample, MaxIterations(0), seed=0)
+    problem = VroomProblem.from_instance(sample)
+    return make_writers(args, str(source), problem, None, result, result.distance, None, None)
 
 
 def _timed(write: Callable[[Path], None], target: Path) -> float:
@@ -112,7 +144,7 @@ def too_short_message(limit: float, elapsed: float, reserved: Sequence[WriteEsti
     if reserved:
         rehearsal = sum(e.cold_s + e.warm_s for e in reserved)
         total = sum(e.estimate_s for e in reserved)
-        names = ", ".join(e.option for e in reserved)
+        names = ", ".join(e.option for e in reserved if e.option.startswith("--"))
         kept = (f"; {rehearsal:.1f} s of them rehearsing the writers, and {total:.1f} s are "
                 f"kept for writing {names}")  # fmt: skip
     return (

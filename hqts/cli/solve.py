@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import logging
 import sys
 import time
 from collections.abc import Callable
@@ -198,7 +199,7 @@ def _run(args: argparse.Namespace) -> int:
         early = True  # Ctrl-C while compiling: return the start, as a later Ctrl-C would
     instance = problem.instance
     bks = find_bks(path, args.bks)
-    estimates = [] if early else _rehearse(args, outputs, instance.num_customers)
+    estimates = [] if early else _rehearse(args, outputs, instance)
     reserve = sum(e.estimate_s for e in estimates)
     stop = MaxIterations(0) if early else _stop(args, started, reserve)
     router = _make_router(args, None)
@@ -223,8 +224,13 @@ def _run(args: argparse.Namespace) -> int:
     gap = gap_pct(distance, bks) if result.feasible else None
     # The files come first, the summary after: a closed pipe or a full stdout
     # (``| head -c1``, ``> /dev/full``) then loses no file.
+    t_write = time.perf_counter()
     writers = _writers(args, path, problem, router, result, distance, gap, bks)
     written = write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()])
+    if estimates:
+        logging.getLogger(__name__).info(
+            "results and files took %.2f s; %.2f s were kept for them",
+            time.perf_counter() - t_write, sum(e.estimate_s for e in estimates))  # fmt: skip
     _print_summary(result, instance.name, distance, gap, bks, instance.objective)
     if not written:
         return 2
@@ -255,15 +261,22 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
     return outputs
 
 
-def _rehearse(args: argparse.Namespace, outputs: dict[str, Path], num_customers: int) -> list:  # type: ignore[type-arg]
+def _rehearse(args: argparse.Namespace, outputs: dict[str, Path], instance: Any) -> list:  # type: ignore[type-arg]
     """Under a time limit, rehearse the requested writers (:mod:`hqts.cli.reserve`) to
     know how much of the limit to keep for them."""
     if _time_limit(args) is None or not outputs:
         return []
+    import logging
+
     from hqts.cli.reserve import rehearse
 
     suffixes = {opt: p.suffix for opt, p in outputs.items()}
-    return rehearse(list(outputs), suffixes, num_customers, _writers, args)
+    estimates = rehearse(list(outputs), suffixes, instance, _writers, args)
+    for e in estimates:
+        logging.getLogger(__name__).info(
+            "%s: rehearsed in %.2f s cold, %.2f s warm; %.2f s kept for it",
+            e.option, e.cold_s, e.warm_s, e.estimate_s)  # fmt: skip
+    return estimates
 
 
 def _inputs(args: argparse.Namespace, path: str) -> list[str | Path]:
