@@ -199,7 +199,7 @@ def _run(args: argparse.Namespace) -> int:
         early = True  # Ctrl-C while compiling: return the start, as a later Ctrl-C would
     instance = problem.instance
     bks = find_bks(path, args.bks)
-    estimates = [] if early else _rehearse(args, outputs, instance)
+    estimates = [] if early else _rehearse(args, outputs, instance, started)
     reserve = sum(e.estimate_s for e in estimates)
     stop = MaxIterations(0) if early else _stop(args, started, reserve)
     router = _make_router(args, None)
@@ -261,11 +261,16 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
     return outputs
 
 
-def _rehearse(args: argparse.Namespace, outputs: dict[str, Path], instance: Any) -> list:  # type: ignore[type-arg]
+def _rehearse(
+    args: argparse.Namespace, outputs: dict[str, Path], instance: Any, started: float
+) -> list:  # type: ignore[type-arg]
     """Under a time limit, rehearse the requested writers (:mod:`hqts.cli.reserve`) to
     know how much of the limit to keep for them."""
-    if _time_limit(args) is None or not outputs:
+    limit = _time_limit(args)
+    if limit is None or not outputs:
         return []
+    if time.perf_counter() - started >= limit - EXIT_MARGIN_S:
+        return []  # no time is left to search: a rehearsal would only make the run longer
     import logging
 
     from hqts.cli.reserve import rehearse

@@ -523,4 +523,3 @@ def test_a_limit_too_short_to_search_says_so(
     assert json.loads(js.read_text())["iterations"] == 0
     err = capsys.readouterr().err
     assert "hqts: --time-limit 0.01 was too short to search: 0 iterations" in err
-    assert "kept for writing --json" in err
