@@ -168,7 +168,8 @@ def refuse_inputs(
     """
     read: dict[object, Path] = {}
     for src in inputs:
-        if src is not None and str(src) != "":
+        # Only a file that exists is read (the .sol beside an instance may be absent).
+        if src is not None and str(src) != "" and os.path.exists(src):
             for key in file_identity(src):
                 read.setdefault(key, Path(src))
     for option, path in outputs:
