@@ -10,8 +10,9 @@ solved by construction only), into a temporary folder that is then removed:
    that the real write would otherwise pay after the search;
 2. warm writes of both samples give the cost per customer (routes grow with the customers
    on one instance), and the real write is estimated by a straight line through them,
-   ``t(LARGE) + slope * (n - LARGE)`` with the slope at least 0; an instance of at most
-   ``LARGE`` customers is rehearsed whole, and its estimate is a measurement.
+   ``t(LARGE) + slope * (n - LARGE)`` with the slope at least 0. An instance of at most
+   ``LARGE`` customers is rehearsed whole, once: its cold write is the estimate, a
+   measurement of the real write with the imports on top.
 
 The search then stops that much earlier. The rehearsal itself runs inside the limit, as
 everything does; a writer whose rehearsal fails reserves nothing (the real write reports
@@ -88,7 +89,7 @@ def rehearse(
         The command's arguments (passed on to ``make_writers``).
     """
     n = instance.num_customers
-    sizes = sorted({min(n, SMALL), min(n, LARGE)})
+    sizes = [n] if n <= LARGE else [SMALL, LARGE]
     if not options or n == 0:
         return []
     with tempfile.TemporaryDirectory(prefix="hqts-rehearsal-") as folder:
@@ -105,14 +106,16 @@ def rehearse(
             target = Path(folder) / f"out{suffixes.get(option, '')}"
             try:
                 cold = _timed(samples[0][option], target)
-                warm = [_timed(w[option], target) for w in samples]
+                # A whole small instance: its cold write is the real one plus the imports.
+                warm = [_timed(w[option], target) for w in samples] if len(sizes) > 1 else []
             except Exception as exc:  # noqa: BLE001 - the real write reports it
                 logger.debug("rehearsal of %s failed: %s", option, exc)
                 continue
-            slope = (
-                max(0.0, (warm[-1] - warm[0]) / (sizes[-1] - sizes[0])) if len(sizes) > 1 else 0.0
-            )
-            estimate = warm[-1] + slope * (n - sizes[-1])
+            if warm:
+                slope = max(0.0, (warm[-1] - warm[0]) / (sizes[-1] - sizes[0]))
+                estimate = warm[-1] + slope * (n - sizes[-1])
+            else:
+                estimate = cold
             out.append(WriteEstimate(option, cold, sum(warm), SAFETY * estimate))
     return out
 
@@ -148,7 +151,7 @@ def too_short_message(limit: float, elapsed: float, reserved: Sequence[WriteEsti
         kept = (f"; {rehearsal:.1f} s of them rehearsing the writers, and {total:.1f} s are "
                 f"kept for writing {names}")  # fmt: skip
     return (
-        f"hqts: --time-limit {limit:g} was too short to search: 0 iterations, the answer is "
+        f"hqts: the time limit ({limit:g} s) was too short to search: 0 iterations, the answer is "
         f"the construction ({elapsed:.1f} s went before the search{kept}); give a longer "
         "--time-limit"
     )

@@ -522,4 +522,4 @@ def test_a_limit_too_short_to_search_says_so(
     assert rc in (0, 1)
     assert json.loads(js.read_text())["iterations"] == 0
     err = capsys.readouterr().err
-    assert "hqts: --time-limit 0.01 was too short to search: 0 iterations" in err
+    assert "hqts: the time limit (0.01 s) was too short to search: 0 iterations" in err
