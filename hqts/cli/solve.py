@@ -9,7 +9,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from hqts.bks import find_bks, gap_pct
 from hqts.cli.common import (
@@ -35,6 +35,11 @@ from hqts.routing.registry import FORMULATIONS as FORMULATION_CHOICES
 from hqts.routing.registry import ROUTERS as ROUTER_CHOICES
 from hqts.routing.registry import SAMPLERS as SAMPLER_CHOICES
 from hqts.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
+
+if TYPE_CHECKING:
+    from hqts.cli.reserve import WriteEstimate
+
+logger = logging.getLogger(__name__)
 
 #: Time limit when no stopping option is given: the demo answers in a few seconds.
 DEFAULT_TIME_LIMIT = 5.0
@@ -228,7 +233,7 @@ def _run(args: argparse.Namespace) -> int:
     writers = _writers(args, path, problem, router, result, distance, gap, bks)
     written = write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()])
     if estimates:
-        logging.getLogger(__name__).info(
+        logger.info(
             "results and files took %.2f s; %.2f s were kept for them",
             time.perf_counter() - t_write, sum(e.estimate_s for e in estimates))  # fmt: skip
     _print_summary(result, instance.name, distance, gap, bks, instance.objective)
@@ -263,7 +268,7 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
 
 def _rehearse(
     args: argparse.Namespace, outputs: dict[str, Path], instance: Any, started: float
-) -> list:  # type: ignore[type-arg]
+) -> list[WriteEstimate]:
     """Under a time limit, rehearse the requested writers (:mod:`hqts.cli.reserve`) to
     know how much of the limit to keep for them."""
     limit = _time_limit(args)
@@ -271,14 +276,12 @@ def _rehearse(
         return []
     if time.perf_counter() - started >= limit - EXIT_MARGIN_S:
         return []  # no time is left to search: a rehearsal would only make the run longer
-    import logging
-
     from hqts.cli.reserve import rehearse
 
     suffixes = {opt: p.suffix for opt, p in outputs.items()}
     estimates = rehearse(list(outputs), suffixes, instance, _writers, args)
     for e in estimates:
-        logging.getLogger(__name__).info(
+        logger.info(
             "%s: rehearsed in %.2f s cold, %.2f s warm; %.2f s kept for it",
             e.option, e.cold_s, e.warm_s, e.estimate_s)  # fmt: skip
     return estimates
