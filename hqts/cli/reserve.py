@@ -72,6 +72,7 @@ def rehearse(
     instance: Instance,
     make_writers: WritersFactory,
     args: argparse.Namespace,
+    deadline: float | None = None,
 ) -> list[WriteEstimate]:
     """Rehearse each writer of ``options`` on two samples of ``instance``; see the module doc.
 
@@ -87,6 +88,9 @@ def rehearse(
         :func:`hqts.cli.solve._writers`, called as for the real result.
     args
         The command's arguments (passed on to ``make_writers``).
+    deadline
+        A ``time.perf_counter()`` value after which no time is left to search: the
+        rehearsal stops there (what is left to reserve no longer matters).
     """
     n = instance.num_customers
     sizes = [n] if n <= LARGE else [SMALL, LARGE]
@@ -101,6 +105,8 @@ def rehearse(
         prepared = (time.perf_counter() - t0) * max(1.0, n / sizes[-1])
         out = [WriteEstimate("results", 0.0, 0.0, SAFETY * prepared)]
         for option in options:
+            if deadline is not None and time.perf_counter() >= deadline:
+                break
             if option == "--plot" and not instance.has_coordinates:
                 continue  # skipped with a message after the search: nothing to reserve
             target = Path(folder) / f"out{suffixes.get(option, '')}"

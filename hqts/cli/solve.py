@@ -279,7 +279,8 @@ def _rehearse(
     from hqts.cli.reserve import rehearse
 
     suffixes = {opt: p.suffix for opt, p in outputs.items()}
-    estimates = rehearse(list(outputs), suffixes, instance, _writers, args)
+    deadline = started + limit - EXIT_MARGIN_S
+    estimates = rehearse(list(outputs), suffixes, instance, _writers, args, deadline)
     for e in estimates:
         logger.info(
             "%s: rehearsed in %.2f s cold, %.2f s warm; %.2f s kept for it",
