@@ -135,6 +135,12 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--out", default="results.csv", type=Path, help="results CSV (default results.csv)"
     )
+    p.add_argument(
+        "--wait",
+        action="store_true",
+        help="when another bench is writing the same CSV, wait for it to end instead of "
+        "exiting with code 2",
+    )
     add_sweep_options(p)
     p.set_defaults(func=run)
 
@@ -271,11 +277,12 @@ def solver_versions(solvers: Sequence[str]) -> dict[str, str | None]:
 
 def write_bench_html_if_possible(csv_path: Path) -> Path | None:
     """Write ``<out>.html`` beside the CSV; without plotly, say so and write nothing."""
+    from hqts.experiments.sidefiles import SideFiles
     from hqts.report import write_bench_html
     from hqts.report.page import ReportUnavailableError
 
     try:
-        return write_bench_html(csv_path.with_suffix(".html"), csv_path)
+        return write_bench_html(SideFiles.of(csv_path).html, csv_path)
     except ReportUnavailableError as exc:
         print(f"hqts: no HTML report: {exc}", file=sys.stderr)
         return None
@@ -294,6 +301,7 @@ def check_out(out: Path) -> None:
     """Refuse, before any run, a ``--out`` that cannot take bench rows."""
     from hqts.base.atomic import check_writable
     from hqts.experiments.results import ResultsCSV
+    from hqts.experiments.sidefiles import check_side_files
 
     if out.suffix.lower() != ".csv":
         raise InputError("must end in .csv", out, field="--out")
@@ -302,13 +310,22 @@ def check_out(out: Path) -> None:
         if why is not None:
             raise InputError(f"cannot be written: {why}", out, field="--out")
     ResultsCSV(out).check()
+    check_side_files(out)
+
+
+def check_inputs(out: Path, instances: Sequence[Path]) -> None:
+    """Refuse a ``--out`` whose CSV or side files would replace one of the instances."""
+    from hqts.cli.common import refuse_inputs
+    from hqts.experiments.sidefiles import SideFiles
+
+    refuse_inputs([("--out", p) for p in (out, *SideFiles.of(out).paths())], instances)
 
 
 def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
-    from hqts.experiments.reports import write_bench_report
-    from hqts.experiments.runinfo import write_run_info
+    from hqts.cli.common import terminate_as_interrupt
+    from hqts.experiments.lock import sweep_lock
     from hqts.experiments.runs import check_router, check_solvers
-    from hqts.experiments.sweep import expand_instances, plan_runs, run_sweep
+    from hqts.experiments.sweep import expand_instances, plan_runs
 
     solvers = parse_list(args.solvers, "--solvers")
     routers = parse_list(args.router, "--router")
@@ -317,11 +334,35 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
     for r in routers:
         check_router(r)
     out: Path = args.out
-    check_out(out)
     not_instances: list[tuple[Path, str]] = []
     instances = expand_instances(args.instances, not_instances)
+    check_inputs(out, instances)
+    check_out(out)
     report_skipped(not_instances)
     specs = plan_runs(instances, solvers, seeds, args.time_limit, routers)
+    # SIGTERM (kill, a batch scheduler, timeout) ends the sweep as Ctrl-C does: the runs
+    # under way are killed and reaped, the reports are written, and the exit code is 143.
+    with terminate_as_interrupt(), sweep_lock(out, wait=args.wait):
+        return _locked_run(args, argv, out, specs, instances, solvers, routers, seeds)
+
+
+def _locked_run(
+    args: argparse.Namespace,
+    argv: Sequence[str] | None,
+    out: Path,
+    specs: Sequence[Any],
+    instances: Sequence[Path],
+    solvers: Sequence[str],
+    routers: Sequence[str],
+    seeds: Sequence[int],
+) -> int:
+    """The sweep and its reports, under the CSV's lock (:mod:`hqts.experiments.lock`)."""
+    from hqts.experiments.reports import write_bench_report
+    from hqts.experiments.runinfo import write_run_info
+    from hqts.experiments.sweep import run_sweep
+
+    # Checked again under the lock: another bench may have written the CSV meanwhile.
+    check_out(out)
     write_run_info(
         out.parent,
         argv,
@@ -349,11 +390,12 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None = None) -> int:
                 timeout_s=args.timeout,
             )
     finally:
-        report = write_bench_report(out) if out.exists() else None
+        has_rows = out.exists() and out.stat().st_size > 0
+        report = write_bench_report(out) if has_rows else None
         runtimes = runtime_records(out) if report is not None else []
         if report is not None:
             add_runtime_section(report.markdown, runtimes)
-        html = write_bench_html_if_possible(out) if out.exists() else None
+        html = write_bench_html_if_possible(out) if has_rows else None
     failed = sum(not r.ok for r in rows)
     skipped = len(specs) - len(rows)
     print(

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import logging
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from hqts.check.evaluation import check_solution, round_cost
 from hqts.cli.common import (
@@ -34,6 +36,11 @@ from hqts.pipeline.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoIm
 from hqts.routing.registry import FORMULATIONS as FORMULATION_CHOICES
 from hqts.routing.registry import ROUTERS as ROUTER_CHOICES
 from hqts.routing.registry import SAMPLERS as SAMPLER_CHOICES
+
+if TYPE_CHECKING:
+    from hqts.cli.reserve import WriteEstimate
+
+logger = logging.getLogger(__name__)
 
 #: Time limit when no stopping option is given: the demo answers in a few seconds.
 DEFAULT_TIME_LIMIT = 5.0
@@ -126,16 +133,23 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.set_defaults(func=run)
 
 
-def _stop(args: argparse.Namespace, started_at: float):  # type: ignore[no-untyped-def]
+def _time_limit(args: argparse.Namespace) -> float | None:
+    """``--time-limit``, or the default one when no stopping option is given."""
+    if args.time_limit is None and args.iterations is None and args.no_improvement is None:
+        return DEFAULT_TIME_LIMIT
+    return args.time_limit  # type: ignore[no-any-return]
+
+
+def _stop(args: argparse.Namespace, started_at: float, reserve_s: float = 0.0):  # type: ignore[no-untyped-def]
     criteria: list = []  # type: ignore[type-arg]
-    limit = args.time_limit
-    if limit is None and args.iterations is None and args.no_improvement is None:
-        limit = DEFAULT_TIME_LIMIT
+    limit = _time_limit(args)
     if limit is not None:
-        # Leave a margin for checking and writing the results (0.1-0.3 s at 5,000
-        # customers) and for the interpreter's exit (about 0.35 s measured, mostly numba's
-        # teardown), so that the command returns within the limit.
-        criteria.append(MaxRuntime(max(0.0, limit - EXIT_MARGIN_S), started_at=started_at))
+        # Leave a margin for checking the results and building the JSON document (0.1-0.3
+        # s at 5,000 customers) and for the interpreter's exit (about 0.35 s measured,
+        # mostly numba's teardown), plus what the requested files are expected to take
+        # (``reserve_s``, see hqts.cli.reserve), so that the command returns within the limit.
+        budget = max(0.0, limit - EXIT_MARGIN_S - reserve_s)
+        criteria.append(MaxRuntime(budget, started_at=started_at))
     if args.iterations is not None:
         criteria.append(MaxIterations(args.iterations))
     if args.no_improvement is not None:
@@ -191,7 +205,9 @@ def _run(args: argparse.Namespace) -> int:
         early = True  # Ctrl-C while compiling: return the start, as a later Ctrl-C would
     instance = problem.instance
     bks = find_bks(path, args.bks)
-    stop = MaxIterations(0) if early else _stop(args, started)
+    estimates = [] if early else _rehearse(args, outputs, instance, started)
+    reserve = sum(e.estimate_s for e in estimates)
+    stop = MaxIterations(0) if early else _stop(args, started, reserve)
     router = _make_router(args, None)
     initial = _warm_start(args.initial, problem, console) if args.initial else None
     live, callback = _live_line(args, console, instance, bks)
@@ -204,12 +220,25 @@ def _run(args: argparse.Namespace) -> int:
             live.stop()
     if early:
         result = dataclasses.replace(result, interrupted=True)
-    # The summary comes first: whatever happens to the files, the user sees the result.
+    limit = _time_limit(args)
+    if limit is not None and not early and not result.interrupted and result.iterations == 0 \
+            and args.iterations != 0:  # fmt: skip
+        from hqts.cli.reserve import too_short_message
+
+        print(too_short_message(limit, time.perf_counter() - started, estimates), file=sys.stderr)
     distance = round_cost(instance, result.distance)
     gap = gap_pct(distance, bks) if result.feasible else None
-    _print_summary(result, instance.name, distance, gap, bks, instance.objective)
+    # The files come first, the summary after: a closed pipe or a full stdout
+    # (``| head -c1``, ``> /dev/full``) then loses no file.
+    t_write = time.perf_counter()
     writers = _writers(args, path, problem, router, result, distance, gap, bks)
-    if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
+    written = write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()])
+    if estimates:
+        logger.info(
+            "results and files took %.2f s; %.2f s were kept for them",
+            time.perf_counter() - t_write, sum(e.estimate_s for e in estimates))  # fmt: skip
+    _print_summary(result, instance.name, distance, gap, bks, instance.objective)
+    if not written:
         return 2
     return 0 if result.feasible else 1
 
@@ -225,7 +254,7 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
             ("--html", args.html),
             ("--vroom-json", args.vroom_json),
         ],  # fmt: skip
-        inputs=[path],
+        inputs=_inputs(args, path),
     )
     if "--plot" in outputs:
         from hqts.io.plot import plot_format
@@ -236,6 +265,46 @@ def _plan_outputs(args: argparse.Namespace, path: str) -> dict[str, Path]:
 
         require_plotly()
     return outputs
+
+
+def _rehearse(
+    args: argparse.Namespace, outputs: dict[str, Path], instance: Any, started: float
+) -> list[WriteEstimate]:
+    """Under a time limit, rehearse the requested writers (:mod:`hqts.cli.reserve`) to
+    know how much of the limit to keep for them."""
+    limit = _time_limit(args)
+    if limit is None or not outputs:
+        return []
+    if time.perf_counter() - started >= limit - EXIT_MARGIN_S:
+        return []  # no time is left to search: a rehearsal would only make the run longer
+    from hqts.cli.reserve import rehearse
+
+    suffixes = {opt: p.suffix for opt, p in outputs.items()}
+    deadline = started + limit - EXIT_MARGIN_S
+    estimates = rehearse(list(outputs), suffixes, instance, _writers, args, deadline)
+    for e in estimates:
+        logger.info(
+            "%s: rehearsed in %.2f s cold, %.2f s warm; %.2f s kept for it",
+            e.option, e.cold_s, e.warm_s, e.estimate_s)  # fmt: skip
+    return estimates
+
+
+def _inputs(args: argparse.Namespace, path: str) -> list[str | Path]:
+    """Every file the run reads: the instance, ``--initial``, and the best-known solution
+    (``--bks FILE`` or the ``.sol`` beside the instance that :func:`find_bks` reads)."""
+    from hqts.io.bks import bks_path
+
+    files: list[str | Path] = [path]
+    if args.initial:
+        files.append(args.initial)
+    if args.bks is None:
+        files.append(bks_path(path))
+    else:
+        try:
+            float(args.bks)
+        except ValueError:
+            files.append(args.bks)
+    return files
 
 
 def _warm_up(console: Any) -> float:

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from hqts.cli import main
+from hqts.cli.common import demo_path
 
 TSPTW = """\
 5
@@ -309,3 +313,22 @@ def test_tsptw_prints_a_hostile_name_as_text(
     assert main(["tsptw", str(path), "--customers", "1,2,3", "--json", str(out)]) in (0, 1)
     assert_shown_as_text(capsys.readouterr().out, name)
     assert out.exists()
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs Linux's /dev/full")
+def test_a_full_stdout_loses_no_file(tmp_path: Path) -> None:
+    js = tmp_path / "t.json"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run(
+            [sys.executable, "-m", "hqts", "tsptw", str(demo_path()), "--customers", "1,2,3",
+             "--json", str(js)],
+            stdout=full, stderr=subprocess.PIPE, env=env, timeout=300,
+        )  # fmt: skip
+    err = proc.stderr.decode()
+    assert json.loads(js.read_text())["stops"] == [1, 2, 3]
+    assert "Traceback" not in err and proc.returncode == 2
+    assert err.strip().splitlines() == [
+        "hqts: stdout: cannot write the summary (No space left on device); the files, if any, "
+        "were written before it"
+    ]
