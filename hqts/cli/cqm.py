@@ -21,8 +21,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     e = cmds.add_parser(
         "export",
         help="write a model as a CPLEX-LP file, for inspection",
-        description="Write the model of one route (tsptw-*) or of a small CVRPTW (cvrptw) as "
-        "an LP file (dimod.lp.dump); every variable and constraint keeps its label.",
+        description="Write the model of one route (a tsptw-... formulation) or of a small "
+        "CVRPTW (cvrptw) as an LP file (dimod.lp.dump); every variable and constraint keeps "
+        "its label.",
     )
     e.add_argument("instance", help="CVRPTW instance or TSPTW benchmark file")
     e.add_argument("--customers", metavar="C1,C2,...", help="the stops / customers")

@@ -237,9 +237,9 @@ def build_tsptw_cqm(
         :math:`\sum_{j \ne i} z_{i,j} - \sum_{j \ne 0, i} z_{j,i} = 1`.
     ``flow_cap_{i}_{j}``, :math:`i \ne 0` (eq. 5)
         :math:`z_{i,j} \le (|\mathcal N| - 1)\,x_{i,j}`.
-    ``tw_order_{i}_{j}`` (eq. 6), for every pair of nodes (depot included) with
-    :math:`\text{ready}_i + s_i + c(i,j) \ge \text{due}_j`
-        :math:`z_{i,j} - z_{j,i} \ge 0`.
+    ``tw_order_{i}_{j}`` (eq. 6)
+        :math:`z_{i,j} - z_{j,i} \ge 0`, for every pair of nodes (depot included) with
+        :math:`\text{ready}_i + s_i + c(i,j) \ge \text{due}_j`.
 
     As printed, eq. 6 has the wrong direction: the constraint holds when ``i → j`` is used
     (``z_{i}_{j} > 0 = z_{j}_{i}``) and fails when ``j → i`` is used. It forbids the arc
@@ -247,9 +247,10 @@ def build_tsptw_cqm(
 
     **tsptw-corrected** keeps eqs. 1–5 (same labels) and replaces eq. 6 by
 
-    ``tw_order_{i}_{j}``, for customers ``i, j`` such that ``i`` cannot be served anywhere
-    before ``j`` (:func:`cannot_precede`: the earliest start at ``i`` plus the shortest
-    service-and-travel chain to ``j`` is after ``due_j``)
+    ``tw_order_{i}_{j}``
+        For customers ``i, j`` such that ``i`` cannot be served anywhere before ``j``
+        (:func:`cannot_precede`: the earliest start at ``i`` plus the shortest
+        service-and-travel chain to ``j`` is after ``due_j``),
         :math:`\sum_k z_{i,k} - \sum_k z_{j,k} \ge 1`: since
         :math:`\sum_k z_{c,k}` is the position of customer ``c``, ``j`` must come before ``i``.
         This forbids what really cannot happen, and only that; it still is a relaxation of the
