@@ -17,8 +17,9 @@ ROOT = DOCS.parent
 # The package of this checkout, for autodoc and for the notebooks' kernels and `hqts`
 # commands (they inherit the environment), whatever is installed elsewhere.
 sys.path.insert(0, str(ROOT))
+# docs/_scripts holds the tutorials' `%%bash` magic (docs_bash.py).
 os.environ["PYTHONPATH"] = os.pathsep.join(
-    p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p
+    p for p in (str(ROOT), str(DOCS / "_scripts"), os.environ.get("PYTHONPATH", "")) if p
 )
 # The `hqts` console script of the interpreter that builds the docs.
 os.environ["PATH"] = os.pathsep.join((str(Path(sys.executable).parent), os.environ["PATH"]))
@@ -65,7 +66,6 @@ nb_execution_mode = "force"  # every build runs every tutorial
 nb_execution_raise_on_error = True  # a failing cell fails the build
 nb_execution_timeout = 240  # seconds per cell; the first cell may compile the kernels
 nb_execution_show_tb = True
-nb_merge_streams = True  # one output block per cell, not one per flush of the subprocess
 
 # --- API reference ------------------------------------------------------------------------
 autosummary_generate = True
