@@ -27,8 +27,12 @@ from hqts.errors import SolutionFileError
 from hqts.instance import Instance
 from hqts.routes import Routes
 
-# "Route #3", "Route 3", "route#3": the number a route line is labelled with.
-_LABEL_RE = re.compile(r"route\s*#?\s*(\d+)\s*\Z", re.IGNORECASE)
+# "Route #3", "Route 3", "route#3", or a bare "Route": the head of a route line. ASCII
+# digits only: Python's int() also reads "２１" (full-width) and "2_1" as 21.
+_HEAD_RE = re.compile(r"route(?:\s*#?\s*([0-9]+))?\s*\Z", re.IGNORECASE | re.ASCII)
+# A customer number, and the Cost value: plain ASCII decimal notation.
+_INT_RE = re.compile(r"[+-]?[0-9]+\Z", re.ASCII)
+_FLOAT_RE = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z", re.ASCII)
 
 
 @dataclass(frozen=True)
@@ -109,12 +113,11 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
             body = rest.split()
             stops: list[int] = []
             for tok in body:
-                try:
-                    c = int(tok)
-                except ValueError:
+                if not _INT_RE.match(tok):
                     raise SolutionFileError(
-                        f"customer {tok!r} is not an integer", p, lineno, "Route"
-                    ) from None
+                        f"customer {tok!r} is not an integer (digits 0-9)", p, lineno, "Route"
+                    )
+                c = int(tok)
                 if instance is not None and not 1 <= c <= instance.num_customers:
                     raise SolutionFileError(
                         f"customer {c} is not in 1..{instance.num_customers}", p, lineno, "Route"
@@ -127,12 +130,11 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
             parts = line.replace(":", " ").split()
             if len(parts) < 2:
                 raise SolutionFileError("missing value", p, lineno, "Cost")
-            try:
-                cost = float(parts[1])
-            except ValueError:
-                raise SolutionFileError(
-                    f"value {parts[1]!r} is not a number", p, lineno, "Cost"
-                ) from None
+            if parts[1].lower().lstrip("+-") in ("inf", "infinity", "nan"):
+                raise SolutionFileError(f"value {parts[1]!r} is not finite", p, lineno, "Cost")
+            if not _FLOAT_RE.match(parts[1]):
+                raise SolutionFileError(f"value {parts[1]!r} is not a number", p, lineno, "Cost")
+            cost = float(parts[1])
             if not math.isfinite(cost):
                 raise SolutionFileError(f"value {parts[1]!r} is not finite", p, lineno, "Cost")
         else:
@@ -146,9 +148,17 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
 def _route_label(
     head: str, path: Path, line: int, labels: list[int | None], lines: list[int]
 ) -> int | None:
-    """The ``k`` of a ``Route #k`` head; a label used twice makes the file ambiguous."""
-    m = _LABEL_RE.match(head.strip())
+    """The ``k`` of a ``Route #k`` head (None for a bare ``Route``).
+
+    Any other head (``Routes: 3``, ``Route_count: 2``) is refused: read as a route, its
+    number would be taken for a customer. A label used twice makes the file ambiguous.
+    """
+    m = _HEAD_RE.match(head.strip())
     if m is None:
+        raise SolutionFileError(
+            f"{head.strip()!r} is not a route line 'Route #k: c1 c2 ...'", path, line, "Route"
+        )
+    if m.group(1) is None:
         return None
     label = int(m.group(1))
     if label in labels:

@@ -6,8 +6,9 @@ VROOM (https://github.com/VROOM-Project/vroom, ``docs/API.md``) takes a JSON pro
 * ``jobs[i]``: ``id`` (an integer, unique), ``location_index``, ``service`` (default 0),
   ``delivery`` or the older ``amount`` (one entry), ``time_windows`` (none or one window),
   ``location`` (``[lon, lat]``, kept for plots only), ``description`` and ``priority``
-  (ignored: hqts serves every job or reports the solution infeasible, so a priority, which
-  only chooses which jobs VROOM leaves out, changes nothing).
+  (checked as VROOM does, an integer in 0..100, then not used: hqts serves every job or
+  reports the solution infeasible, so a priority, which only chooses which jobs VROOM leaves
+  out, changes nothing).
 * ``vehicles[k]``: ``id``, ``start_index`` and ``end_index`` (the same location for every
   vehicle: one depot), ``capacity`` (one entry, the same for all), ``time_window`` (the same
   for all: the depot's horizon), ``profile``, ``costs`` (the same for all, see below),
@@ -35,6 +36,12 @@ no vehicle ``time_window``, the horizon is ``[min(0, earliest ready), H]`` where
 latest due date plus every service time plus ``N`` times the longest travel time, plus one)
 cannot bind. A job without ``time_windows`` may be served at any time in the horizon.
 
+Numbers are read strictly (:func:`hqts.jsonio.loads`): ``NaN``, ``Infinity``, a number
+beyond a double or an integer beyond ``2**64`` is refused with its JSON path, and so is
+``true`` or ``false`` where a number belongs (Python would read ``true`` as 1).
+``shipments`` must be an array; an empty one (``[]``) is read as no shipments, a non-empty
+one is refused.
+
 Everything else (``shipments``, ``skills``, ``breaks``, ``pickup``, ``setup``, open routes,
 several depots, several windows, amounts with more than one entry, vehicles that differ)
 is refused with :class:`~hqts.errors.InstanceError` naming the JSON path in ``field``, e.g.
@@ -54,13 +61,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hqts.errors import InstanceError, SolutionFileError
+from hqts.errors import InputError, InstanceError, SolutionFileError
 from hqts.instance import Instance, Objective
 from hqts.io.instance import ReadRounding, matrix_convention, read_instance
 from hqts.io.solution import SolutionFile
 from hqts.validation import find_problem
 
-#: Top-level keys that are read; ``shipments`` is accepted only when empty.
+#: Top-level keys that are read; ``shipments`` is accepted only as an empty array.
 _TOP = {"jobs", "vehicles", "matrices", "matrix", "shipments"}
 _JOB = {
     "id",
@@ -135,30 +142,29 @@ def _fail(field: str, message: str, path: Path) -> InstanceError:
 
 
 def load_json(path: Path) -> object:
-    """The parsed JSON of ``path``; a syntax error names its line.
+    """The parsed strict JSON of ``path`` (:func:`hqts.jsonio.read_json`).
 
-    ``NaN`` and ``Infinity`` (which Python's parser accepts) are read as floats and refused
-    later where they stand, with their JSON path.
+    A syntax error or nesting deeper than :data:`hqts.jsonio.MAX_DEPTH` names its line;
+    ``NaN``, ``Infinity`` and a number too large for a double name their JSON path.
     """
+    from hqts.jsonio import read_json
+
     try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InstanceError(f"cannot be read ({exc.strerror or exc})", path) from None
-    except UnicodeDecodeError as exc:
-        raise InstanceError(f"not a UTF-8 text file ({exc.reason})", path) from None
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InstanceError(
-            f"not valid JSON: {exc.msg} (column {exc.colno})", path, exc.lineno
-        ) from None
+        return read_json(path)
+    except InputError as exc:
+        raise InstanceError(exc.message, exc.path, exc.line, exc.field) from None
 
 
 # --- small typed readers -------------------------------------------------------------------
 
 
 def _int(value: object, field: str, path: Path, low: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | float) or value != int(value):
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, int | float)
+        or not math.isfinite(value)
+        or value != int(value)
+    ):
         raise _fail(field, f"{json.dumps(value)} is not an integer", path)
     if low is not None and value < low:
         raise _fail(field, f"{int(value)} must be >= {low}", path)
@@ -220,6 +226,8 @@ def _matrix(value: object, field: str, path: Path) -> NDArray[np.float64]:
     if (
         fast is not None
         and fast.dtype.kind in "iuf"
+        # numpy reads true as 1 in a row of numbers: a bool is no travel time.
+        and not any(type(v) is bool for row in rows for v in row)
         and fast.shape == (len(rows), len(rows))
         and bool(np.all(np.isfinite(fast) & (fast >= 0)))
     ):
@@ -366,6 +374,10 @@ def _jobs(doc: dict[str, Any], path: Path) -> _Jobs:
         windows = _list(job.get("time_windows", []), f"{f}.time_windows", path)
         if len(windows) > 1:
             raise _fail(f"{f}.time_windows", "more than one window is not supported", path)
+        if "priority" in job:
+            # VROOM: an integer in [0, 100]. Checked though unused (module docstring).
+            if _int(job["priority"], f"{f}.priority", path, 0) > 100:
+                raise _fail(f"{f}.priority", f"{job['priority']} must be in 0..100", path)
         out.ids.append(jid)
         out.index.append(_int(job["location_index"], f"{f}.location_index", path, 0))
         out.service.append(_number(job.get("service", 0), f"{f}.service", path))
@@ -462,7 +474,9 @@ def _objective(
     return "duration", dur, False
 
 
-def _horizon(fleet: _Fleet, jobs: _Jobs, dur: NDArray[np.float64]) -> tuple[float, float]:
+def _horizon(
+    fleet: _Fleet, jobs: _Jobs, dur: NDArray[np.float64], path: Path
+) -> tuple[float, float]:
     """The vehicles' time_window, or a horizon that cannot bind (module docstring)."""
     if fleet.horizon is not None:
         return fleet.horizon
@@ -470,6 +484,13 @@ def _horizon(fleet: _Fleet, jobs: _Jobs, dur: NDArray[np.float64]) -> tuple[floa
     closes = [w[1] for w in jobs.windows if w is not None]
     lo = min([0.0, *opens])
     top = max([lo, *closes]) + sum(jobs.service) + (len(jobs.ids) + 1) * float(dur.max()) + 1.0
+    if not math.isfinite(top):
+        raise _fail(
+            "vehicles[0].time_window",
+            f"missing, and the times are too large to bound the day (longest travel time "
+            f"{float(dur.max()):g}); give the vehicles a time_window",
+            path,
+        )
     return lo, float(math.ceil(top))
 
 
@@ -543,8 +564,10 @@ def read_vroom(path: str | Path) -> VroomProblem:
     """
     p = Path(path)
     doc = _object(load_json(p), "", p, _TOP)
-    if doc.get("shipments"):
-        raise _fail("shipments", "not supported", p)
+    if "shipments" in doc:
+        # [] is no shipments (nothing to drop); anything else would be dropped.
+        if _list(doc["shipments"], "shipments", p):
+            raise _fail("shipments", "not supported (pickup-and-delivery pairs)", p)
     fleet = _vehicles(doc, p)
     jobs = _jobs(doc, p)
     mats = _matrices(doc, fleet.profile, p)
@@ -552,7 +575,7 @@ def read_vroom(path: str | Path) -> VroomProblem:
     objective, dist_full, has_distances = _objective(mats, fleet.costs, p)
     sub = np.ix_(idx, idx)
     duration, distance = mats.durations[sub], dist_full[sub]
-    ready, due = _windows(jobs, _horizon(fleet, jobs, duration), p)
+    ready, due = _windows(jobs, _horizon(fleet, jobs, duration, p), p)
     instance = Instance.from_arrays(
         distance=distance,
         duration=None if np.array_equal(distance, duration) else duration,
@@ -705,7 +728,9 @@ def vroom_solution(
         served.update(int(c) for c in route)
         for key, v in t.items():
             total[key] = total.get(key, 0.0) + v
-        vehicle = problem.vehicle_ids[k] if k < len(problem.vehicle_ids) else k + 1
+        # Past the fleet (an infeasible answer), fresh ids: no two routes share one.
+        extra = k - len(problem.vehicle_ids)
+        vehicle = problem.vehicle_ids[k] if extra < 0 else max(problem.vehicle_ids) + 1 + extra
         doc: dict[str, Any] = {
             "vehicle": vehicle,
             "cost": _plain(t["cost"]),
@@ -756,15 +781,18 @@ def read_vroom_solution(path: str | Path, problem: VroomProblem) -> SolutionFile
     try:
         doc = load_json(p)
     except InstanceError as exc:
-        raise SolutionFileError(exc.message, exc.path, exc.line) from None
+        raise SolutionFileError(exc.message, exc.path, exc.line, exc.field) from None
     if not isinstance(doc, dict) or not isinstance(doc.get("routes"), list):
         raise SolutionFileError("no routes array: not a VROOM answer", p, None, "routes")
+    _check_code(doc, p)
     customer = problem.customer_of()
     routes: list[tuple[int, ...]] = []
+    used: dict[int, int] = {}
     for k, route in enumerate(doc["routes"]):
         steps = route.get("steps") if isinstance(route, dict) else None
         if not isinstance(steps, list):
             raise SolutionFileError("no steps array", p, None, f"routes[{k}].steps")
+        _check_vehicle(route, k, problem, used, p)
         stops: list[int] = []
         for s, step in enumerate(steps):
             if not isinstance(step, dict) or step.get("type") != "job":
@@ -785,6 +813,55 @@ def read_vroom_solution(path: str | Path, problem: VroomProblem) -> SolutionFile
     return SolutionFile(
         tuple(routes), float(cost) if isinstance(cost, int | float) else None, p, labels
     )
+
+
+#: VROOM's exit codes, which its answers carry in ``code`` (docs/API.md, "Output").
+_CODES = {0: "no error", 1: "internal error", 2: "input error", 3: "routing error"}
+
+
+def _check_code(doc: dict[str, Any], path: Path) -> None:
+    """An answer whose ``code`` is not 0 is VROOM's error report, not a solution."""
+    if "code" not in doc:
+        return  # hand-written answers may leave it out
+    code = doc["code"]
+    if code == 0 and not isinstance(code, bool):
+        return
+    what = _CODES.get(code, "not one of VROOM's codes 0..3") if type(code) is int else ""
+    said = doc.get("error")
+    raise SolutionFileError(
+        f"{json.dumps(code)} ({what or 'not an integer'}): VROOM reported an error, this is "
+        "not a solution" + (f" ({said})" if isinstance(said, str) and said else ""),
+        path,
+        None,
+        "code",
+    )
+
+
+def _check_vehicle(
+    route: dict[str, Any], k: int, problem: VroomProblem, used: dict[int, int], path: Path
+) -> None:
+    """Route ``k``'s ``vehicle``, when given, is one of the problem's and no other route's.
+
+    VROOM always writes it; a hand-written answer may leave it out (the fleet is one type).
+    """
+    field = f"routes[{k}].vehicle"
+    if "vehicle" not in route:
+        return
+    vid = route["vehicle"]
+    if type(vid) is not int or vid not in problem.vehicle_ids:
+        known = ", ".join(map(str, problem.vehicle_ids[:5]))
+        more = ", ..." if len(problem.vehicle_ids) > 5 else ""
+        raise SolutionFileError(
+            f"{json.dumps(vid)} is not a vehicle id of the problem ({known}{more})",
+            path,
+            None,
+            field,
+        )
+    if vid in used:
+        raise SolutionFileError(
+            f"vehicle {vid} drives two routes (first routes[{used[vid]}])", path, None, field
+        )
+    used[vid] = k
 
 
 # --- writing a problem ---------------------------------------------------------------------

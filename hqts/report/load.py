@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -62,10 +61,9 @@ def _read_text(path: Path) -> str:
 
 
 def _result_doc(path: Path, text: str) -> dict[str, Any]:
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"invalid JSON at line {exc.lineno}: {exc.msg}", path) from None
+    from hqts.jsonio import loads
+
+    doc = loads(text, path)  # strict: no NaN, no huge numbers, bounded nesting
     if not isinstance(doc, dict) or "routes" not in doc:
         raise InputError(f"JSON without 'routes', {NOT_A_REPORT_INPUT}", path)
     routes = doc["routes"]

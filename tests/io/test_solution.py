@@ -163,3 +163,33 @@ def test_write_that_fails_midway_keeps_the_previous_file(
         write_solution(path, [[3, 2, 1]], 60.0)
     assert path.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["best.sol"]
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "field", "phrase"),
+    [
+        # int() reads full-width digits and underscores: "２１" and "2_1" were customer 21.
+        ("Route #1: 1 2\nRoute #2: ３ 4\n", 2, "Route", "'３' is not an integer (digits 0-9)"),
+        ("Route #1: 1 2_1\n", 1, "Route", "'2_1' is not an integer"),
+        ("Route #１: 1 2\n", 1, "Route", "'Route #１' is not a route line"),
+        # A "Routes: 3" line was read as a route visiting customer 3.
+        ("Route #1: 1 2\nRoutes: 3\n", 2, "Route", "'Routes' is not a route line"),
+        ("Route_count: 1\nRoute #1: 1 2\n", 1, "Route", "'Route_count' is not a route line"),
+        ("Route #1: 1 2\nCost ７４.1\n", 2, "Cost", "'７４.1' is not a number"),
+        ("Route #1: 1 2\nCost 7_4\n", 2, "Cost", "'7_4' is not a number"),
+    ],
+)
+def test_only_ascii_numbers_and_route_heads_are_read(
+    tmp_path: Path, tiny_instance: Instance, text: str, line: int, field: str, phrase: str
+) -> None:
+    path = write(tmp_path, text)
+    with pytest.raises(SolutionFileError) as info:
+        read_solution(path, tiny_instance)
+    assert (info.value.line, info.value.field) == (line, field)
+    assert phrase in info.value.message
+
+
+def test_bare_and_spaced_route_heads_are_still_read(tmp_path: Path) -> None:
+    sol = read_solution(write(tmp_path, "Route: 1 2\nroute#3: 4\nROUTE 7 : 5\nCost +1.5e1\n"))
+    assert sol.routes == ((1, 2), (4,), (5,)) and sol.labels == (None, 3, 7)
+    assert sol.cost == 15.0

@@ -251,9 +251,9 @@ REFUSED: dict[str, tuple[list[tuple[str, object]], str, str]] = {
     "negative": ([("matrices.car.durations[1][3]", -40)], "matrices.car.durations[1][3]",
                  "-40 is negative"),
     "nan": ([("matrices.car.distances[0][1]", float("nan"))], "matrices.car.distances[0][1]",
-            "nan is not a finite number"),
+            "NaN is not a number (JSON has no NaN or Infinity)"),
     "inf": ([("matrices.car.durations[3][0]", float("inf"))], "matrices.car.durations[3][0]",
-            "inf is not a finite number"),
+            "Infinity is not a number (JSON has no NaN or Infinity)"),
     "diagonal": ([("matrices.car.durations[1][1]", 5)], "matrices.car.durations[1][1]",
                  "travel from a location to itself must be 0"),
     "outside_horizon": ([("jobs[0].time_windows", [[4000, 5000]])],
@@ -321,3 +321,117 @@ def test_pyvroom_reads_our_problem_and_we_read_its_answer(tmp_path: Path) -> Non
     report = hqts.check_solution(pr.instance, sol.routes)
     assert report.feasible, report.violations
     assert report.distance == json.loads(answer.read_text())["summary"]["cost"]
+
+
+# --- issue 30, items 9 and 16: what was accepted or ended in a traceback -------------------
+
+
+def _answer(pr: VroomProblem, **top: object) -> dict[str, Any]:
+    doc = vroom_solution(pr, [(3, 2), (1,)])
+    doc.update(top)
+    return doc
+
+
+@pytest.mark.parametrize(
+    ("vehicles", "field", "phrase"),
+    [
+        ((7, 7), "routes[1].vehicle", "vehicle 7 drives two routes (first routes[0])"),
+        ((7, 99), "routes[1].vehicle", "99 is not a vehicle id of the problem (7, 8)"),
+        ((7, "8"), "routes[1].vehicle", '"8" is not a vehicle id'),
+        ((True, 8), "routes[0].vehicle", "true is not a vehicle id"),
+    ],
+)
+def test_answer_vehicle_ids_must_be_the_problems_once_each(
+    tmp_path: Path, vehicles: tuple[object, object], field: str, phrase: str
+) -> None:
+    pr = read_vroom(write(tmp_path, problem()))
+    doc = _answer(pr)
+    for route, vid in zip(doc["routes"], vehicles, strict=True):
+        route["vehicle"] = vid
+    with pytest.raises(SolutionFileError) as info:
+        read_vroom_solution(write(tmp_path, doc, "a.json"), pr)
+    assert info.value.field == field and phrase in info.value.message
+
+
+@pytest.mark.parametrize("code", [3, 2, 1, 7, "0", None, True])
+def test_answer_with_an_error_code_is_refused(tmp_path: Path, code: object) -> None:
+    pr = read_vroom(write(tmp_path, problem()))
+    doc = _answer(pr, code=code, error="Unfound route(s) from location [1]")
+    with pytest.raises(SolutionFileError) as info:
+        read_vroom_solution(write(tmp_path, doc, "a.json"), pr)
+    assert info.value.field == "code" and "VROOM reported an error" in info.value.message
+    if code == 3:
+        assert "3 (routing error)" in info.value.message and "Unfound route" in info.value.message
+
+
+def test_answer_code_0_and_no_code_are_read(tmp_path: Path) -> None:
+    pr = read_vroom(write(tmp_path, problem()))
+    doc = _answer(pr)
+    assert read_vroom_solution(write(tmp_path, doc, "a.json"), pr).routes == ((3, 2), (1,))
+    del doc["code"]
+    assert read_vroom_solution(write(tmp_path, doc, "b.json"), pr).routes == ((3, 2), (1,))
+
+
+def test_answer_past_the_fleet_gets_fresh_vehicle_ids(tmp_path: Path) -> None:
+    pr = read_vroom(write(tmp_path, problem()))
+    doc = vroom_solution(pr, [(1,), (2,), (3,)], feasible=False)
+    assert [r["vehicle"] for r in doc["routes"]] == [7, 8, 9]  # never a second 8
+
+
+#: Refusals added by issue 30: (change, field, phrase).
+REFUSED_30: dict[str, tuple[list[tuple[str, object]], str, str]] = {
+    "true_in_matrix": ([("matrices.car.durations[0][1]", True)], "matrices.car.durations[0][1]",
+                       "true is not a number"),
+    "false_in_matrix": ([("matrices.car.distances[3][1]", False)],
+                        "matrices.car.distances[3][1]", "false is not a number"),
+    "priority_word": ([("jobs[1].priority", "high")], "jobs[1].priority",
+                      '"high" is not an integer'),
+    "priority_101": ([("jobs[1].priority", 101)], "jobs[1].priority", "101 must be in 0..100"),
+    "priority_negative": ([("jobs[1].priority", -1)], "jobs[1].priority", "-1 must be >= 0"),
+    "priority_fraction": ([("jobs[1].priority", 2.5)], "jobs[1].priority", "2.5 is not an integer"),
+    "shipments_object": ([("shipments", {})], "shipments", "must be an array, got dict"),
+    "shipments_string": ([("shipments", "none")], "shipments", "must be an array, got str"),
+    "shipments_null": ([("shipments", None)], "shipments", "must be an array, got NoneType"),
+    "huge_duration": ([("matrices.car.durations[0][1]", 10**400)],
+                      "matrices.car.durations[0][1]", "an integer of 401 digits is too large"),
+    "huge_id": ([("jobs[0].id", 2**64 + 1)], "jobs[0].id", "an integer of 20 digits is too large"),
+    "nan_id": ([("jobs[0].id", float("nan"))], "jobs[0].id", "NaN is not a number"),
+    "inf_id": ([("jobs[2].id", float("inf"))], "jobs[2].id", "Infinity is not a number"),
+    "minus_inf_id": ([("jobs[2].id", -float("inf"))], "jobs[2].id", "-Infinity is not a number"),
+    "nan_location": ([("jobs[1].location_index", float("nan"))], "jobs[1].location_index",
+                     "NaN is not a number"),
+    "inf_start": ([("vehicles[1].start_index", float("inf"))], "vehicles[1].start_index",
+                  "Infinity is not a number"),
+    "no_horizon": ([("vehicles[0].time_window", ...), ("vehicles[1].time_window", ...),
+                    ("jobs[0].time_windows", ...), ("jobs[2].time_windows", ...),
+                    ("matrices.car.durations[0][1]", 1e308)],
+                   "vehicles[0].time_window", "too large to bound the day"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", sorted(REFUSED_30))
+def test_issue_30_refused_with_the_json_path(tmp_path: Path, case: str) -> None:
+    changes, field, phrase = REFUSED_30[case]
+    doc = problem()
+    for where, value in changes:
+        _set(doc, where, value)
+    with pytest.raises(InstanceError) as info:
+        read_vroom(write(tmp_path, doc))
+    assert (info.value.field, info.value.line) == (field, None)
+    assert phrase in info.value.message
+
+
+@pytest.mark.parametrize("priority", [0, 100, 5.0])
+def test_a_valid_priority_and_empty_shipments_are_read(tmp_path: Path, priority: float) -> None:
+    doc = problem()
+    doc["jobs"][0]["priority"] = priority
+    doc["shipments"] = []
+    assert read_vroom(write(tmp_path, doc)).job_ids == (17, 4, 9)
+
+
+def test_deep_nesting_names_its_line_without_recursing(tmp_path: Path) -> None:
+    path = tmp_path / "deep.json"
+    path.write_text('{"jobs":\n' + "[" * 200_000)
+    with pytest.raises(InstanceError) as info:
+        read_vroom(path)
+    assert info.value.line == 2 and "nested deeper than 64" in info.value.message
