@@ -193,7 +193,7 @@ def loads(text: str, source: str | Path | None = None) -> object:
         m = re.search(r"[0-9]{4300,}", text)
         line = None if m is None else text.count("\n", 0, m.start()) + 1
         raise InputError("not valid JSON here: an integer with thousands of digits", source,
-                         line)  # fmt: skip
+                         line) from None  # fmt: skip
     except RecursionError:  # the text check above should make this unreachable
         raise InputError("not valid JSON: nested too deeply", source) from None
     if flagged or _may_overflow(bare):

@@ -12,36 +12,31 @@ long it ran beside the limit the others had.
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from hqts.cli.argtypes import count, seconds, seed_list
 from hqts.errors import InputError
 
 
-def parse_seeds(text: str) -> list[int]:
-    """``"1,2,3"`` or ``"1-5"`` (or a mix, ``"1-3,7"``) -> list of ints."""
-    out: list[int] = []
-    for part in text.split(","):
-        part = part.strip()
-        if not part:
-            continue
-        m = re.fullmatch(r"(-?\d+)\s*-\s*(-?\d+)", part)
-        if m:
-            out.extend(range(int(m.group(1)), int(m.group(2)) + 1))
-            continue
-        try:
-            out.append(int(part))
-        except ValueError:
-            raise InputError(
-                f"seed {part!r} is not an integer or a range a-b", field="--seeds"
-            ) from None
-    if not out:
-        raise InputError("no seeds given", field="--seeds")
-    return list(dict.fromkeys(out))
+def parse_seeds(text: str | Sequence[int]) -> list[int]:
+    """``"1,2,3"`` or ``"1-5"`` (or a mix, ``"1-3,7"``) -> list of seeds (see
+    :func:`hqts.cli.argtypes.seed_list`); a list already parsed is returned as it is.
+
+    Raises
+    ------
+    InputError
+        For a negative, non-integer or too large seed, naming ``--seeds``.
+    """
+    if not isinstance(text, str):
+        return list(text)
+    try:
+        return seed_list(text)
+    except argparse.ArgumentTypeError as exc:
+        raise InputError(str(exc), field="--seeds") from None
 
 
 def parse_list(text: str, option: str) -> list[str]:
@@ -52,24 +47,9 @@ def parse_list(text: str, option: str) -> list[str]:
     return list(dict.fromkeys(items))
 
 
-def positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
-    return value
+#: The shared types (:mod:`hqts.cli.argtypes`), under the names this module had.
+positive_float = seconds
+positive_int = count
 
 
 def add_sweep_options(p: argparse.ArgumentParser, time_limit: float = 60.0) -> None:
@@ -81,7 +61,12 @@ def add_sweep_options(p: argparse.ArgumentParser, time_limit: float = 60.0) -> N
         metavar="T",
         help=f"seconds per run, the same for every solver (default {time_limit:g})",
     )
-    p.add_argument("--seeds", default="1,2,3", help="seeds, e.g. 1,2,3 or 1-5 (default 1,2,3)")
+    p.add_argument(
+        "--seeds",
+        type=seed_list,
+        default="1,2,3",
+        help="seeds in 0..2^32-1, e.g. 1,2,3 or 1-5 (default 1,2,3)",
+    )
     p.add_argument(
         "--jobs",
         type=positive_int,

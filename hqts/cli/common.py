@@ -14,6 +14,7 @@ from typing import Any
 
 from hqts import jsonio
 from hqts.atomic import check_writable
+from hqts.cli.argtypes import nonneg_count, seconds, seed
 from hqts.errors import InputError, Terminated
 
 
@@ -63,14 +64,8 @@ def with_objective(problem: Any, objective: str | None) -> Any:
     return dataclasses.replace(problem, instance=instance)
 
 
-def positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
-    return v
+#: Time limits: finite seconds > 0, bounded (:func:`hqts.cli.argtypes.seconds`).
+positive_float = seconds
 
 
 def bks_value(text: str) -> str:
@@ -84,18 +79,10 @@ def bks_value(text: str) -> str:
     return text
 
 
-def nonneg_int(text: str) -> int:
-    """An integer >= 0 (``--iterations``, ``--seed``: numpy's generators take no negative seed)."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
-    return v
-
-
-seed_value = nonneg_int
+#: ``--iterations`` and the like: an integer >= 0.
+nonneg_int = nonneg_count
+#: ``--seed``: an integer in 0..2^32-1 (numpy takes no negative seed).
+seed_value = seed
 
 
 def parse_customers(text: str) -> list[int]:
@@ -138,6 +125,28 @@ def writable(path: str | Path, option: str | None = None) -> Path:
     problem = check_writable(p)
     if problem is not None:
         raise InputError(f"cannot write: {problem}", p, None, option)
+    return p
+
+
+def output_folder(path: str | Path, option: str = "--out") -> Path:
+    """Create the output folder ``path`` (and its parents) now, before any run.
+
+    Raises
+    ------
+    InputError
+        When ``path`` is a file, or cannot be created or written (``/proc/x``, read-only),
+        naming the folder and the option.
+    """
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise InputError("is a file; give a folder (it is created if needed)", p, None, option)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create the folder ({exc.strerror or exc})", p, None,
+                         option) from None  # fmt: skip
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise InputError("cannot write in this folder (permission denied)", p, None, option)
     return p
 
 

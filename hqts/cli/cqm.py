@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from hqts.atomic import atomic_path
+from hqts.cli.argtypes import count
 from hqts.cli.common import add_rounding, parse_customers, writable
 from hqts.errors import InputError
 
@@ -27,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     e.add_argument("instance", help="CVRPTW instance or TSPTW benchmark file")
     e.add_argument("--customers", metavar="C1,C2,...", help="the stops / customers")
     e.add_argument(
-        "--first", type=int, metavar="N", help="the customers 1..N (instead of --customers)"
+        "--first", type=count, metavar="N", help="the customers 1..N (instead of --customers)"
     )
     e.add_argument(
         "--formulation",
@@ -37,9 +38,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     e.add_argument(
         "--num-vehicles",
-        type=int,
+        type=count,
         metavar="K",
-        help="cvrptw: vehicles (default min(fleet, customers))",
+        help="cvrptw: vehicles, at most the instance's fleet (default min(fleet, customers))",
     )
     e.add_argument("-o", "--output", required=True, metavar="FILE.lp", help="the LP file to write")
     add_rounding(e)
@@ -68,6 +69,18 @@ def run_export(args: argparse.Namespace) -> int:
         stops = list(range(1, n + 1))
     else:
         raise InputError("which customers? give --customers C1,C2,... or --first N")
+    if args.num_vehicles is not None:
+        if args.formulation != "cvrptw":
+            raise InputError(f"is for --formulation cvrptw only (got {args.formulation})",
+                             field="--num-vehicles")  # fmt: skip
+        if args.num_vehicles > instance.num_vehicles:
+            raise InputError(
+                f"{args.num_vehicles} is more than the instance's fleet of "
+                f"{instance.num_vehicles} vehicles",
+                args.instance,
+                None,
+                "--num-vehicles",
+            )
     if args.formulation == "cvrptw":
         cqm = build_cvrptw_cqm(instance, stops, args.num_vehicles)
     else:

@@ -14,15 +14,14 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from hqts.cli.argtypes import count, nonneg_count, seconds, seed
 from hqts.cli.bench import (
     add_sweep_options,
     parse_list,
-    parse_seeds,
-    positive_float,
-    positive_int,
     print_records,
     sweep_progress,
 )
+from hqts.cli.common import output_folder
 from hqts.errors import InputError
 
 #: The Solomon set, relative to the repository (where the tests also look for it).
@@ -53,23 +52,23 @@ def register(subparsers: Any) -> None:
         default="2,4,6,8,9,10,13,35",
         help="route sizes (whole-route sizes up to --max-stops are added); default the paper's",
     )
-    t.add_argument("--max-stops", type=positive_int, default=35, help="largest route (default 35)")
+    t.add_argument("--max-stops", type=count, default=35, help="largest route (default 35)")
     t.add_argument(
         "--orders",
-        type=positive_int,
+        type=count,
         default=5,
         help="starting orders per route: its own and ORDERS-1 shuffles (default 5)",
     )
     t.add_argument(
         "--time-limit",
-        type=positive_float,
+        type=seconds,
         default=10.0,
         metavar="T",
         help="seconds per router call (default 10)",
     )
     t.add_argument(
         "--repeats",
-        type=int,
+        type=nonneg_count,
         default=3,
         help="solves of the same input for the determinism table, 0 for none (default 3)",
     )
@@ -83,7 +82,9 @@ def register(subparsers: Any) -> None:
         action="store_true",
         help="with the default routers: add Leap (CQM and NL) and the QPU",
     )
-    t.add_argument("--seed", type=int, default=0, help="seed of the shuffles and samplers")
+    t.add_argument(
+        "--seed", type=seed, default=0, help="seed of the shuffles and samplers (0..2^32-1)"
+    )
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.set_defaults(func=run_tsptw_cmd)
 
@@ -133,8 +134,7 @@ def run_tsptw_cmd(args: argparse.Namespace) -> int:
             from hqts.cqm.samplers.cloud import require_token
 
             require_token()  # the cloud needs a token: fail now, not in every row
-    if args.repeats < 0:
-        raise InputError("must be >= 0", field="--repeats")
+    output_folder(args.out)
     config = TSPTWConfig(
         instance_dir=_instance_dir(args.instance_dir),
         instances=tuple(parse_list(args.instances, "--instances")),
@@ -199,10 +199,11 @@ def run_cvrptw_cmd(args: argparse.Namespace) -> int:
     for name in instances:
         if not (instance_dir / f"{name}.vrp").exists():
             raise InputError(f"instance {name}.vrp not found", instance_dir)
+    output_folder(args.out)
     config = CVRPTWConfig(
         instance_dir=instance_dir,
         instances=instances,
-        seeds=tuple(parse_seeds(args.seeds)),
+        seeds=tuple(args.seeds),
         time_limit_s=args.time_limit,
         routers=routers,
         solvers=solvers,
@@ -239,4 +240,10 @@ def run_cvrptw_cmd(args: argparse.Namespace) -> int:
     )
     print(f"wrote {outputs.results_csv}, {outputs.table_csv}, {outputs.table_md}")
     print(f"wrote {outputs.gaps_png}, {outputs.routes_png}, {Path(args.out) / 'run.json'}")
+    if outputs.runs and outputs.failed == outputs.runs:
+        # Tables of nothing but errors are no experiment: say so in the exit code, as bench does.
+        what = "the one run" if outputs.runs == 1 else f"all {outputs.runs} runs"
+        print(f"hqts: {what} failed; see the error column of {outputs.results_csv}",
+              file=sys.stderr)  # fmt: skip
+        return 1
     return 0

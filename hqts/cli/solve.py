@@ -144,7 +144,12 @@ def _stop(args: argparse.Namespace, started_at: float):  # type: ignore[no-untyp
 
 
 def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: ignore[no-untyped-def]
-    if args.router == "classical" and args.formulation is None and args.sampler is None:
+    if (
+        args.router == "classical"
+        and args.formulation is None
+        and args.sampler is None
+        and args.fallback is None  # else make_router refuses it, as it refuses --sampler
+    ):
         from hqts.routing.classical import ClassicalRouter
 
         return ClassicalRouter()

@@ -12,7 +12,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -109,6 +109,9 @@ class CVRPTWOutputs:
     gaps_png: Path
     routes_png: Path
     table: list[dict[str, object]]
+    #: Runs of the sweep in the CSV, and how many of them ended in an error.
+    runs: int = 0
+    failed: int = 0
 
 
 def run_cvrptw(
@@ -147,7 +150,8 @@ def run_cvrptw(
     )
     wanted = {s.key() for s in specs}
     rows = [r for r in ResultsCSV(csv_path).latest() if r.key() in wanted]
-    return write_cvrptw_report(rows, out, config.instance_dir)
+    outputs = write_cvrptw_report(rows, out, config.instance_dir)
+    return replace(outputs, runs=len(rows), failed=sum(not r.ok for r in rows))
 
 
 def _mean(values: Sequence[float]) -> float | None:
