@@ -169,11 +169,33 @@ def _build(parsed: Parsed, rounding: Rounding, path: Path) -> Instance:
         due=due,
         service=service,
         capacity=parsed.capacity,
-        num_vehicles=parsed.num_vehicles,
+        num_vehicles=_fleet(parsed, path),
         rounding=rounding,
         distance=distance,
         source=path,
     )
+
+
+def _fleet(parsed: Parsed, path: Path) -> int:
+    """The file's fleet, capped at one vehicle per customer.
+
+    No solution uses more routes than there are customers, and a count such as
+    ``VEHICLES : 999999999999`` in a ten-line file must not size anything: every per-vehicle
+    table (the vehicle ids of a VROOM answer, the CQM's ``x_{i}_{j}_{k}``) is built for at most
+    ``n`` vehicles.
+    """
+    customers = len(parsed.demand) - 1
+    if parsed.num_vehicles > customers:
+        logger.info(
+            "%s: %d vehicles for %d customers: the fleet is capped at %d (one route per "
+            "customer at most)",
+            path,
+            parsed.num_vehicles,
+            customers,
+            customers,
+        )
+        return customers
+    return parsed.num_vehicles
 
 
 def _check_horizon(instance: Instance, parsed: Parsed, path: Path) -> None:

@@ -37,6 +37,7 @@ The :mod:`vrplib` package is used for writing only: it does not report line numb
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 from dataclasses import dataclass, field
@@ -353,7 +354,8 @@ def _check_rows(tok: _Tokens, head: _Header, path: Path) -> int:
         rows = tok.sections[s]
         if len(rows) < dim:
             present = {r.node for r in rows}
-            missing = [k for k in range(1, dim + 1) if k not in present][:5]
+            # The first five only: DIMENSION may be 10^12 in a file of ten lines.
+            missing = list(itertools.islice((k for k in range(1, dim + 1) if k not in present), 5))
             more = ", ..." if dim - len(rows) > len(missing) else ""
             raise InstanceError(
                 f"has {len(rows)} rows, but DIMENSION is {dim} "

@@ -634,3 +634,80 @@ def test_a_read_instance_holds_the_matrix_it_built_once() -> None:
     inst = read_instance(demo_instance_path())
     assert inst.distance.base is None and not inst.distance.flags.writeable
     assert inst.duration is inst.distance
+
+
+# --- issue 30, item 12: a huge count in a tiny file -----------------------------------------
+
+#: Reads one file in a child whose address space is capped at what it already uses plus
+#: HEADROOM_MB, after every lazy import has happened (on a normal file): a reader that sizes
+#: anything by the file's count (3.7 GB for VEHICLES : 100000000) dies with MemoryError.
+_CAPPED_READ = """
+import resource, sys
+from hqts.errors import InputError
+from hqts.io.vroom import load_problem
+load_problem(sys.argv[1])  # every lazy import, before the cap
+size = next(int(line.split()[1]) for line in open("/proc/self/status")
+            if line.startswith("VmSize:")) * 1024
+cap = size + int(sys.argv[3]) * 2**20
+resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+try:
+    p = load_problem(sys.argv[2])
+    print("read", p.instance.num_vehicles, len(p.vehicle_ids))
+except InputError as exc:
+    print("refused", exc)
+"""
+HEADROOM_MB = 200
+
+
+def _tiny_vrplib(dimension: str = "4", vehicles: str = "2", short: bool = False) -> str:
+    rows = range(1, 5)
+    coords = "\n".join(f"{i} {3 * i} {2 * i}" for i in rows)
+    demand = "\n".join(f"{i} {0 if i == 1 else 1}" for i in rows if not (short and i == 4))
+    windows = "\n".join(f"{i} 0 1000" for i in rows)
+    return (f"NAME : huge\nTYPE : CVRPTW\nDIMENSION : {dimension}\nVEHICLES : {vehicles}\n"
+            f"CAPACITY : 10\nEDGE_WEIGHT_TYPE : EUC_2D\nNODE_COORD_SECTION\n{coords}\n"
+            f"DEMAND_SECTION\n{demand}\nTIME_WINDOW_SECTION\n{windows}\nDEPOT_SECTION\n1\n-1\n"
+            "EOF\n")  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("dimension", "vehicles", "short", "expected"),
+    [
+        ("4", "999999999999", False, "read 3 3"),
+        ("4", "100000000", False, "read 3 3"),
+        ("999999999999", "2", True, "refused"),
+    ],
+)
+def test_a_huge_count_in_a_tiny_file_stays_small(
+    tmp_path: Path, dimension: str, vehicles: str, short: bool, expected: str
+) -> None:
+    import subprocess
+    import sys
+
+    normal = tmp_path / "normal.vrp"
+    normal.write_text(_tiny_vrplib())
+    huge = tmp_path / "huge.vrp"
+    huge.write_text(_tiny_vrplib(dimension, vehicles, short))
+    done = subprocess.run(
+        [sys.executable, "-c", _CAPPED_READ, str(normal), str(huge), str(HEADROOM_MB)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=Path(__file__).resolve().parents[2],
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.startswith(expected), done.stdout
+    if expected == "refused":
+        assert "DIMENSION is 999999999999 (missing node 5, 6, 7, 8, 9, ...)" in done.stdout
+
+
+def test_the_fleet_is_capped_at_one_vehicle_per_customer(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    path = tmp_path / "big_fleet.vrp"
+    path.write_text(_tiny_vrplib(vehicles="10"))
+    with caplog.at_level(logging.INFO, logger="hqts.io.instance"):
+        assert read_instance(path).num_vehicles == 3
+    assert "10 vehicles for 3 customers: the fleet is capped at 3" in caplog.text
+    path.write_text(_tiny_vrplib(vehicles="2"))
+    assert read_instance(path).num_vehicles == 2
