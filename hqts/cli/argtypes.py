@@ -94,10 +94,10 @@ def nonneg_count(text: str) -> int:
 def seed(text: str) -> int:
     """A seed: an integer in ``0 .. MAX_SEED``."""
     value = _integer(text)
-    if not 0 <= value <= MAX_SEED:
-        raise argparse.ArgumentTypeError(
-            f"seed {text.strip()} must be an integer in 0..{MAX_SEED} (2^32 - 1)"
-        )
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0 (a seed is in 0..2^32-1)")
+    if value > MAX_SEED:
+        raise argparse.ArgumentTypeError(f"{text!r} must be at most {MAX_SEED} (2^32 - 1)")
     return value
 
 

@@ -6,6 +6,7 @@ import contextlib
 import io
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -101,3 +102,83 @@ def test_route_option_prints_the_route_labelled_k_only(tmp_path: Path) -> None:
     last = routes[-1]  # labelled Route #1
     assert text.count("Route #") == 1 and f"Route #1: {len(last)} stops" in text
     assert main(["check", str(demo_instance_path()), str(sol), "--route", "99"]) == 2
+
+
+# --- issue 30, items 9 and 16: answers check accepted, inputs that ended in a traceback -----
+
+
+def _err_line(capsys: pytest.CaptureFixture[str]) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    return err[0]
+
+
+def _vroom_pair(tmp_path: Path) -> tuple[Path, dict[str, Any]]:
+    import json
+
+    from hqts.io.vroom import read_vroom, vroom_solution
+    from tests.io.test_vroom import problem
+
+    prob = tmp_path / "problem.json"
+    prob.write_text(json.dumps(problem()))
+    return prob, vroom_solution(read_vroom(prob), [(3, 2), (1,)])
+
+
+@pytest.mark.parametrize(
+    ("vehicles", "code", "field", "phrase"),
+    [
+        ((7, 7), 0, "routes[1].vehicle", "vehicle 7 drives two routes"),
+        ((7, 42), 0, "routes[1].vehicle", "42 is not a vehicle id of the problem"),
+        ((7, 8), 3, "code", "3 (routing error): VROOM reported an error"),
+    ],
+)
+def test_check_refuses_a_vroom_answer_that_is_no_solution(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], vehicles: tuple[int, int], code: int,
+    field: str, phrase: str,
+) -> None:  # fmt: skip
+    import json
+
+    prob, doc = _vroom_pair(tmp_path)
+    for route, vid in zip(doc["routes"], vehicles, strict=True):
+        route["vehicle"] = vid
+    doc["code"] = code
+    answer = tmp_path / "answer.json"
+    answer.write_text(json.dumps(doc))
+    assert main(["check", str(prob), str(answer), "--summary"]) == 2
+    line = _err_line(capsys)
+    assert line.startswith(f"hqts: {answer}: {field}: ") and phrase in line
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "phrase"),
+    [
+        ("Route #1: 1 2\nRoute #2: ２ 3\n", 2, "Route: customer '２' is not an integer"),
+        ("Route #1: 1 2_0\n", 1, "Route: customer '2_0' is not an integer"),
+        ("Routes: 3\nRoute #1: 1 2\n", 1, "Route: 'Routes' is not a route line"),
+    ],
+)
+def test_check_refuses_sol_numbers_python_alone_reads(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, line: int, phrase: str
+) -> None:
+    from hqts.cli.common import demo_path
+
+    sol = tmp_path / "s.sol"
+    sol.write_text(text)
+    assert main(["check", str(demo_path()), str(sol), "--summary"]) == 2
+    assert _err_line(capsys).startswith(f"hqts: {sol}:{line}: {phrase}")
+
+
+@pytest.mark.parametrize("which", ["problem", "answer"])
+def test_check_deep_nesting_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], which: str
+) -> None:
+    import json
+
+    prob, doc = _vroom_pair(tmp_path)
+    answer = tmp_path / "answer.json"
+    answer.write_text(json.dumps(doc))
+    deep = prob if which == "problem" else answer
+    deep.write_text('{"routes":\n' + "[" * 200_000)
+    assert main(["check", str(prob), str(answer)]) == 2
+    line = _err_line(capsys)
+    assert line.startswith(f"hqts: {deep}:2: not valid JSON here: nested deeper than 64")

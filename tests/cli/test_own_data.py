@@ -281,3 +281,50 @@ def test_objective_duration_is_minimised_reported_and_checked(
     # Each run is at least as good as the other on its own objective.
     assert runs["duration"]["duration"] <= runs["distance"]["duration"] + 1e-6
     assert runs["distance"]["distance"] <= runs["duration"]["distance"] + 1e-6
+
+
+#: Issue 30, item 16: once a traceback (ValueError, OverflowError, RecursionError) in solve.
+JSON_TRACEBACKS = {
+    "nan_id": ('"id": 17', '"id": NaN', "jobs[0].id", "NaN is not a number"),
+    "inf_id": ('"id": 4', '"id": Infinity', "jobs[1].id", "Infinity is not a number"),
+    "nan_location": ('"location_index": 1', '"location_index": NaN', "jobs[1].location_index",
+                     "NaN is not a number"),
+    "inf_start": ('"start_index": 2', '"start_index": Infinity', "vehicles[0].start_index",
+                  "Infinity is not a number"),
+    "huge_duration": ("[0, 60,", "[0, 1" + "0" * 400 + ",", "matrices.car.durations[0][1]",
+                      "an integer of 401 digits is too large"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", sorted(JSON_TRACEBACKS))
+def test_vroom_values_once_a_traceback_are_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str
+) -> None:
+    old, new, field, phrase = JSON_TRACEBACKS[case]
+    text = json.dumps(problem())
+    assert old in text
+    path = tmp_path / "problem.json"
+    path.write_text(text.replace(old, new, 1))
+    assert main([*SOLVE, str(path)]) == 2
+    err = _one_line(capsys)
+    assert err.startswith(f"hqts: {path}: {field}: ") and phrase in err
+
+
+def test_vroom_1e308_without_a_time_window_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    doc = problem()
+    for v in doc["vehicles"]:
+        del v["time_window"]
+    doc["matrices"]["car"]["durations"][0][1] = 1e308  # math.ceil(inf) on the horizon
+    path = _json(tmp_path, doc)
+    assert main([*SOLVE, str(path)]) == 2
+    err = _one_line(capsys)
+    assert err.startswith(f"hqts: {path}: vehicles[0].time_window: missing, and the times")
+
+
+def test_solve_deep_nesting_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "deep.json"
+    path.write_text('{"jobs": ' + "[" * 200_000)
+    assert main([*SOLVE, str(path)]) == 2
+    assert _one_line(capsys).startswith(f"hqts: {path}:1: not valid JSON here: nested deeper")

@@ -654,3 +654,22 @@ def test_bench_report_in_chromium(browser: Any, tmp_path: Path) -> None:
         page, docs / "report-bench.png", clip={"x": 0, "y": 0, "width": 1280, "height": 1100}
     )
     assert 10_000 < png.stat().st_size < 300_000
+
+
+@pytest.mark.parametrize(
+    ("content", "phrase"),
+    [
+        # Issue 30, item 16: RecursionError; NaN and huge numbers once passed as floats.
+        ('{"routes":\n' + "[" * 200_000, ":2: not valid JSON here: nested deeper than 64"),
+        ('{"routes": [[1]], "bks": NaN}', ": bks: NaN is not a number"),
+        ('{"routes": [[1]], "distance": 1e999}', ": distance: is too large for a number"),
+    ],
+)
+def test_report_strict_json_is_one_line(
+    content: str, phrase: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "bad.json"
+    bad.write_text(content)
+    out = tmp_path / "o.html"
+    err = _bad(capsys, ["report", str(bad), "-o", str(out)])
+    assert err.startswith(f"hqts: {bad}{phrase}") and not out.exists()

@@ -1,0 +1,26 @@
+"""``hqts experiment`` as a user runs it: what it refuses, and its exit code."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hqts.cli import main
+
+
+def test_cvrptw_whose_runs_all_fail_exits_1(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Issue 30, item 10: every row an error, and the experiment said 0.
+    instances = tmp_path / "instances"
+    instances.mkdir()
+    (instances / "R101.vrp").write_text("this is no instance\n")
+    out = tmp_path / "out"
+    argv = ["experiment", "cvrptw", "--out", str(out), "--instance-dir", str(instances),
+            "--instances", "R101", "--solvers", "hqts", "--routers", "classical",
+            "--seeds", "1", "--time-limit", "1", "--quiet"]  # fmt: skip
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert f"hqts: the one run failed; see the error column of {out / 'cvrptw_results.csv'}" in err
+    assert "Traceback" not in err
