@@ -13,11 +13,12 @@ from pathlib import Path
 import pytest
 
 from hqts.cli import main
-from hqts.cli.argtypes import MAX_SEED, count, positive_number, seconds, seed, seed_list
 from hqts.cli.common import demo_path
 
 
 def test_seconds() -> None:
+    from hqts.cli.argtypes import seconds
+
     assert seconds("2.5") == 2.5 and seconds("1e7") == 1e7
     for bad in ("0", "-1", "inf", "nan", "1e10", "1e400", "x", ""):
         with pytest.raises(argparse.ArgumentTypeError):
@@ -25,6 +26,8 @@ def test_seconds() -> None:
 
 
 def test_seeds_counts_and_numbers() -> None:
+    from hqts.cli.argtypes import MAX_SEED, count, positive_number, seed
+
     assert seed("0") == 0 and seed(str(MAX_SEED)) == MAX_SEED
     for bad in ("-5", str(MAX_SEED + 1), "1.5", "２", "1_0", "x"):
         with pytest.raises(argparse.ArgumentTypeError):
@@ -39,6 +42,8 @@ def test_seeds_counts_and_numbers() -> None:
 
 
 def test_seed_list() -> None:
+    from hqts.cli.argtypes import seed_list
+
     assert seed_list("1,2,3") == [1, 2, 3]
     assert seed_list("1-3, 7, 2") == [1, 2, 3, 7]
     for bad in ("-5", "1,-5", "5-1", "0-100000", "", "a", "1--5"):

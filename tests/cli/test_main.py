@@ -142,12 +142,14 @@ def vroom_files(draw: st.DrawFn) -> str:
     return text
 
 
+_CACHES = {".git", "__pycache__", ".hypothesis", ".pytest_cache", ".mypy_cache", ".ruff_cache"}
+
+
 def _snapshot() -> dict[str, tuple[int, int]]:
     """Size and mtime of every file of the checkout but caches (numba writes its own)."""
     out = {}
     for base, dirs, files in os.walk(ROOT):
-        dirs[:] = [d for d in dirs if d not in {".git", "__pycache__", ".hypothesis",
-                                                ".pytest_cache", ".mypy_cache", ".ruff_cache"}]  # fmt: skip
+        dirs[:] = [d for d in dirs if d not in _CACHES]
         for name in files:
             st_ = os.stat(os.path.join(base, name))
             out[os.path.join(base, name)] = (st_.st_size, st_.st_mtime_ns)
@@ -187,9 +189,7 @@ def _solved_or_one_line(rc: int, err: str, folder: Path) -> None:
     assert served == list(range(1, len(served) + 1)) and served, doc["routes"]
 
 
-SETTINGS = settings(
-    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]
-)
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 @SETTINGS
