@@ -66,8 +66,8 @@ def vrplib_files(draw: st.DrawFn) -> str:
     """The tiny instance with a few headers and sections changed, added or removed."""
     header = list(HEADER)
     sections = copy.deepcopy(SECTIONS)
-    for _ in range(draw(st.integers(0, 4))):
-        action = draw(st.sampled_from(["set", "add", "drop", "row", "cell", "section"]))
+    for _ in range(draw(st.integers(1, 4))):
+        action = draw(st.sampled_from(["set", "set", "add", "drop", "row", "cell", "section"]))
         if action == "set" and header:
             k = draw(st.integers(0, len(header) - 1))
             header[k] = (header[k][0], draw(HOSTILE_TEXT))
@@ -126,7 +126,11 @@ def vroom_files(draw: st.DrawFn) -> str:
     """The VROOM problem of tests.io.test_vroom with a few values replaced or added."""
     doc = problem()
     for _ in range(draw(st.integers(1, 3))):
-        where = draw(st.sampled_from(list(_paths(doc))))
+        every = list(_paths(doc))  # again: a change may have replaced a whole branch
+        # Half the time a field outside the matrices (ids, indices, windows, amounts), which
+        # are few beside the 50 matrix entries and where most readers' traps were.
+        fields = [p for p in every if p[0] != "matrices"]
+        where = draw(st.sampled_from(fields if fields and draw(st.booleans()) else every))
         node: Any = doc
         for part in where[:-1]:
             node = node[part]
@@ -136,7 +140,7 @@ def vroom_files(draw: st.DrawFn) -> str:
         else:
             node[where[-1]] = draw(HOSTILE_JSON)
     text = json.dumps(doc)  # writes NaN and Infinity, as a careless writer would
-    if draw(st.integers(0, 9)) == 0:
+    if draw(st.integers(0, 4)) == 0:
         depth = draw(st.sampled_from([63, 65, 200_000]))
         text = text[:-1] + ', "deep": ' + "[" * depth + "]" * depth + "}"
     return text
