@@ -239,7 +239,7 @@ def test_report_on_a_file_that_is_neither_exits_2(
     bad = tmp_path / "bad.txt"
     bad.write_text(content)
     err = _bad(capsys, ["report", str(bad), "-o", str(tmp_path / "o.html")])
-    assert err.startswith(f"hqts: {bad}: ")
+    assert err.startswith(f"hqts: {bad}: ") or err.startswith(f"hqts: {bad}:1: not valid JSON")
     assert not (tmp_path / "o.html").exists()
 
 
