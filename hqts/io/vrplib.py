@@ -37,6 +37,7 @@ The :mod:`vrplib` package is used for writing only: it does not report line numb
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 from dataclasses import dataclass, field
@@ -419,7 +420,8 @@ def check_sections(tok: _Tokens, dim: int, dim_line: int, path: Path) -> None:
         rows = tok.sections[s]
         if len(rows) < dim:
             present = {r.node for r in rows}
-            missing = [k for k in range(1, dim + 1) if k not in present][:5]
+            # The first five only: DIMENSION may be 10^12 in a file of ten lines.
+            missing = list(itertools.islice((k for k in range(1, dim + 1) if k not in present), 5))
             more = ", ..." if dim - len(rows) > len(missing) else ""
             raise InstanceError(
                 f"has {len(rows)} rows, but DIMENSION is {dim} "

@@ -239,7 +239,7 @@ def test_report_on_a_file_that_is_neither_exits_2(
     bad = tmp_path / "bad.txt"
     bad.write_text(content)
     err = _bad(capsys, ["report", str(bad), "-o", str(tmp_path / "o.html")])
-    assert err.startswith(f"hqts: {bad}: ")
+    assert err.startswith(f"hqts: {bad}: ") or err.startswith(f"hqts: {bad}:1: not valid JSON")
     assert not (tmp_path / "o.html").exists()
 
 
@@ -799,3 +799,22 @@ def test_a_hostile_bench_csv_adds_nothing_to_the_page(
             writer.writerow({**row, column: f"{row[column]}{PAYLOAD}"})
     argv = ["report", str(hostile), "-o", str(tmp_path / "hostile.html")]
     _render_or_refuse(argv, tmp_path / "hostile.html", "", expected, capsys)
+
+
+@pytest.mark.parametrize(
+    ("content", "phrase"),
+    [
+        # Issue 30, item 16: RecursionError; NaN and huge numbers once passed as floats.
+        ('{"routes":\n' + "[" * 200_000, ":2: not valid JSON here: nested deeper than 64"),
+        ('{"routes": [[1]], "bks": NaN}', ": bks: NaN is not a number"),
+        ('{"routes": [[1]], "distance": 1e999}', ": distance: is too large for a number"),
+    ],
+)
+def test_report_strict_json_is_one_line(
+    content: str, phrase: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "bad.json"
+    bad.write_text(content)
+    out = tmp_path / "o.html"
+    err = _bad(capsys, ["report", str(bad), "-o", str(out)])
+    assert err.startswith(f"hqts: {bad}{phrase}") and not out.exists()
