@@ -7,6 +7,8 @@ When none does, the route as it was *before* routing is kept.
 
 from __future__ import annotations
 
+import math
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
@@ -86,15 +88,27 @@ _STEPS: tuple[tuple[RepairStep, Move], ...] = (
 )
 
 
-def _descend(instance: Instance, route: list[int], moves: Move, max_passes: int) -> list[int]:
-    """Best-improvement descent on (lateness, distance), lexicographically."""
+def _descend(
+    instance: Instance,
+    route: list[int],
+    moves: Move,
+    max_passes: int,
+    deadline: float = math.inf,
+) -> list[int]:
+    """Best-improvement descent on (lateness, distance), lexicographically.
+
+    Stops at ``deadline`` (a :func:`time.perf_counter` time), even within a pass, and returns
+    the best order found so far: a 3-opt pass over 50 stops is about 20,000 candidates.
+    """
     best = route
     best_key = route_lateness(instance, best)
     for _ in range(max_passes):
         if best_key[0] <= TOL:
             break
         improved = False
-        for cand in moves(best):
+        for n, cand in enumerate(moves(best)):
+            if n % 64 == 0 and time.perf_counter() >= deadline:
+                return best
             key = route_lateness(instance, cand)
             if key[0] < best_key[0] - TOL or (
                 abs(key[0] - best_key[0]) <= TOL and key[1] < best_key[1] - TOL
@@ -119,11 +133,14 @@ class RepairOutcome:
         the route before routing).
     feasible_before
         Whether the router's route kept every time window.
+    timed_out
+        Whether the deadline stopped the repair before Algorithm 1 had run to its end.
     """
 
     route: tuple[int, ...]
     step: RepairStep
     feasible_before: bool
+    timed_out: bool = False
 
 
 def fix_route(
@@ -131,8 +148,9 @@ def fix_route(
     routed: Sequence[int],
     before: Sequence[int],
     max_passes: int = 50,
+    deadline: float | None = None,
 ) -> RepairOutcome:
-    """Apply the Fix-Route heuristic (paper Algorithm 1).
+    """Apply the Fix-Route heuristic (paper Algorithm 1), within ``deadline``.
 
     Parameters
     ----------
@@ -144,6 +162,12 @@ def fix_route(
         The same stops in the order they had before routing.
     max_passes
         Bound on the improvement passes of each step.
+    deadline
+        :func:`time.perf_counter` time by which the repair must return (``None``: none).
+        At the deadline the descent under way stops and the best route at hand is
+        returned: the descent's route when it keeps every time window, else ``before``
+        (step ``"none"``), as Algorithm 1 does when no step succeeds; ``timed_out`` says so.
+        Unbounded, a 3-opt descent over 35 stops took 8 s (issue #30, item 13).
 
     Returns
     -------
@@ -156,9 +180,13 @@ def fix_route(
     r = [int(c) for c in routed]
     if route_lateness(instance, r)[0] <= TOL:
         return RepairOutcome(tuple(r), "feasible", True)
+    end = math.inf if deadline is None else deadline
     for step, moves in _STEPS:
+        if time.perf_counter() >= end:
+            return RepairOutcome(tuple(int(c) for c in before), "none", False, timed_out=True)
         # Each step starts from the router's route, as in Algorithm 1.
-        fixed = _descend(instance, r, moves, max_passes)
+        fixed = _descend(instance, r, moves, max_passes, end)
         if route_lateness(instance, fixed)[0] <= TOL:
             return RepairOutcome(tuple(fixed), step, False)
-    return RepairOutcome(tuple(int(c) for c in before), "none", False)
+    timed_out = time.perf_counter() >= end
+    return RepairOutcome(tuple(int(c) for c in before), "none", False, timed_out=timed_out)

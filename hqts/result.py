@@ -16,6 +16,9 @@ class RunStats:
     construction_s, tabu_s, routing_s, repair_s
         Wall-clock time per phase (paper §IV: construction, assignment by tabu search,
         routing, Fix-Route repair).
+    phase_s
+        Wall-clock time the search was stopped for routing phases (routing, waiting for
+        remote answers, repair and cache together): the time the search was blocked.
     router_calls
         Calls made to the router (cache hits excluded).
     cache_hits
@@ -43,6 +46,7 @@ class RunStats:
     tabu_s: float = 0.0
     routing_s: float = 0.0
     repair_s: float = 0.0
+    phase_s: float = 0.0
     router_calls: int = 0
     cache_hits: int = 0
     repairs: dict[str, int] = field(

@@ -22,7 +22,8 @@ from hqts.repair import fix_route, route_lateness
 from hqts.result import Result, RunStats
 from hqts.routes import Routes, normalize_routes
 from hqts.routing.classical import ClassicalRouter
-from hqts.routing.protocol import Router
+from hqts.routing.dispatch import RouteDispatcher
+from hqts.routing.protocol import Router, RouteResult
 from hqts.search.multistart import MultiStart
 from hqts.search.protocol import SearchEngine
 from hqts.search.tabu import TabuParams
@@ -85,6 +86,15 @@ class RoutingPhase:
 
     Implements the routing phase of paper §IV with the Fix-Route heuristic (Algorithm 1) and
     the route cache: a set of customers is routed once; later look-ups are cache hits.
+
+    A local router routes one route after another, and the run is a function of its seed
+    and iteration count. A router on a remote sampler (Leap, or its latency double) may
+    instead send the phase's routes concurrently (``mode="concurrent"``: the search waits
+    for all of them) or asynchronously (``mode="async"``: the search runs on, and
+    :meth:`poll` applies the answers as they come, to the routes of the best solution that
+    still have the same customers); a route in flight is not sent again, and :meth:`finish`
+    cancels what is still pending at the end (issue #33). That path depends on when answers
+    arrive, so it is not repeatable by seed; it is never used for a local router.
     """
 
     def __init__(self, instance: Instance, router: Router, rng: np.random.Generator) -> None:
@@ -93,25 +103,115 @@ class RoutingPhase:
         self.rng = rng
         self.cache = RouteCache()
         self.stats = RunStats()
+        self.mode = str(getattr(router, "mode", None) or "sequential")
+        self.ledger = getattr(router, "ledger", None)
+        self.remote = bool(getattr(router, "remote", False)) and self.ledger is not None
+        self.dispatcher: RouteDispatcher | None = None
+        if self.remote and self.ledger is not None and self.mode != "sequential":
+            concurrency = int(getattr(router, "concurrency", 1))
+            self.dispatcher = RouteDispatcher(router, instance, concurrency, self.ledger)
+        self._deadline = math.inf
 
     def improve(self, engine: SearchEngine, time_left_s: float) -> int:
-        """Route every route of the engine's best solution; return how many got shorter."""
-        improved = 0
-        deadline = time.perf_counter() + time_left_s
+        """Route every route of the engine's best solution; return how many got shorter.
+
+        With a remote sampler in ``concurrent`` or ``async`` mode the routes that missed the
+        cache are sent at once instead (see the class notes).
+        """
+        t_phase = time.perf_counter()
+        deadline = t_phase + time_left_s
+        self._deadline = deadline
+        if self.dispatcher is not None:
+            improved = self._improve_remote(engine, deadline)
+        else:
+            improved = 0
+            for slot, before in engine.best_slots():
+                if len(before) < 2:
+                    continue
+                if time.perf_counter() >= deadline:
+                    break
+                candidate = self._route(before, deadline)
+                if candidate is not None and self._better(candidate, before):
+                    engine.replace_best_route(slot, candidate.route)
+                    improved += 1
+        self.stats.routing_improvements += improved
+        self.stats.phase_s += time.perf_counter() - t_phase
+        return improved
+
+    def poll(self, engine: SearchEngine, time_left_s: float) -> int:
+        """``async`` mode, between two chunks of iterations: apply the answers that arrived,
+        and send the best solution's routes that are neither cached nor in flight while
+        there is room (answers free it). Nothing to do for the other modes."""
+        if self.dispatcher is None or self.mode != "async":
+            return 0
+        if self.dispatcher.capacity() == 0 and not self.dispatcher.answered():
+            return 0
+        t0 = time.perf_counter()
+        self._deadline = t0 + time_left_s
+        improved = self._improve_remote(engine, self._deadline)
+        self.stats.routing_improvements += improved
+        self.stats.phase_s += time.perf_counter() - t0
+        return improved
+
+    def finish(self) -> None:
+        """The run is over: cancel the routes still in flight, and count them."""
+        if self.dispatcher is not None:
+            self.dispatcher.cancel_all()
+
+    def _better(self, candidate: CachedRoute, before: Sequence[int]) -> bool:
+        return candidate.feasible and candidate.distance < (
+            route_distance(self.instance, before) - FEASIBILITY_TOL
+        )
+
+    def _improve_remote(self, engine: SearchEngine, deadline: float) -> int:
+        """Send the best solution's cache misses at once; in ``concurrent`` mode, wait for
+        them (collecting as they arrive); in ``async`` mode, return at once."""
+        assert self.dispatcher is not None and self.ledger is not None
+        dispatcher = self.dispatcher
+        improved = self._apply_answers(engine)
         for slot, before in engine.best_slots():
-            if len(before) < 2:
+            if len(before) < 2 or time.perf_counter() >= deadline:
                 continue
+            hit = self.cache.get(before)
+            if hit is not None:
+                self.stats.cache_hits += 1
+                if self._better(hit, before):
+                    engine.replace_best_route(slot, hit.route)
+                    improved += 1
+                continue
+            if dispatcher.pending(before) or self.ledger.exhausted:
+                continue  # in flight already, or the Leap budget is spent
+            while self.mode == "concurrent" and not dispatcher.capacity():
+                dispatcher.wait(deadline)
+                improved += self._apply_answers(engine)
+                if time.perf_counter() >= deadline:
+                    break
+            if dispatcher.capacity():
+                dispatcher.submit(before, int(self.rng.integers(2**31)), deadline)
+        while self.mode == "concurrent" and dispatcher.in_flight:
             if time.perf_counter() >= deadline:
                 break
-            candidate = self._route(before, deadline)
+            dispatcher.wait(deadline)
+            improved += self._apply_answers(engine)
+        return improved
+
+    def _apply_answers(self, engine: SearchEngine) -> int:
+        """Repair and cache every answer that came back; apply each to the best solution's
+        route with the same customers, if it still has one and the answer is shorter."""
+        assert self.dispatcher is not None
+        improved = 0
+        for job in self.dispatcher.collect():
+            if job.error is not None:
+                raise job.error  # what the sequential path would have raised
+            assert job.result is not None
+            candidate = self._record(job.before, job.result, job.ended_at - job.submitted)
             if candidate is None:
                 continue
-            if candidate.feasible and candidate.distance < (
-                route_distance(self.instance, before) - FEASIBILITY_TOL
-            ):
-                engine.replace_best_route(slot, candidate.route)
-                improved += 1
-        self.stats.routing_improvements += improved
+            for slot, route in engine.best_slots():
+                if tuple(sorted(route)) == job.key and self._better(candidate, route):
+                    engine.replace_best_route(slot, candidate.route)
+                    improved += 1
+                    break
         return improved
 
     def _route(self, before: tuple[int, ...], deadline: float) -> CachedRoute | None:
@@ -121,17 +221,33 @@ class RoutingPhase:
         if hit is not None:
             self.stats.cache_hits += 1
             return hit
+        if self.remote and self.ledger is not None and self.ledger.exhausted:
+            return None  # the Leap budget is spent: no more problems are sent
         t0 = time.perf_counter()
-        res = self.router.route(inst, before, self.rng, time_limit_s=max(0.0, deadline - t0))
-        t1 = time.perf_counter()
+        if self.remote:
+            # A remote problem asks for its own run time (the router's, else the solver's
+            # minimum) and must answer by the run's end; the search waits for it.
+            res = self.router.route(inst, before, self.rng, None, deadline=deadline)  # type: ignore[call-arg]
+        else:
+            res = self.router.route(inst, before, self.rng, time_limit_s=max(0.0, deadline - t0))
+        took = time.perf_counter() - t0
+        if self.remote and self.ledger is not None:
+            self.ledger.waited(took)
+        self.stats.routing_s += took
+        return self._record(before, res, took)
+
+    def _record(self, before: tuple[int, ...], res: RouteResult, took: float) -> CachedRoute | None:
+        """Repair the router's answer (Fix-Route, within the run's deadline), count it and
+        cache it; ``None`` when the router sent back other stops."""
+        inst = self.instance
         if sorted(res.route) != sorted(before):
             log.warning("router %s returned a route with other stops; ignored", res.router)
             return None
-        outcome = fix_route(inst, res.route, before)
-        t2 = time.perf_counter()
+        t1 = time.perf_counter()
+        deadline = None if not math.isfinite(self._deadline) else self._deadline
+        outcome = fix_route(inst, res.route, before, deadline=deadline)
         self.stats.router_calls += 1
-        self.stats.routing_s += t1 - t0
-        self.stats.repair_s += t2 - t1
+        self.stats.repair_s += time.perf_counter() - t1
         self.stats.repairs[outcome.step] += 1
         self.stats.calls.append(
             {
@@ -140,6 +256,7 @@ class RoutingPhase:
                 "sampler": res.sampler,
                 "stops": len(before),
                 "solve_time_s": round(res.solve_time_s, 6),
+                "wall_s": round(took, 6),
                 "feasible_before_repair": outcome.feasible_before,
                 "repair_step": outcome.step,
             }
@@ -236,6 +353,8 @@ def solve(
     except KeyboardInterrupt:
         interrupted = True
         log.warning("interrupted: returning the best solution found so far")
+    finally:
+        phase.finish()  # remote problems still pending are cancelled and counted
     if engine is not None:
         stats.trajectories = engine.trajectories
         stats.swap_star_moves = engine.swap_star_moves
@@ -296,6 +415,8 @@ def _search(
                 done = True
         if improvements:
             phase.improve(engine, max(0.0, stop.remaining_s()))
+            history.append((time.perf_counter() - t_run, engine.iteration, engine.best_distance))
+        elif phase.poll(engine, max(0.0, stop.remaining_s())):  # remote answers, more routes
             history.append((time.perf_counter() - t_run, engine.iteration, engine.best_distance))
         now = time.perf_counter()
         if progress is not None and (done or now - last_report >= PROGRESS_SECONDS):

@@ -26,6 +26,7 @@ from hqts.cli.common import (
     write_json,
     write_outputs,
 )
+from hqts.cli.leap_options import add_leap_options, leap_router_options
 from hqts.evaluation import check_solution, round_cost
 from hqts.io import read_solution, write_solution
 from hqts.result import result_to_dict
@@ -113,13 +114,15 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--sampler",
         choices=SAMPLER_CHOICES,
-        help="solver of the router's model: highs|leap for cqm, anneal|qpu for qubo",
+        help="solver of the router's model: highs|leap for cqm (leap-sim: a latency double "
+        "of Leap for measurements, marked SIMULATED), anneal|qpu for qubo",
     )
     p.add_argument(
         "--fallback",
         choices=("highs",),
         help="with --sampler leap: solve locally when the cloud cannot be reached",
     )
+    add_leap_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress line")
     add_rounding(p)
     add_objective(p)
@@ -144,7 +147,15 @@ def _stop(args: argparse.Namespace, started_at: float):  # type: ignore[no-untyp
 
 
 def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: ignore[no-untyped-def]
+    leap_given = any(v is not None for v in leap_router_options(args).values())
     if args.router == "classical" and args.formulation is None and args.sampler is None:
+        if leap_given:
+            from hqts.errors import InputError
+
+            raise InputError(
+                "--leap-mode, --leap-concurrency, --leap-budget and --sim-latency are for "
+                "--router cqm with --sampler leap or leap-sim"
+            )
         from hqts.routing.classical import ClassicalRouter
 
         return ClassicalRouter()
@@ -161,6 +172,7 @@ def _make_router(args: argparse.Namespace, time_limit: float | None):  # type: i
         sampler=args.sampler,
         fallback=args.fallback,
         time_limit_s=time_limit,
+        **leap_router_options(args),
     )
 
 
@@ -207,7 +219,7 @@ def _run(args: argparse.Namespace) -> int:
     # The summary comes first: whatever happens to the files, the user sees the result.
     distance = round_cost(instance, result.distance)
     gap = gap_pct(distance, bks) if result.feasible else None
-    _print_summary(result, instance.name, distance, gap, bks, instance.objective)
+    _print_summary(result, instance.name, distance, gap, bks, instance.objective, router)
     writers = _writers(args, path, problem, router, result, distance, gap, bks)
     if not write_outputs([(opt, p, writers[opt]) for opt, p in outputs.items()]):
         return 2
@@ -313,8 +325,11 @@ def _print_summary(
     gap: float | None,
     bks: float | None,
     objective: str = "distance",
+    router: Any = None,
 ) -> None:
     from rich.console import Console
+
+    from hqts.cli.leap_options import leap_summary
 
     status = "feasible" if result.feasible else "INFEASIBLE"
     gtxt = f"  gap {format_gap(gap)}% (BKS {bks:g})" if gap is not None and bks else ""
@@ -322,7 +337,8 @@ def _print_summary(
     Console().print(
         f"{name}: {objective} {distance}  "
         f"routes {result.num_routes}  {status}{gtxt}  "
-        f"{result.runtime_s:.1f}s  {result.iterations} iterations  router {result.router}{note}",
+        f"{result.runtime_s:.1f}s  {result.iterations} iterations  router {result.router}{note}"
+        f"{leap_summary(router)}",
         highlight=False,
     )
 
@@ -338,7 +354,7 @@ def _writers(
     bks: float | None,
 ) -> dict[str, Callable[[Path], None]]:
     """One writer per output option; each writes its file atomically."""
-    from hqts.routing.usage import sampler_report
+    from hqts.routing.usage import leap_report, sampler_report
 
     instance = problem.instance
     totals = check_solution(instance, result.routes)
@@ -355,6 +371,7 @@ def _writers(
         "formulation": getattr(router, "formulation", None),
         # What ran, not what was asked for: a fallback is counted and explained.
         **sampler_report(router, result.stats.calls),
+        **leap_report(router),
     }
     from hqts.evaluation import schedules
 

@@ -72,7 +72,13 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="cqm/leap, nl: solve locally (nl: the tsptw-arrival CQM) if Leap is unreachable "
         "(nl: or no token is set); the result says so",
     )
-    p.add_argument("--time-limit", type=positive_float, metavar="S", help="router time limit (s)")
+    p.add_argument(
+        "--time-limit",
+        type=positive_float,
+        metavar="S",
+        help="seconds for the router and Fix-Route together (Fix-Route returns the best "
+        "route it has when the time is up)",
+    )
     p.add_argument(
         "--seed",
         type=seed_value,
@@ -145,7 +151,10 @@ def run(args: argparse.Namespace) -> int:
     rng = np.random.default_rng(args.seed)
     started = time.perf_counter()
     result = router.route(instance, stops, rng, args.time_limit)
-    outcome = fix_route(instance, result.route, stops)
+    # --time-limit bounds the command, not only the router: Fix-Route gets what is left and
+    # returns the best route it has when it runs out (issue #30, item 13).
+    deadline = None if args.time_limit is None else started + args.time_limit
+    outcome = fix_route(instance, result.route, stops, deadline=deadline)
     runtime = time.perf_counter() - started
     report = evaluate_route(instance, outcome.route)
     cost = round_cost(instance, report.distance)
@@ -158,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
     out.print(
         f"router {result.solve_time_s:.3f}s, status {result.info.get('status', '-')}, "
         f"feasible before repair: {'yes' if outcome.feasible_before else 'no'}, "
-        f"repair: {outcome.step}"
+        f"repair: {outcome.step}" + (" (stopped at the time limit)" if outcome.timed_out else "")
     )
     table = Table(box=None, pad_edge=False, show_edge=False)
     for col in ("stop", "ready", "due", "arrival", "wait", "start", "late"):
@@ -191,6 +200,7 @@ def run(args: argparse.Namespace) -> int:
                 "sampler": result.sampler,
                 "feasible_before_repair": outcome.feasible_before,
                 "repair_step": outcome.step,
+                "repair_timed_out": outcome.timed_out,
                 "routed": list(result.route),
                 "info": _jsonable(result.info),
                 "seed": args.seed,

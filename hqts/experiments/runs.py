@@ -317,7 +317,7 @@ class BenchSolver:
 def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
     from hqts.cli.warmup import warmup
     from hqts.routing.registry import RouterSpec
-    from hqts.routing.usage import sampler_report
+    from hqts.routing.usage import leap_report, sampler_report
     from hqts.solver import solve
     from hqts.stop import MaxRuntime
 
@@ -344,6 +344,11 @@ def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
         # What ran, not what the --router text asked for (a fallback says so).
         "formulation": getattr(router, "formulation", None),
         **sampler_report(router, stats.calls),
+        # The wall time the search was stopped for routing phases, and on a remote sampler
+        # the Leap ledger (issue #33): problems, Leap's run/charge/QPU time, pending at end.
+        "tabu_s": round(stats.tabu_s, 3),
+        "phase_s": round(stats.phase_s, 3),
+        **leap_report(router),
     }
     return [list(r) for r in res.routes], runtime, info
 

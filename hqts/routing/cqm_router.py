@@ -21,16 +21,19 @@ from hqts.cqm.models import TSPTW_FORMULATIONS, Formulation, build_tsptw_cqm, de
 from hqts.cqm.qubo import build_position_cqm, decode_positions
 from hqts.cqm.samplers import CQMSampler, SolverConnectionError, make_sampler
 from hqts.cqm.samplers.cloud import DeadlineReached
+from hqts.cqm.samplers.pending import NotSubmitted
 from hqts.cqm.samplers.protocol import sample as sample_within
 from hqts.errors import InputError
 from hqts.instance import Instance
+from hqts.routing.ledger import LeapBudgetSpent, LeapLedger
+from hqts.routing.modes import DEFAULT_CONCURRENCY, RoutingMode, check_mode
 from hqts.routing.protocol import RouteResult
 from hqts.routing.usage import SamplerUsage
 
 log = logging.getLogger(__name__)
 
 #: Samplers a :class:`CQMRouter` accepts (the annealers need a binary model).
-CQM_SAMPLERS: tuple[str, ...] = ("highs", "leap")
+CQM_SAMPLERS: tuple[str, ...] = ("highs", "leap", "leap-sim")
 #: Samplers a :class:`QUBORouter` accepts.
 QUBO_SAMPLERS: tuple[str, ...] = ("anneal", "qpu")
 
@@ -102,6 +105,18 @@ class CQMRouter:
     fallback_reserve_s
         With a fallback and a time limit, the cloud sampler must be done this many seconds
         (at most half the limit) before the limit, so that the fallback has time to run.
+    mode
+        How the routing phase uses a remote sampler (``leap``, ``leap-sim``; issue #33):
+        ``"sequential"`` (one route after another, the search waits), ``"concurrent"`` (the
+        phase's routes at once, the search waits for all) or ``"async"`` (the search runs on
+        while answers are pending). A local sampler (HiGHS) is always sequential, so that a
+        run is a function of its seed and iteration count: any other mode is refused.
+    concurrency
+        At most this many problems in flight at once (``--leap-concurrency``).
+    budget_s
+        ``--leap-budget``: cap on the run's Leap charge time (:attr:`ledger`).
+    sim_latency_s
+        ``leap-sim`` only: the simulated latency (``--sim-latency``).
 
     Notes
     -----
@@ -121,8 +136,13 @@ class CQMRouter:
     time_limit_s: float | None = None
     fallback: str | CQMSampler | None = None
     fallback_reserve_s: float = 1.0
+    mode: RoutingMode | None = None
+    concurrency: int = DEFAULT_CONCURRENCY
+    budget_s: float | None = None
+    sim_latency_s: float | None = None
     name: str = "cqm"
     usage: SamplerUsage = field(default_factory=SamplerUsage, repr=False)
+    ledger: LeapLedger = field(init=False, repr=False)
     _sampler: CQMSampler = field(init=False, repr=False)
     _fallback: CQMSampler | None = field(init=False, repr=False)
 
@@ -131,11 +151,37 @@ class CQMRouter:
             raise InputError(
                 f"unknown formulation {self.formulation!r}; choose from {TSPTW_FORMULATIONS}"
             )
-        self._sampler = (
-            make_sampler(self.sampler) if isinstance(self.sampler, str) else self.sampler
-        )
+        name = self.sampler if isinstance(self.sampler, str) else None
+        self.ledger = LeapLedger(budget_s=self.budget_s, simulated=name == "leap-sim")
+        if name is None:
+            self._sampler = self.sampler  # type: ignore[assignment]
+            if hasattr(self._sampler, "ledger") and self._sampler.ledger is None:
+                self._sampler.ledger = self.ledger
+            self.ledger.simulated = bool(getattr(self._sampler, "simulated", False))
+        else:
+            opts: dict[str, object] = {}
+            if name in ("leap", "leap-sim"):
+                opts["ledger"] = self.ledger
+            if name == "leap-sim" and self.sim_latency_s is not None:
+                opts["latency_s"] = self.sim_latency_s
+            elif self.sim_latency_s is not None:
+                raise InputError(f"--sim-latency is for --sampler leap-sim, not {name!r}")
+            self._sampler = make_sampler(name, **opts)
         fb = self.fallback
         self._fallback = make_sampler(fb) if isinstance(fb, str) else fb
+        self.mode = check_mode(self.mode, self.remote, self.concurrency, self.budget_s)
+
+    @property
+    def remote(self) -> bool:
+        """Whether the sampler answers from afar (Leap, or its latency double): only then may
+        the routing phase send problems concurrently and go on while they are pending."""
+        return bool(getattr(self._sampler, "takes_call", False))
+
+    @property
+    def sampler_label(self) -> str:
+        """The sampler's name, with SIMULATED when it is the latency double."""
+        name = self._sampler.name
+        return f"{name} (SIMULATED)" if getattr(self._sampler, "simulated", False) else name
 
     def route(
         self,
@@ -143,42 +189,88 @@ class CQMRouter:
         stops: Sequence[int],
         rng: np.random.Generator,
         time_limit_s: float | None = None,
+        deadline: float | None = None,
+        call: object | None = None,
     ) -> RouteResult:
+        """Order ``stops``; see the class notes.
+
+        Parameters
+        ----------
+        time_limit_s
+            Time limit of the call, also its deadline unless ``deadline`` is given.
+        deadline
+            :func:`time.perf_counter` time by which the call must be over (the run's end,
+            for a problem sent to a remote sampler); ``time_limit_s`` is then the run time
+            asked of the sampler for this route (``None``: the router's own, else the
+            sampler's minimum), not the time left in the run.
+        call
+            A :class:`hqts.cqm.samplers.pending.RemoteCall` to cancel a remote problem by.
+        """
         start = time.perf_counter()
         stops = [int(s) for s in stops]
         if len(stops) <= 1:
             return _trivial(stops, self.name, start, self.formulation)
         limit = self.time_limit_s if time_limit_s is None else time_limit_s
-        # The time limit is the time left for this call: a cloud sampler must keep its
-        # retries, back-off and answer before this deadline, and leave the rest to the
-        # fallback. No time limit (an iteration-bounded run passes inf): no deadline.
-        deadline = None if limit is None or not math.isfinite(limit) else start + limit
+        if deadline is None:
+            # The time limit is the time left for this call: a cloud sampler must keep its
+            # retries, back-off and answer before this deadline, and leave the rest to the
+            # fallback. No time limit (an iteration-bounded run passes inf): no deadline.
+            deadline = None if limit is None or not math.isfinite(limit) else start + limit
         first_deadline = deadline
-        if deadline is not None and limit is not None and self._fallback is not None:
-            first_deadline = deadline - min(self.fallback_reserve_s, 0.5 * limit)
+        span = None if deadline is None else deadline - start
+        if deadline is not None and span is not None and self._fallback is not None:
+            first_deadline = deadline - min(self.fallback_reserve_s, 0.5 * max(0.0, span))
         cqm = build_tsptw_cqm(instance, stops, self.formulation)
         seed = int(rng.integers(2**31))
-        ran = self._sampler
-        fallback_reason = None
         try:
-            ss = sample_within(ran, cqm, limit, seed, first_deadline)
-        except SolverConnectionError as exc:
-            deadline_hit = isinstance(exc, DeadlineReached)
-            if self._fallback is None and not deadline_hit:
+            ss, ran, why = self._sample(cqm, limit, seed, deadline, first_deadline, call)
+        except _NothingRan as exc:
+            return _kept(stops, self.name, start, self.formulation, self._sampler.name, str(exc))
+        return self._result(stops, ss, ran, why, seed, start)
+
+    def _sample(
+        self,
+        cqm: dimod.ConstrainedQuadraticModel,
+        limit: float | None,
+        seed: int,
+        deadline: float | None,
+        first_deadline: float | None,
+        call: object | None,
+    ) -> tuple[dimod.SampleSet, CQMSampler, str | None]:
+        """Sample with the sampler, or the fallback when it cannot run; what ran, and why
+        the fallback did. Raises :class:`_NothingRan` when nothing can run in time."""
+        ran = self._sampler
+        try:
+            return sample_within(ran, cqm, limit, seed, first_deadline, call), ran, None
+        except (SolverConnectionError, LeapBudgetSpent) as exc:
+            cannot_run = isinstance(exc, DeadlineReached | LeapBudgetSpent)
+            if self._fallback is None and not cannot_run:
                 raise
             left = limit if deadline is None else deadline - time.perf_counter()
             if self._fallback is None or (left is not None and left <= 0):
-                # Nothing can run before the deadline: keep the route (the caller's
-                # order, which Fix-Route checks) rather than overrun the time limit.
-                log.warning("%s: %s; route kept as it was", ran.name, exc)
+                # Nothing can run before the deadline (or within the budget): keep the route
+                # (the caller's order, which Fix-Route checks) rather than overrun.
+                # Routine near a run's end (nothing was sent, nothing charged): not a warning.
+                quiet = isinstance(exc, NotSubmitted)
+                (log.info if quiet else log.warning)("%s: %s; route kept as it was", ran.name, exc)
                 self.usage.record(None, kept_reason=str(exc))
-                return _kept(stops, self.name, start, self.formulation, ran.name, str(exc))
+                raise _NothingRan(str(exc)) from None
             log.warning(
                 "%s unavailable (%s); solving with %s instead", ran.name, exc, self._fallback.name
             )
-            fallback_reason = str(exc)
-            ran = self._fallback
-            ss = sample_within(ran, cqm, left, seed, deadline)
+            ss = sample_within(self._fallback, cqm, left, seed, deadline)
+            return ss, self._fallback, str(exc)
+
+    def _result(
+        self,
+        stops: list[int],
+        ss: dimod.SampleSet,
+        ran: CQMSampler,
+        fallback_reason: str | None,
+        seed: int,
+        start: float,
+    ) -> RouteResult:
+        """The route decoded from ``ss``, with what ran in ``info``."""
         self.usage.record(ran.name, fallback_reason=fallback_reason)
 
         def decode(sample: dict[str, float]) -> tuple[tuple[int, ...] | None, bool]:
@@ -205,6 +297,10 @@ class CQMRouter:
             ran.name,
             info,
         )
+
+
+class _NothingRan(Exception):
+    """No sampler could run before the deadline or within the budget: the route is kept."""
 
 
 @dataclass

@@ -7,6 +7,7 @@ the CLI and the experiments call; the tuples below are the argparse choices.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal, get_args
 
@@ -23,11 +24,11 @@ FORMULATIONS: tuple[Formulation, ...] = get_args(Formulation)
 #: named here so that the CLI's choices do not import dimod.
 MODELS: tuple[str, ...] = (*FORMULATIONS, "cvrptw")
 #: Every sampler name; which router takes which is in :data:`ROUTER_SAMPLERS`.
-SAMPLERS: tuple[str, ...] = ("highs", "leap", "anneal", "qpu", "nl")
+SAMPLERS: tuple[str, ...] = ("highs", "leap", "leap-sim", "anneal", "qpu", "nl")
 #: Samplers accepted per router, the first being the default.
 ROUTER_SAMPLERS: dict[str, tuple[str, ...]] = {
     "classical": (),
-    "cqm": ("highs", "leap"),
+    "cqm": ("highs", "leap", "leap-sim"),
     "qubo": ("anneal", "qpu"),
     "nl": ("nl",),
 }
@@ -37,19 +38,27 @@ FALLBACKS: tuple[str, ...] = ("highs",)
 FALLBACK_ROUTERS: tuple[str, ...] = ("cqm", "nl")
 #: Samplers that run in D-Wave's cloud (they need a token).
 CLOUD_SAMPLERS: tuple[str, ...] = ("leap", "qpu", "nl")
+#: The latency double of Leap (:mod:`hqts.cqm.samplers.leap_sim`): HiGHS behind a simulated
+#: delay, for tests and benchmarks of the routing phase; never reported as a quantum result.
+SIMULATED_SAMPLERS: tuple[str, ...] = ("leap-sim",)
 
 
 @dataclass(frozen=True)
 class RouterSpec:
-    """A router by name: router, formulation and sampler (``None``: the router's default).
+    """A router by name: router, formulation, sampler and routing mode (``None``: default).
 
-    Written ``name[:formulation[:sampler]]`` or with ``/``: ``cqm:tsptw-arrival:highs``,
-    ``qubo::anneal``, ``cqm/tsptw-paper/highs``, ``classical``.
+    Written ``name[:formulation[:sampler[:mode]]]`` or with ``/``: ``cqm:tsptw-arrival:highs``,
+    ``qubo::anneal``, ``cqm/tsptw-paper/highs``, ``classical``,
+    ``cqm:tsptw-arrival:leap:concurrent``. The sampler ``leap-sim@S`` is the latency double
+    answering after ``S`` seconds (``leap-sim`` alone: 5 s). The mode (``sequential``,
+    ``concurrent``, ``async``; :mod:`hqts.routing.modes`) is for remote samplers only.
     """
 
     router: str
     formulation: str | None = None
     sampler: str | None = None
+    mode: str | None = None
+    sim_latency_s: float | None = None
 
     @classmethod
     def parse(cls, text: str) -> RouterSpec:
@@ -58,18 +67,33 @@ class RouterSpec:
         Raises
         ------
         InputError
-            When ``text`` is not of the form ``name[:formulation[:sampler]]``.
+            When ``text`` is not of the form ``name[:formulation[:sampler[:mode]]]``, or the
+            latency of ``leap-sim@S`` is not a number >= 0.
         """
         parts = [p.strip() or None for p in text.replace("/", ":").split(":")]
-        if not parts or parts[0] is None or len(parts) > 3:
-            raise InputError(f"router {text!r} is not of the form name[:formulation[:sampler]]")
-        parts += [None] * (3 - len(parts))
-        return cls(str(parts[0]), parts[1], parts[2])
+        if not parts or parts[0] is None or len(parts) > 4:
+            raise InputError(
+                f"router {text!r} is not of the form name[:formulation[:sampler[:mode]]]"
+            )
+        parts += [None] * (4 - len(parts))
+        sampler, latency = parts[2], None
+        if sampler is not None and sampler.startswith("leap-sim@"):
+            sampler, _, given = sampler.partition("@")
+            try:
+                latency = float(given)
+            except ValueError:
+                latency = math.nan
+            if not (math.isfinite(latency) and latency >= 0):
+                raise InputError(f"router {text!r}: leap-sim@S needs S, seconds >= 0")
+        return cls(str(parts[0]), parts[1], sampler, parts[3], latency)
 
     @property
     def label(self) -> str:
         """``cqm/tsptw-arrival/highs``: the names that were given, joined by ``/``."""
-        return "/".join(p for p in (self.router, self.formulation, self.sampler) if p)
+        sampler = self.sampler
+        if sampler is not None and self.sim_latency_s is not None:
+            sampler = f"{sampler}@{self.sim_latency_s:g}"
+        return "/".join(p for p in (self.router, self.formulation, sampler, self.mode) if p)
 
     @property
     def needs_cloud(self) -> bool:
@@ -78,9 +102,17 @@ class RouterSpec:
         sampler = self.sampler or (default[0] if default else None)
         return sampler in CLOUD_SAMPLERS
 
+    @property
+    def simulated(self) -> bool:
+        """Whether its sampler is the latency double (results are SIMULATED)."""
+        return self.sampler in SIMULATED_SAMPLERS
+
     def build(self, fallback: str | None = None, time_limit_s: float | None = None) -> Router:
         """:func:`make_router` of this spec."""
-        return make_router(self.router, self.formulation, self.sampler, fallback, time_limit_s)
+        return make_router(
+            self.router, self.formulation, self.sampler, fallback, time_limit_s,
+            mode=self.mode, sim_latency_s=self.sim_latency_s,
+        )  # fmt: skip
 
 
 def all_specs(cloud: bool = False) -> list[RouterSpec]:
@@ -91,8 +123,8 @@ def all_specs(cloud: bool = False) -> list[RouterSpec]:
         if not samplers:
             out.append(RouterSpec(name))
         for sampler in samplers:
-            if sampler in CLOUD_SAMPLERS and not cloud:
-                continue
+            if (sampler in CLOUD_SAMPLERS and not cloud) or sampler in SIMULATED_SAMPLERS:
+                continue  # the latency double is for measuring the routing phase only
             if name == "cqm":
                 out.extend(RouterSpec(name, f, sampler) for f in FORMULATIONS)
             else:
@@ -106,6 +138,11 @@ def make_router(
     sampler: str | None = None,
     fallback: str | None = None,
     time_limit_s: float | None = None,
+    *,
+    mode: str | None = None,
+    concurrency: int | None = None,
+    budget_s: float | None = None,
+    sim_latency_s: float | None = None,
 ) -> Router:
     """Build a router from names, checking that the combination makes sense.
 
@@ -125,6 +162,13 @@ def make_router(
     time_limit_s
         Default time limit per route (``cqm``; ``nl``: the solver time asked for); must be
         positive.
+    mode, concurrency, budget_s
+        ``cqm`` on a remote sampler (``leap``, ``leap-sim``): routing mode (``sequential``,
+        ``concurrent``, ``async``; default ``async``), problems in flight at once (default
+        :data:`hqts.routing.modes.DEFAULT_CONCURRENCY`) and the cap on the run's Leap charge
+        time in seconds (issue #33).
+    sim_latency_s
+        ``leap-sim`` only: seconds before each simulated answer (default 5).
 
     Returns
     -------
@@ -137,6 +181,15 @@ def make_router(
         classical router, ``anneal`` for ``cqm``, ...), with the valid choices in the message.
     """
     _check_combination(router, formulation, sampler, fallback, time_limit_s)
+    remote_opts = {"mode": mode, "concurrency": concurrency, "budget_s": budget_s,
+                   "sim_latency_s": sim_latency_s}  # fmt: skip
+    given = [k for k, v in remote_opts.items() if v is not None]
+    if given and router != "cqm":
+        raise InputError(
+            f"{', '.join(given)}: for the cqm router on leap or leap-sim, not the {router} router"
+        )
+    if sim_latency_s is not None and sampler not in SIMULATED_SAMPLERS:
+        raise InputError(f"--sim-latency is for --sampler leap-sim (got sampler {sampler!r})")
     if router == "classical":
         # The classical router belongs to another module (and pulls in numba); import lazily.
         from hqts.routing.classical import ClassicalRouter
@@ -148,11 +201,17 @@ def make_router(
         form = formulation or "tsptw-arrival"
         if form not in FORMULATIONS:
             raise InputError(f"unknown formulation {form!r}; choose from {', '.join(FORMULATIONS)}")
+        from hqts.routing.modes import DEFAULT_CONCURRENCY
+
         return CQMRouter(
             formulation=form,  # type: ignore[arg-type]
             sampler=sampler or "highs",
             time_limit_s=time_limit_s,
             fallback=fallback,
+            mode=mode,  # type: ignore[arg-type]
+            concurrency=DEFAULT_CONCURRENCY if concurrency is None else concurrency,
+            budget_s=budget_s,
+            sim_latency_s=sim_latency_s,
         )
     if router == "nl":
         from hqts.routing.nl_router import NLRouter

@@ -10,7 +10,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-__all__ = ["SamplerUsage", "requested_sampler", "sampler_report"]
+#: Sampler names whose answers are simulated (the Leap latency double): every report marks
+#: them "(SIMULATED)", so that none is ever read as a quantum result.
+SIMULATED: tuple[str, ...] = ("leap-sim",)
+
+__all__ = ["SamplerUsage", "leap_report", "requested_sampler", "sampler_report"]
 
 
 @dataclass
@@ -80,12 +84,16 @@ def sampler_report(router: object, calls: Sequence[dict[str, object]]) -> dict[s
     requested = requested_sampler(router)
     if requested is None:
         return {"sampler": None}
+    if requested in SIMULATED:
+        requested = f"{requested} (SIMULATED)"
     counts: dict[str, int] = {}
     for c in calls:
         name = c.get("sampler")
         if isinstance(name, str):
             counts[name] = counts.get(name, 0) + 1
     ranked = sorted(counts, key=lambda s: (-counts[s], s))
+    ranked = [f"{s} (SIMULATED)" if s in SIMULATED else s for s in ranked]
+    counts = {f"{s} (SIMULATED)" if s in SIMULATED else s: n for s, n in counts.items()}
     usage = getattr(router, "usage", None)
     fallback_calls = usage.fallback_calls if isinstance(usage, SamplerUsage) else 0
     kept_calls = usage.kept_calls if isinstance(usage, SamplerUsage) else 0
@@ -99,3 +107,15 @@ def sampler_report(router: object, calls: Sequence[dict[str, object]]) -> dict[s
         "fallback_reason": "; ".join(reasons) if reasons else None,
         "kept_calls": kept_calls,
     }
+
+
+def leap_report(router: object) -> dict[str, object]:
+    """The run's Leap ledger as ``{"leap": {...}}`` (issue #33), with the routing mode and
+    concurrency, for a router on a remote sampler; ``{}`` for any other."""
+    ledger = getattr(router, "ledger", None)
+    if ledger is None or not getattr(router, "remote", False):
+        return {}
+    doc = dict(ledger.to_dict())
+    doc["mode"] = getattr(router, "mode", None)
+    doc["concurrency"] = getattr(router, "concurrency", None)
+    return {"leap": doc}

@@ -14,15 +14,19 @@ from hqts.cqm.samplers.cloud import (
 )
 from hqts.cqm.samplers.highs import HighsSampler, NonLinearModelError, to_highs
 from hqts.cqm.samplers.leap import LeapSampler
+from hqts.cqm.samplers.leap_sim import SimLeapSampler
 from hqts.cqm.samplers.protocol import CQMSampler
 from hqts.errors import InputError
 
 #: Names accepted by :func:`make_sampler`.
-SAMPLER_NAMES: tuple[str, ...] = ("highs", "leap", "anneal", "qpu")
+SAMPLER_NAMES: tuple[str, ...] = ("highs", "leap", "leap-sim", "anneal", "qpu")
 
 
 def make_sampler(name: str, **options: object) -> CQMSampler:
-    """A sampler by name (``highs``, ``leap``, ``anneal``, ``qpu``), options passed on.
+    """A sampler by name (``highs``, ``leap``, ``leap-sim``, ``anneal``, ``qpu``), with options.
+
+    ``leap-sim`` is the latency double of :mod:`hqts.cqm.samplers.leap_sim` (HiGHS answers,
+    marked SIMULATED), never a Leap result.
 
     Raises
     ------
@@ -32,6 +36,7 @@ def make_sampler(name: str, **options: object) -> CQMSampler:
     classes: dict[str, type] = {
         "highs": HighsSampler,
         "leap": LeapSampler,
+        "leap-sim": SimLeapSampler,
         "anneal": AnnealSampler,
         "qpu": QPUSampler,
     }
@@ -50,6 +55,7 @@ __all__ = [
     "LeapSampler",
     "NonLinearModelError",
     "QPUSampler",
+    "SimLeapSampler",
     "SolverConnectionError",
     "make_sampler",
     "resolve_token",

@@ -17,13 +17,14 @@ from typing import Any, ClassVar
 import dimod
 
 from hqts.cqm.samplers.cloud import (
-    DeadlineReached,
     redact,
     require_token,
     time_left,
     with_retries,
 )
+from hqts.cqm.samplers.pending import NotSubmitted, RemoteCall
 from hqts.errors import SolverUnavailableError
+from hqts.routing.ledger import LeapLedger
 
 log = logging.getLogger(__name__)
 
@@ -64,6 +65,9 @@ class LeapSampler:
     overhead_s
         Seconds kept, with a deadline, for upload, queueing and download beyond the
         solver's run time.
+    ledger
+        Where problems and Leap's timing are counted, and the ``--leap-budget`` is kept
+        (:class:`hqts.routing.ledger.LeapLedger`); shared by concurrent calls.
 
     Notes
     -----
@@ -78,9 +82,12 @@ class LeapSampler:
     backoff_s: float = 1.0
     label: str = "hqts"
     overhead_s: float = 2.0
+    ledger: LeapLedger | None = None
     name: str = "leap"
     #: :meth:`sample` takes ``deadline`` (see :func:`hqts.cqm.samplers.protocol.sample`).
     takes_deadline: ClassVar[bool] = True
+    #: :meth:`sample` takes ``call``, a :class:`RemoteCall` to cancel the problem by.
+    takes_call: ClassVar[bool] = True
 
     def sample(
         self,
@@ -88,6 +95,7 @@ class LeapSampler:
         time_limit_s: float | None = None,
         seed: int | None = None,
         deadline: float | None = None,
+        call: RemoteCall | None = None,
     ) -> dimod.SampleSet:
         """Solve ``cqm`` on Leap; see the class notes.
 
@@ -104,6 +112,15 @@ class LeapSampler:
             back-off included. A problem is submitted only when its run time plus
             ``overhead_s`` (upload, queue, download) ends before it; its run time is cut to
             fit. Else :class:`hqts.cqm.samplers.cloud.DeadlineReached` is raised.
+        call
+            Handle to cancel the problem by, from another thread (the routing phase, at
+            the run's end); a cancelled call submits nothing.
+
+        Raises
+        ------
+        hqts.routing.ledger.LeapBudgetSpent
+            When the problem's time limit could take the run past the ledger's budget:
+            it is not submitted.
         """
         token = require_token(self.token)
         sent: dict[str, float] = {}
@@ -118,14 +135,28 @@ class LeapSampler:
                 room = time_left(deadline) - self.overhead_s
                 if room < minimum:
                     # Leap would charge for a run whose answer comes after the deadline.
-                    raise DeadlineReached(
+                    raise NotSubmitted(
                         f"D-Wave Leap not called: it needs at least {minimum:g} s for this "
                         f"model, {max(0.0, room):.1f} s are left before the time limit"
                     )
                 limit = min(limit, room)
             sent.update(time_limit_s=limit, min_time_limit_s=minimum)
-            ss = sampler.sample_cqm(cqm, time_limit=limit, label=self.label)
-            ss.resolve()  # block here, so that network errors surface inside the retry loop
+            if call is not None and call.cancelled:
+                raise NotSubmitted("D-Wave Leap not called: the call was cancelled")
+            # Leap charges about the time limit: reserve it against --leap-budget first.
+            reserved = self.ledger.reserve(limit) if self.ledger is not None else 0.0
+            try:
+                ss = sampler.sample_cqm(cqm, time_limit=limit, label=self.label)
+                if call is not None:
+                    call.limit_s = limit
+                    call.attach(ss)  # from here on the problem can be cancelled
+                ss.resolve()  # block here, so that network errors surface in the retry loop
+            except BaseException:
+                if self.ledger is not None:
+                    self.ledger.settle(reserved, None)
+                raise
+            if self.ledger is not None:
+                self.ledger.settle(reserved, ss.info)
             return ss
 
         start = time.perf_counter()

@@ -52,11 +52,18 @@ def sample(
     time_limit_s: float | None,
     seed: int | None,
     deadline: float | None,
+    call: object | None = None,
 ) -> dimod.SampleSet:
     """``sampler.sample``, passing ``deadline`` to the samplers that take one.
 
-    A local sampler has none to keep: its ``time_limit_s`` bounds it.
+    A local sampler has none to keep: its ``time_limit_s`` bounds it. ``call`` (a
+    :class:`hqts.cqm.samplers.pending.RemoteCall`) goes to the samplers that take it
+    (``takes_call``): the cloud ones, whose problems can then be cancelled.
     """
+    if call is not None and getattr(sampler, "takes_call", False):
+        return sampler.sample(  # type: ignore[call-arg]
+            cqm, time_limit_s=time_limit_s, seed=seed, deadline=deadline, call=call
+        )
     if deadline is not None and getattr(sampler, "takes_deadline", False):
         return cast(DeadlineSampler, sampler).sample(
             cqm, time_limit_s=time_limit_s, seed=seed, deadline=deadline
