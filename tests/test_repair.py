@@ -75,3 +75,32 @@ def test_lateness_agrees_with_checker_on_random_routes() -> None:
         rep = evaluate_route(inst, r)
         assert abs(dist - rep.distance) < 1e-9
         assert (late <= 1e-6) == rep.time_feasible
+
+
+# --- issue #30, item 13: Fix-Route honours the deadline ------------------------------------------
+
+
+def test_fix_route_returns_at_its_deadline(r101: Instance) -> None:
+    # R101's customers 1..35 in numbering order break many time windows; unbounded, the
+    # swap/2-opt/3-opt descents over them took 8-19 s (issue #30, item 13).
+    import time
+
+    stops = list(range(1, 36))
+    assert route_lateness(r101, stops)[0] > 0
+    t0 = time.perf_counter()
+    out = fix_route(r101, stops, stops, deadline=t0 + 0.5)
+    took = time.perf_counter() - t0
+    assert took < 1.0, took  # 0.5 s deadline, slack for a loaded machine
+    assert out.timed_out is True
+    # The best route at hand: the descent's when it keeps every window, else the route
+    # before routing (Algorithm 1's fallback), never a half-repaired infeasible order.
+    assert out.route == tuple(stops) or route_lateness(r101, out.route)[0] <= 1e-9
+    assert sorted(out.route) == stops
+
+
+def test_fix_route_without_deadline_is_unchanged() -> None:
+    inst = _line_instance()
+    assert fix_route(inst, [3, 2, 1], [1, 2, 3]) == fix_route(
+        inst, [3, 2, 1], [1, 2, 3], deadline=None
+    )
+    assert fix_route(inst, [3, 2, 1], [1, 2, 3]).timed_out is False

@@ -77,7 +77,7 @@ def leap_summary(router: object) -> str:
         return ""
     sim = "  SIMULATED latency (leap-sim, HiGHS answers)" if doc.get("simulated") else ""
     return (
-        f"  leap[{doc.get('mode')}]: {doc.get('problems')} problems, "
+        f"  leap ({doc.get('mode')}): {doc.get('problems')} problems, "
         f"{doc.get('charge_time_s', 0):.1f} s charged, {doc.get('wall_waiting_s', 0):.1f} s "
         f"waited, {doc.get('pending_at_end')} pending at end{sim}"
     )

@@ -294,3 +294,16 @@ def test_route_1_of_a_sol_with_a_byte_order_mark_is_route_1(
     main(["tsptw", str(solomon_dir / "R101.vrp"), "--from-sol", str(bom), "--route", "1",
           "--json", str(out)])  # fmt: skip
     assert json.loads(out.read_text())["stops"] == [int(c) for c in first.split(":")[1].split()]
+
+
+def test_tsptw_time_limit_bounds_fix_route_too(solomon_dir: Path, tmp_path: Path) -> None:
+    # Issue #30, item 13: with --router cqm, HiGHS proves the 35-stop model infeasible at
+    # once and Fix-Route then ran unbounded (8-19 s for --time-limit 2).
+    out = tmp_path / "t.json"
+    stops = ",".join(str(c) for c in range(1, 36))
+    argv = ["tsptw", str(solomon_dir / "R101.vrp"), "--customers", stops, "--router", "cqm"]
+    code = main([*argv, "--time-limit", "2", "--json", str(out)])
+    doc = json.loads(out.read_text())
+    assert code in (0, 1)
+    assert doc["runtime_s"] < 3.0, doc["runtime_s"]  # router + Fix-Route within the limit
+    assert doc["repair_timed_out"] is True
