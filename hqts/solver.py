@@ -204,6 +204,9 @@ class RoutingPhase:
             if job.error is not None:
                 raise job.error  # what the sequential path would have raised
             assert job.result is not None
+            record_usage = getattr(self.router, "record_usage", None)
+            if callable(record_usage):
+                record_usage(job.result)  # counted when collected, as the calls are
             candidate = self._record(job.before, job.result, job.ended_at - job.submitted)
             if candidate is None:
                 continue

@@ -409,9 +409,14 @@ def _sampler_never_ran(info: dict[str, Any]) -> str:
     requested = info.get("requested_sampler")
     ran = info.get("sampler_calls") or {}
     not_run = int(info.get("fallback_calls") or 0) + int(info.get("kept_calls") or 0)
+    leap = info.get("leap")
+    pending = int(leap.get("pending_at_end") or 0) if isinstance(leap, dict) else 0
+    not_run += pending  # problems still pending at the end never ran either
     if not requested or not not_run or ran.get(requested):
         return ""
-    why = info.get("fallback_reason") or "unknown"
+    why = info.get("fallback_reason") or (
+        f"{pending} still pending at the end of the run" if pending else "unknown"
+    )
     text = f"sampler {requested} never ran ({not_run} calls fell back or kept their route: {why})"
     return text[:500]
 

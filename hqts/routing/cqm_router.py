@@ -191,6 +191,7 @@ class CQMRouter:
         time_limit_s: float | None = None,
         deadline: float | None = None,
         call: object | None = None,
+        record_usage: bool = True,
     ) -> RouteResult:
         """Order ``stops``; see the class notes.
 
@@ -205,6 +206,10 @@ class CQMRouter:
             sampler's minimum), not the time left in the run.
         call
             A :class:`hqts.cqm.samplers.pending.RemoteCall` to cancel a remote problem by.
+        record_usage
+            Count the call in :attr:`usage` here. The routing phase of a concurrent run
+            counts it with :meth:`record_usage` when it collects the answer instead, so that
+            an answer never collected (pending at the end) is counted nowhere.
         """
         start = time.perf_counter()
         stops = [int(s) for s in stops]
@@ -225,8 +230,24 @@ class CQMRouter:
         try:
             ss, ran, why = self._sample(cqm, limit, seed, deadline, first_deadline, call)
         except _NothingRan as exc:
-            return _kept(stops, self.name, start, self.formulation, self._sampler.name, str(exc))
-        return self._result(stops, ss, ran, why, seed, start)
+            kept = _kept(stops, self.name, start, self.formulation, self._sampler.name, str(exc))
+            if record_usage:
+                self.record_usage(kept)
+            return kept
+        res = self._result(stops, ss, ran, why, seed, start)
+        if record_usage:
+            self.record_usage(res)
+        return res
+
+    def record_usage(self, res: RouteResult) -> None:
+        """Count one answer of this router in :attr:`usage`: what ran, or why nothing did."""
+        fallback = res.info.get("fallback_reason") if res.info.get("fallback_used") else None
+        kept = res.info.get("kept_reason") if res.sampler is None else None
+        self.usage.record(
+            res.sampler,
+            fallback_reason=None if fallback is None else str(fallback),
+            kept_reason=None if kept is None else str(kept),
+        )
 
     def _sample(
         self,
@@ -253,7 +274,6 @@ class CQMRouter:
                 # Routine near a run's end (nothing was sent, nothing charged): not a warning.
                 quiet = isinstance(exc, NotSubmitted)
                 (log.info if quiet else log.warning)("%s: %s; route kept as it was", ran.name, exc)
-                self.usage.record(None, kept_reason=str(exc))
                 raise _NothingRan(str(exc)) from None
             log.warning(
                 "%s unavailable (%s); solving with %s instead", ran.name, exc, self._fallback.name
@@ -271,7 +291,6 @@ class CQMRouter:
         start: float,
     ) -> RouteResult:
         """The route decoded from ``ss``, with what ran in ``info``."""
-        self.usage.record(ran.name, fallback_reason=fallback_reason)
 
         def decode(sample: dict[str, float]) -> tuple[tuple[int, ...] | None, bool]:
             return decode_tour(sample, stops), False

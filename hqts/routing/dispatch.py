@@ -106,7 +106,7 @@ class RouteDispatcher:
             try:
                 job.result = self.router.route(
                     self.instance, list(stops), np.random.default_rng(seed),
-                    None, deadline=deadline, call=job.call,
+                    None, deadline=deadline, call=job.call, record_usage=False,
                 )  # fmt: skip
             except BaseException as exc:  # noqa: BLE001 - handed to the routing phase
                 job.error = exc

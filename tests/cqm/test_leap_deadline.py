@@ -216,6 +216,7 @@ def test_solve_with_fallback_holds_the_time_limit_and_says_what_ran(
     warmup()  # compiled kernels: the time limit below is then the whole command's
     fake_leap.mode = mode
     argv = ["--router", "cqm", "--sampler", "leap", "--fallback", "highs", "--time-limit", "3"]
+    argv += ["--leap-mode", "sequential"]  # the search waits for each call (async: see below)
     code, elapsed, doc = _solve_cli(argv, tmp_path / "r.json")
     assert code == 0
     assert elapsed < 4.0, elapsed  # limit 3 s (+ slack for a loaded machine)
@@ -239,7 +240,16 @@ def test_solve_without_fallback_keeps_routes_and_holds_the_time_limit(
 
     warmup()
     fake_leap.mode = "hang"
-    argv = ["--router", "cqm", "--sampler", "leap", "--time-limit", "3"]
+    argv = [
+        "--router",
+        "cqm",
+        "--sampler",
+        "leap",
+        "--time-limit",
+        "3",
+        "--leap-mode",
+        "sequential",
+    ]
     code, elapsed, doc = _solve_cli(argv, tmp_path / "r.json")
     assert elapsed < 4.0, elapsed  # limit 3 s (+ slack for a loaded machine)
     assert code == 0 and doc["feasible"] is True
@@ -336,6 +346,9 @@ def test_vv_with_the_real_cloud_client_never_shows_the_token(tmp_path: Path) -> 
     out = tmp_path / "r.json"
     argv = [sys.executable, "-m", "hqts", "-vv", "solve", "--router", "cqm", "--sampler"]
     argv += ["leap", "--fallback", "highs", "--time-limit", "8", "--json", str(out)]
+    # Sequential: the search waits for the client, which then surely logs its configuration
+    # before the run ends (async calls may still be importing it at the time limit).
+    argv += ["--leap-mode", "sequential"]
     t0 = time.perf_counter()
     proc = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120, cwd=tmp_path)
     elapsed = time.perf_counter() - t0
@@ -348,3 +361,24 @@ def test_vv_with_the_real_cloud_client_never_shows_the_token(tmp_path: Path) -> 
         if f.is_file():
             assert SECRET.encode() not in f.read_bytes(), f
     assert elapsed < 30, elapsed  # 8 s limit; the old retries alone took 36 s
+
+
+@pytest.mark.parametrize("fallback", [[], ["--fallback", "highs"]])
+def test_async_solve_on_a_hanging_client_holds_the_time_limit(
+    fallback: list[str], fake_leap: type[FakeLeap], tmp_path: Path
+) -> None:
+    from hqts.cli.warmup import warmup
+
+    warmup()
+    fake_leap.mode = "hang"
+    argv = ["--router", "cqm", "--sampler", "leap", "--time-limit", "3", *fallback]
+    code, elapsed, doc = _solve_cli(argv, tmp_path / "r.json")
+    assert code == 0 and doc["feasible"] is True
+    assert elapsed < 4.0, elapsed  # the search never waited for the hung client
+    leap = doc["leap"]  # type: ignore[index]
+    assert leap["mode"] == "async" and leap["wall_waiting_s"] < 0.5
+    assert leap["answered"] == 0 and leap["charge_time_s"] == 0
+    # What the JSON says ran is what was collected: the usage counts agree with the calls.
+    calls = doc["stats"]["calls"]  # type: ignore[index]
+    assert doc["fallback_calls"] == sum(1 for c in calls if c["sampler"] == "highs")
+    assert doc["kept_calls"] == sum(1 for c in calls if c["sampler"] is None)

@@ -139,7 +139,7 @@ def test_single_stop_is_trivial(tiny_instance: Instance) -> None:
 def test_registry_choices() -> None:
     assert ROUTERS == ("classical", "cqm", "qubo", "nl")
     assert FORMULATIONS == ("tsptw-paper", "tsptw-corrected", "tsptw-arrival")
-    assert set(SAMPLERS) == {"highs", "leap", "anneal", "qpu", "nl"}
+    assert set(SAMPLERS) == {"highs", "leap", "leap-sim", "anneal", "qpu", "nl"}
 
 
 def test_registry_defaults() -> None:
