@@ -11,6 +11,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,13 +23,15 @@ from hqts.repair import fix_route, route_lateness
 from hqts.result import Result, RunStats
 from hqts.routes import Routes, normalize_routes
 from hqts.routing.classical import ClassicalRouter
-from hqts.routing.dispatch import RouteDispatcher
 from hqts.routing.protocol import Router, RouteResult
 from hqts.search.multistart import MultiStart
 from hqts.search.protocol import SearchEngine
 from hqts.search.tabu import TabuParams
 from hqts.stop import StoppingCriterion, iteration_budget
 from hqts.tolerances import FEASIBILITY_TOL
+
+if TYPE_CHECKING:  # the dispatcher pulls in the cloud samplers (dimod): not for a classical run
+    from hqts.routing.dispatch import RouteDispatcher
 
 log = logging.getLogger(__name__)
 
@@ -108,6 +111,8 @@ class RoutingPhase:
         self.remote = bool(getattr(router, "remote", False)) and self.ledger is not None
         self.dispatcher: RouteDispatcher | None = None
         if self.remote and self.ledger is not None and self.mode != "sequential":
+            from hqts.routing.dispatch import RouteDispatcher
+
             concurrency = int(getattr(router, "concurrency", 1))
             self.dispatcher = RouteDispatcher(router, instance, concurrency, self.ledger)
         self._deadline = math.inf

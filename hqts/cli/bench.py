@@ -128,8 +128,9 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--router",
         default="classical",
-        help="HQTS router(s), comma-separated, each name[:formulation[:sampler]] "
-        "(default classical)",
+        help="HQTS router(s), comma-separated, each name[:formulation[:sampler[:mode]]] "
+        "(default classical); mode sequential|concurrent|async for leap or leap-sim@S, the "
+        "latency double answering after S s (results marked SIMULATED)",
     )
     p.add_argument(
         "--out", default="results.csv", type=Path, help="results CSV (default results.csv)"
