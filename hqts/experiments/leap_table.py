@@ -24,7 +24,7 @@ from typing import Any
 
 from hqts.experiments.runs import RunRow
 
-__all__ = ["ArmSummary", "leap_table", "summarize_arms"]
+__all__ = ["ArmSummary", "leap_table", "problems_table", "summarize_arms"]
 
 
 @dataclass(frozen=True)
@@ -54,6 +54,15 @@ def _mean(values: Sequence[float]) -> float | None:
     return statistics.fmean(values) if values else None
 
 
+def _solved(info: dict[str, Any]) -> float:
+    """Routing problems a sampler solved in a run: the calls where one ran (a route kept
+    because no answer could come before the time limit is not one), else router calls."""
+    ran = info.get("sampler_calls")
+    if isinstance(ran, dict):
+        return float(sum(int(n) for n in ran.values()))
+    return float(info.get("router_calls") or 0)
+
+
 def summarize_arms(rows: Sequence[RunRow]) -> list[ArmSummary]:
     """One :class:`ArmSummary` per HQTS router, in order of first appearance."""
     by_router: dict[str, list[RunRow]] = {}
@@ -76,7 +85,7 @@ def summarize_arms(rows: Sequence[RunRow]) -> list[ArmSummary]:
                 router=router,
                 runs=len(group),
                 iterations=statistics.fmean(float(i.get("iterations") or 0) for i in infos),
-                problems=statistics.fmean(float(i.get("router_calls") or 0) for i in infos),
+                problems=statistics.fmean(_solved(i) for i in infos),
                 leap_problems=leap_mean("problems"),
                 blocked_s=statistics.fmean(blocked),
                 blocked_pct=100.0 * sum(blocked) / max(sum(runtime), 1e-9),
@@ -133,6 +142,26 @@ def _targets(arms: Sequence[ArmSummary]) -> list[str]:
     ]
 
 
+def problems_table(rows: Sequence[RunRow]) -> str:
+    """Per instance and remote arm: Leap problems sent, answered, pending at the end, and
+    the charge time, the counts a user pays for (simulated latency marked as such)."""
+    lines = [
+        "| instance | router | problems sent | answered | pending at end | charge s |",
+        "|---|---|---:|---:|---:|---:|",
+    ]
+    for row in rows:
+        info = json.loads(row.info) if row.info else {}
+        leap = info.get("leap")
+        if row.solver != "hqts" or not isinstance(leap, dict):
+            continue
+        label = f"{row.router} (simulated latency)" if leap.get("simulated") else row.router
+        lines.append(
+            f"| {row.instance} | {label} | {leap.get('problems')} | {leap.get('answered')} "
+            f"| {leap.get('pending_at_end')} | {float(leap.get('charge_time_s') or 0):.1f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m hqts.experiments.leap_table")
     p.add_argument("csv", help="a bench results CSV")
@@ -140,7 +169,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = p.parse_args(argv)
     with open(args.csv, newline="", encoding="utf-8") as f:
         rows = [RunRow.from_csv(rec) for rec in csv.DictReader(f)]
-    text = leap_table(summarize_arms(rows))
+    text = leap_table(summarize_arms(rows)) + "\n" + problems_table(rows)
     if args.out:
         Path(args.out).write_text(text, encoding="utf-8")
     else:
