@@ -149,7 +149,9 @@ class RoutingPhase:
         there is room (answers free it). Nothing to do for the other modes."""
         if self.dispatcher is None or self.mode != "async":
             return 0
-        if self.dispatcher.capacity() == 0 and not self.dispatcher.answered():
+        if not self.dispatcher.answered():
+            # Nothing new: the best solution's changes are routed by improve(), and a route
+            # that found no room waits for an answer to free some.
             return 0
         t0 = time.perf_counter()
         self._deadline = t0 + time_left_s
