@@ -104,7 +104,18 @@ def test_router_spec_parse_takes_both_separators() -> None:
     assert RouterSpec.parse("qubo::anneal") == RouterSpec("qubo", None, "anneal")
     assert RouterSpec.parse("classical") == RouterSpec("classical")
     with pytest.raises(InputError, match="not of the form"):
-        RouterSpec.parse("a:b:c:d")
+        RouterSpec.parse("a:b:c:d:e")
+    # A fourth part is the routing mode; leap-sim@S the latency double (issue #33).
+    sim = RouterSpec.parse("cqm:tsptw-arrival:leap-sim@5:async")
+    assert (sim.sampler, sim.sim_latency_s, sim.mode, sim.simulated) == (
+        "leap-sim",
+        5.0,
+        "async",
+        True,
+    )
+    assert sim.label == "cqm/tsptw-arrival/leap-sim@5/async" and not sim.needs_cloud
+    with pytest.raises(InputError, match="leap-sim@S"):
+        RouterSpec.parse("cqm::leap-sim@soon")
 
 
 @pytest.mark.solomon
