@@ -240,8 +240,15 @@ ProgressCallback = Callable[[SweepProgress], None]
 
 
 def solver_label(solver: str, router: str = "") -> str:
-    """``hqts/<router>`` for HQTS, the solver's name for a baseline."""
-    return f"{solver}/{router}" if router else solver
+    """``hqts/<router>`` for HQTS, the solver's name for a baseline.
+
+    A router on the latency double (``leap-sim``) is labelled ``(simulated latency)``, so
+    that every table and figure of a bench says so where its numbers are.
+    """
+    if not router:
+        return solver
+    simulated = " (simulated latency)" if "leap-sim" in router else ""
+    return f"{solver}/{router}{simulated}"
 
 
 def run_key(
