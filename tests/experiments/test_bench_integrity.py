@@ -314,7 +314,9 @@ def test_cli_binary_out_is_one_line_and_exit_2(
         ("quantum", "unknown router"),
         ("cqm:tsptw-nope", "formulation"),
         ("cqm::anneal", "anneal"),
-        ("cqm:tsptw-arrival:highs:x", "name[:formulation[:sampler]]"),
+        ("cqm:tsptw-arrival:highs:x", "unknown routing mode"),
+        ("cqm:tsptw-arrival:highs:async", "remote sampler"),  # HiGHS is local: sequential
+        ("cqm:tsptw-arrival:highs:async:x", "name[:formulation[:sampler[:mode]]]"),
     ],
 )
 @pytest.mark.solomon
