@@ -13,6 +13,7 @@ Local routers never come here.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections.abc import Sequence
@@ -138,7 +139,8 @@ class RouteDispatcher:
                 left = deadline - time.perf_counter()
                 if left <= 0:
                     break
-                self._arrived.wait(left)
+                # No deadline (a run bounded by iterations): wait for the answer itself.
+                self._arrived.wait(left if math.isfinite(left) else None)
         self.ledger.waited(time.perf_counter() - t0)
 
     def cancel_all(self) -> int:

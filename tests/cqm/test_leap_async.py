@@ -275,3 +275,15 @@ def test_solve_refuses_leap_options_it_would_ignore(capsys: pytest.CaptureFixtur
     assert main(["solve", "--router", "cqm", "--sim-latency", "1", "--time-limit", "1"]) == 2
     err = capsys.readouterr().err
     assert "leap" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("mode", ["concurrent", "async"])
+def test_a_run_bounded_by_iterations_waits_without_a_deadline(
+    mode: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # No time limit: the phase's deadline is infinite, which a timed wait cannot take.
+    argv = ["--router", "cqm", "--sampler", "leap-sim", "--sim-latency", "0.1"]
+    argv += ["--iterations", "300", "--leap-mode", mode]
+    code, _, doc, _ = _solve(argv, tmp_path / "r.json", capsys)
+    assert code == 0 and doc["iterations"] == 300
+    assert doc["leap"]["answered"] >= 1
