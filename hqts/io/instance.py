@@ -1,10 +1,10 @@
 """Reading an instance whatever its layout: VRPLIB, Solomon's text or VROOM JSON, told by content.
 
-The depot always becomes node 0 of the :class:`~hqts.instance.Instance` and the customers
+The depot always becomes node 0 of the :class:`~hqts.model.instance.Instance` and the customers
 follow **by increasing node id, whatever the order of the rows**, which is the numbering of
 the VRPLIB ``.sol`` files: with the depot as VRPLIB node 1, customer ``c`` is node ``c + 1``;
 in Solomon's layout customer ``c`` is ``CUST NO. c``. Every problem ends in
-:class:`~hqts.errors.InstanceError` carrying the path, the 1-based line and the field.
+:class:`~hqts.base.errors.InstanceError` carrying the path, the 1-based line and the field.
 """
 
 from __future__ import annotations
@@ -12,17 +12,20 @@ from __future__ import annotations
 import logging
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
-from numpy.typing import NDArray
 
-from hqts.errors import InstanceError
-from hqts.instance import ROUNDINGS, Instance, Rounding, distance_matrix
-from hqts.io._common import HEADER_RE, Parsed, read_lines
+from hqts.base.errors import InstanceError
+from hqts.io._common import HEADER_RE, Parsed, ReadRounding, matrix_convention, read_lines
+from hqts.io._common import READ_ROUNDINGS as READ_ROUNDINGS
 from hqts.io.solomon import parse_solomon
-from hqts.io.vrplib import no_window_horizon, parse_vrplib
-from hqts.validation import find_problem
+from hqts.io.vrplib import fleet_field, no_window_horizon, parse_tokens, tokenize
+from hqts.model.instance import Instance, Rounding, distance_matrix
+from hqts.model.validation import find_problem
+
+if TYPE_CHECKING:
+    from hqts.io.vroom import VroomProblem
 
 logger = logging.getLogger(__name__)
 
@@ -52,12 +55,16 @@ def detect_format(lines: Sequence[str]) -> InstanceFormat | None:
     return None
 
 
-#: ``rounding`` of :func:`read_instance`: a convention, or ``"auto"`` (the file's own).
-ReadRounding = Literal["auto", "dimacs", "exact", "round"]
-READ_ROUNDINGS: tuple[ReadRounding, ...] = ("auto", *ROUNDINGS)
+#: Why a fleet instance is refused where only today's CVRPTW is handled.
+FLEET_REFUSAL = (
+    "vehicle types, several depots, route limits or site dependence (a fleet instance, "
+    "PyVRP's dialect) are not handled by the search yet; `hqts check` judges a solution of it"
+)
 
 
-def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance:
+def read_instance(
+    path: str | Path, rounding: ReadRounding = "auto", *, fleet: bool = False
+) -> Instance:
     """Read and validate a CVRPTW instance: VRPLIB, Solomon's layout or a VROOM JSON problem.
 
     Parameters
@@ -66,12 +73,18 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
         The instance file; its layout is recognised from its content.
     rounding
         Distance convention for distances computed from coordinates, see
-        :func:`hqts.instance.distance_matrix`. ``"auto"`` (the default) takes the convention
+        :func:`hqts.model.instance.distance_matrix`. ``"auto"`` (the default) takes the convention
         of the file's benchmark set: ``"dimacs"`` for a CVRPTW (Solomon, Gehring-Homberger),
         ``"round"`` for a VRPLIB ``TYPE : CVRP`` (CVRPLIB's X set). The feasibility checks
         (a customer must be servable on a route of its own) use it too. An explicit matrix
         (VRPLIB ``EXPLICIT``, VROOM JSON) is taken as given, whatever ``rounding`` says; see
         :func:`matrix_convention` for how its totals are shown.
+    fleet
+        Accept a real fleet (:mod:`hqts.io.vrplib_fleet`: several depots, vehicle types,
+        route limits, costs per vehicle, site dependence), returned with its
+        :class:`~hqts.model.fleet.Fleet`. By default such a file is refused (:data:`FLEET_REFUSAL`),
+        naming the field that makes it one, so that code that handles only one depot and
+        identical vehicles never drops a field silently.
 
     Returns
     -------
@@ -104,7 +117,18 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
             p,
             lines[0].number,
         )
-    parsed = parse_vrplib(lines, p) if fmt == "vrplib" else parse_solomon(lines, p)
+    if fmt == "vrplib":
+        tok = tokenize(lines, p)
+        found = fleet_field(tok)
+        if found is not None:  # vehicle types, several depots, route limits: PyVRP's dialect
+            if not fleet:
+                raise InstanceError(FLEET_REFUSAL, p, found[1], found[0])
+            from hqts.io.vrplib_fleet import read_fleet
+
+            return read_fleet(tok, p, rounding)
+        parsed = parse_tokens(tok, p)
+    else:
+        parsed = parse_solomon(lines, p)
     if len(parsed.demand) < 2:
         key = "DIMENSION" if fmt == "vrplib" else "CUSTOMER"
         where = next((ln.number for ln in lines if ln.text.strip().upper().startswith(key)), None)
@@ -130,20 +154,28 @@ def read_instance(path: str | Path, rounding: ReadRounding = "auto") -> Instance
     return instance
 
 
-def matrix_convention(matrix: NDArray[np.float64]) -> Rounding:
-    """How the totals of an explicit matrix are summed and shown: ``"dimacs"`` or ``"exact"``.
+def write_instance(path: str | Path, instance: Instance) -> None:
+    """Write ``instance`` as a VRPLIB file that :func:`read_instance` reads back as it was.
 
-    The matrix itself is never rounded; the label only decides how totals are summed and
-    shown (:func:`hqts.evaluation.exact_sum`, :func:`hqts.evaluation.round_cost`), since the
-    search never reads it. A matrix whose entries are all whole tenths (DIMACS distances
-    written out, or integers) has totals that are whole tenths, so it is labelled
-    ``"dimacs"``: its totals are snapped to the tenth and shown with one decimal, exactly as
-    for the coordinate file it may come from (R101 as a matrix then reports 1637.7 and a gap
-    of 0.00 % to its best-known 1637.7, as the EUC_2D file does). Any other matrix is
-    ``"exact"``: totals by ``math.fsum``, shown to 4 decimals.
+    Today's problem goes through :func:`hqts.io.vrplib.write_instance`; a real fleet through
+    :func:`hqts.io.vrplib_fleet.write_fleet_instance` (PyVRP's dialect), so that neither
+    writer needs the other.
+
+    Raises
+    ------
+    ValueError
+        When the instance holds what VRPLIB cannot say (see the two writers).
+    OSError
+        When the file cannot be written; a previous file is then left as it was.
     """
-    tenths = matrix * 10.0
-    return "dimacs" if bool(np.all(np.abs(tenths - np.rint(tenths)) <= 1e-6)) else "exact"
+    if instance.fleet is not None:
+        from hqts.io.vrplib_fleet import write_fleet_instance
+
+        write_fleet_instance(path, instance)
+        return
+    from hqts.io.vrplib import write_instance as write_vrplib
+
+    write_vrplib(path, instance)
 
 
 def _build(parsed: Parsed, rounding: Rounding, path: Path) -> Instance:
@@ -194,3 +226,13 @@ def _check_horizon(instance: Instance, parsed: Parsed, path: Path) -> None:
             parsed.lines["window"][i],
             parsed.fields["window"],
         )
+
+
+def load_problem(path: str | Path, rounding: ReadRounding = "auto") -> VroomProblem:
+    """Any instance file as a :class:`VroomProblem`: a VROOM JSON problem keeps its names,
+    another layout (:func:`hqts.io.read_instance`) is named by customer number."""
+    from hqts.io.vroom import VroomProblem, is_json, read_vroom
+
+    if is_json(path):
+        return read_vroom(path)
+    return VroomProblem.from_instance(read_instance(path, rounding))

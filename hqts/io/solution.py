@@ -8,7 +8,7 @@ Layout::
 
 Customers are numbered ``1..n`` by node id (the depot, VRPLIB node 1, is not written;
 customer ``c`` is node ``c + 1``). A UTF-8 byte-order mark and CRLF line ends are accepted.
-Routes are written through :func:`hqts.atomic.atomic_path`, so an existing file is either
+Routes are written through :func:`hqts.base.atomic.atomic_path`, so an existing file is either
 kept or replaced whole.
 """
 
@@ -22,10 +22,10 @@ from pathlib import Path
 
 import vrplib
 
-from hqts.atomic import atomic_path
-from hqts.errors import SolutionFileError
-from hqts.instance import Instance
-from hqts.routes import Routes
+from hqts.base.atomic import atomic_path
+from hqts.base.errors import SolutionFileError
+from hqts.model.instance import Instance
+from hqts.model.routes import Routes
 
 # "Route #3", "Route 3", "route#3": the number a route line is labelled with.
 _LABEL_RE = re.compile(r"route\s*#?\s*(\d+)\s*\Z", re.IGNORECASE)
@@ -115,9 +115,13 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
                     raise SolutionFileError(
                         f"customer {tok!r} is not an integer", p, lineno, "Route"
                     ) from None
-                if instance is not None and not 1 <= c <= instance.num_customers:
+                # Node indices: clients are num_depots..num_nodes - 1 (1..n with one depot).
+                if instance is not None and not instance.num_depots <= c < instance.num_nodes:
                     raise SolutionFileError(
-                        f"customer {c} is not in 1..{instance.num_customers}", p, lineno, "Route"
+                        f"customer {c} is not in {instance.num_depots}..{instance.num_nodes - 1}",
+                        p,
+                        lineno,
+                        "Route",
                     )
                 stops.append(c)
             routes.append(tuple(stops))
@@ -160,9 +164,17 @@ def _route_label(
 
 
 def write_solution(
-    path: str | Path, routes: Sequence[Sequence[int]], cost: float, **extra: object
+    path: str | Path,
+    routes: Sequence[Sequence[int]],
+    cost: float,
+    instance: Instance | None = None,
+    **extra: object,
 ) -> None:
     """Write routes as a VRPLIB ``.sol`` file (empty routes are left out).
+
+    For an ``instance`` with more than one vehicle type or depot, ``routes[k]`` is vehicle
+    ``k``'s and the file is vehicle-aligned, every vehicle written, unused ones empty
+    (:func:`hqts.io.solution_fleet.write_vehicle_solution`).
 
     The file is written to a temporary file beside ``path`` and moved onto it, so that a
     failed write (a full disk) leaves any previous file as it was.
@@ -172,6 +184,12 @@ def write_solution(
     OSError
         When the file cannot be written.
     """
+    if instance is not None:
+        from hqts.io.solution_fleet import needs_vehicle_alignment, write_vehicle_solution
+
+        if needs_vehicle_alignment(instance):
+            write_vehicle_solution(path, instance, routes, cost)
+            return
     data: dict[str, object] = {"Cost": cost, **extra}
     with atomic_path(path) as tmp:
         vrplib.write_solution(str(tmp), [list(map(int, r)) for r in routes if len(r)], data)

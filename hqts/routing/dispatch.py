@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from hqts.cqm.samplers.pending import RemoteCall
-from hqts.instance import Instance
+from hqts.model.instance import Instance
 from hqts.routing.ledger import LeapLedger
 from hqts.routing.protocol import RouteResult
 

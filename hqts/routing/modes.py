@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from typing import Literal, get_args
 
-from hqts.errors import InputError
+from hqts.base.errors import InputError
 
 __all__ = ["DEFAULT_CONCURRENCY", "ROUTING_MODES", "RoutingMode", "check_mode"]
 

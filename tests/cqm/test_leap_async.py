@@ -23,8 +23,8 @@ import dimod
 import numpy as np
 import pytest
 
+from hqts.base.errors import InputError
 from hqts.cqm.samplers import HighsSampler
-from hqts.errors import InputError
 from hqts.routing.ledger import LeapBudgetSpent, LeapLedger
 
 SECRET = "DEV-0123456789abcdef-not-a-real-token"
@@ -92,8 +92,9 @@ def lazy_leap(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Iterator[type[
 def _solve(
     argv: list[str], out: Path, capsys: pytest.CaptureFixture[str]
 ) -> tuple[int, float, dict, str]:  # type: ignore[type-arg]
-    from hqts.cli import main
     from hqts.cli.warmup import warmup
+
+    from hqts.cli import main
 
     warmup()  # compiled kernels: the time limit below is then the whole command's
     t0 = time.perf_counter()
@@ -237,7 +238,7 @@ def test_leap_sim_latency_is_seeded_within_20_percent() -> None:
 def test_leap_sim_answers_after_its_latency_with_leap_fields() -> None:
     from hqts.cqm.models import build_tsptw_cqm
     from hqts.cqm.samplers import SimLeapSampler
-    from hqts.instance import Instance
+    from hqts.model.instance import Instance
 
     d = np.array([[0, 4, 6], [4, 0, 3], [6, 3, 0]], dtype=float)
     inst = Instance(

@@ -12,10 +12,10 @@ import vrplib
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hqts.errors import InstanceError
-from hqts.instance import Instance
+from hqts.base.errors import InstanceError
 from hqts.io import detect_format, read_instance, write_instance
-from hqts.validation import find_problem
+from hqts.model.instance import Instance
+from hqts.model.validation import find_problem
 from tests._layouts import Plain, solomon_text, vrplib_text
 from tests._paths import SOLOMON as SOLOMON_DIR
 from tests.conftest import DATA
@@ -327,7 +327,8 @@ BAD_FILES: dict[str, tuple[int | None, str | None, str]] = {
     "vrplib_ready_after_due.vrp": (25, "TIME_WINDOW_SECTION", "ready time 70 after due date 60"),
     "vrplib_text_outside_section.vrp": (8, None, "outside any section"),
     "vrplib_too_few_coord_rows.vrp": (8, "NODE_COORD_SECTION", "has 5 rows, but DIMENSION is 6"),
-    "vrplib_two_depots.vrp": (31, "DEPOT_SECTION", "only one is supported"),
+    # Two depots make a fleet instance (PyVRP's dialect), which only `hqts check` reads.
+    "vrplib_two_depots.vrp": (31, "DEPOT_SECTION", "not handled by the search yet"),
     "vrplib_unknown_type.vrp": (2, "TYPE", "unknown TYPE 'TSP'"),
     "vrplib_unreachable_customer.vrp": (26, "TIME_WINDOW_SECTION", "earliest arrival 10"),
     "vrplib_wrong_value_count.vrp": (11, "NODE_COORD_SECTION", "expected a node id and 2 values"),
@@ -381,7 +382,7 @@ def test_bad_file_on_both_roundings_and_str(tmp_path: Path) -> None:
         read_instance(BAD_DIR / "vrplib_unknown_type.vrp", rounding="exact")
     assert str(info.value) == (
         f"{BAD_DIR / 'vrplib_unknown_type.vrp'}:2: TYPE: unknown TYPE 'TSP'; "
-        "expected CVRPTW, VRPTW, CVRP"
+        "expected CVRPTW, VRPTW, CVRP, MDVRPTW, HFVRP, SDVRPTW"
     )
 
 
@@ -570,7 +571,7 @@ def test_shuffled_rows_change_no_solve_or_check_result(
     import json
 
     from hqts.cli import main
-    from hqts.generator import generate_instance
+    from hqts.model.generator import generate_instance
     from tests._layouts import from_arrays, simulate, sol_text
 
     gen = generate_instance(n, rng=np.random.default_rng(seed))
@@ -629,7 +630,7 @@ def test_the_instance_shares_only_a_frozen_matrix_and_copies_a_writeable_one() -
 
 
 def test_a_read_instance_holds_the_matrix_it_built_once() -> None:
-    from hqts.generator import demo_instance_path
+    from hqts.model.generator import demo_instance_path
 
     inst = read_instance(demo_instance_path())
     assert inst.distance.base is None and not inst.distance.flags.writeable

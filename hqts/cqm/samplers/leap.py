@@ -16,6 +16,7 @@ from typing import Any, ClassVar
 
 import dimod
 
+from hqts.base.errors import SolverUnavailableError
 from hqts.cqm.samplers.cloud import (
     redact,
     require_token,
@@ -23,7 +24,6 @@ from hqts.cqm.samplers.cloud import (
     with_retries,
 )
 from hqts.cqm.samplers.pending import NotSubmitted, RemoteCall
-from hqts.errors import SolverUnavailableError
 from hqts.routing.ledger import LeapLedger
 
 log = logging.getLogger(__name__)

@@ -18,10 +18,10 @@ from typing import ClassVar
 import dimod
 import numpy as np
 
+from hqts.base.errors import InputError
 from hqts.cqm.samplers.cloud import DeadlineReached, time_left
 from hqts.cqm.samplers.highs import HighsSampler
 from hqts.cqm.samplers.pending import NotSubmitted, RemoteCall
-from hqts.errors import InputError
 from hqts.routing.ledger import LeapLedger
 
 __all__ = ["DEFAULT_SIM_LATENCY_S", "SIMULATED_LABEL", "SimLeapSampler"]

@@ -1,0 +1,139 @@
+"""The outcome of one HQTS run."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+from hqts.model.routes import Routes
+
+
+@dataclass
+class RunStats:
+    """Where the time went and what the routing phase did.
+
+    Attributes
+    ----------
+    construction_s, tabu_s, routing_s, repair_s
+        Wall-clock time per phase (paper §IV: construction, assignment by tabu search,
+        routing, Fix-Route repair).
+    phase_s
+        Wall-clock time the search was stopped for routing phases (routing, waiting for
+        remote answers, repair and cache together): the time the search was blocked.
+    router_calls
+        Calls made to the router (cache hits excluded).
+    cache_hits
+        Routing-phase look-ups answered by the route cache.
+    repairs
+        Count of Fix-Route outcomes by step: ``feasible`` (nothing to do), ``swap``,
+        ``2-opt``, ``3-opt``, ``none``.
+    routing_improvements
+        Routes the routing phase made shorter.
+    trajectories
+        Tabu trajectories started: 1, plus one per challenger
+        (:mod:`hqts.search.multistart`).
+    swap_star_moves
+        Exchanges applied by the SWAP* descents of restarts (:mod:`hqts.search.swapstar`),
+        over all trajectories.
+    crossovers
+        Trajectories started from an SREX crossover of two best solutions
+        (:mod:`hqts.search.crossover`) rather than from the construction.
+    calls
+        One record per router call: router, formulation, sampler, solve time,
+        time-window-feasible before repair, repair step, cache hit.
+    """
+
+    construction_s: float = 0.0
+    tabu_s: float = 0.0
+    routing_s: float = 0.0
+    repair_s: float = 0.0
+    phase_s: float = 0.0
+    router_calls: int = 0
+    cache_hits: int = 0
+    repairs: dict[str, int] = field(
+        default_factory=lambda: {"feasible": 0, "swap": 0, "2-opt": 0, "3-opt": 0, "none": 0}
+    )
+    routing_improvements: int = 0
+    trajectories: int = 1
+    swap_star_moves: int = 0
+    crossovers: int = 0
+    calls: list[dict[str, object]] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass
+class Result:
+    """Best solution of a run and how it was found.
+
+    Attributes
+    ----------
+    instance
+        Instance name.
+    routes
+        Non-empty routes as tuples of customer numbers ``1..n``.
+    distance
+        The objective's total per the independent checker: the total distance, or the total
+        travel time when the instance minimises duration (``Instance.objective``).
+    feasible
+        Verdict of the independent checker (:func:`hqts.check.evaluation.check_solution`).
+    runtime_s
+        Wall-clock seconds of the run.
+    iterations
+        Tabu iterations done.
+    seed
+        The seed of the run's ``numpy.random.Generator``.
+    router
+        Name of the router used in the routing phase.
+    stats
+        :class:`RunStats`.
+    history
+        ``(elapsed_s, iteration, best_distance)`` each time the best feasible solution improved.
+    interrupted
+        True when the run was ended early (Ctrl-C).
+    """
+
+    instance: str
+    routes: Routes
+    distance: float
+    feasible: bool
+    runtime_s: float
+    iterations: int
+    seed: int
+    router: str
+    stats: RunStats = field(default_factory=RunStats)
+    history: list[tuple[float, int, float]] = field(default_factory=list)
+    interrupted: bool = False
+
+    @property
+    def num_routes(self) -> int:
+        return len(self.routes)
+
+
+def result_to_dict(
+    result: Result, bks: float | None, gap: float | None, extra: dict[str, object] | None = None
+) -> dict[str, object]:
+    """The JSON document written by ``hqts solve --json``."""
+    doc: dict[str, object] = {
+        "instance": result.instance,
+        "distance": round(result.distance, 6),
+        "num_routes": result.num_routes,
+        "routes": [list(r) for r in result.routes],
+        "feasible": result.feasible,
+        "runtime_s": round(result.runtime_s, 3),
+        "iterations": result.iterations,
+        "seed": result.seed,
+        "router": result.router,
+        "bks": bks,
+        # + 0.0 turns a rounded -0.0 into 0.0: a tie with the BKS is no negative gap.
+        "gap_pct": None if gap is None else round(gap, 4) + 0.0,
+        "interrupted": result.interrupted,
+        "stats": result.stats.to_dict(),
+        "history": [
+            {"elapsed_s": round(t, 4), "iteration": it, "best_distance": round(d, 6)}
+            for t, it, d in result.history
+        ],
+    }
+    if extra:
+        doc.update(extra)
+    return doc
