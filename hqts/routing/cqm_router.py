@@ -22,10 +22,10 @@ from hqts.cqm.models import TSPTW_FORMULATIONS, Formulation, build_tsptw_cqm, de
 from hqts.cqm.qubo import build_position_cqm, decode_positions
 from hqts.cqm.samplers import CQMSampler, SolverConnectionError, make_sampler
 from hqts.cqm.samplers.cloud import DeadlineReached
+from hqts.cqm.samplers.ledger import LeapBudgetSpent, LeapLedger
 from hqts.cqm.samplers.pending import NotSubmitted
 from hqts.cqm.samplers.protocol import sample as sample_within
 from hqts.model.instance import Instance
-from hqts.routing.ledger import LeapBudgetSpent, LeapLedger
 from hqts.routing.modes import DEFAULT_CONCURRENCY, RoutingMode, check_mode
 from hqts.routing.protocol import RouteResult
 from hqts.routing.usage import SamplerUsage

@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
+from hqts.cqm.samplers.ledger import LeapLedger
 from hqts.cqm.samplers.pending import RemoteCall
 from hqts.model.instance import Instance
-from hqts.routing.ledger import LeapLedger
 from hqts.routing.protocol import RouteResult
 
 __all__ = ["RouteDispatcher", "RouteJob"]

@@ -25,7 +25,7 @@ import pytest
 
 from hqts.base.errors import InputError
 from hqts.cqm.samplers import HighsSampler
-from hqts.routing.ledger import LeapBudgetSpent, LeapLedger
+from hqts.cqm.samplers.ledger import LeapBudgetSpent, LeapLedger
 
 SECRET = "DEV-0123456789abcdef-not-a-real-token"
 
@@ -92,9 +92,8 @@ def lazy_leap(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Iterator[type[
 def _solve(
     argv: list[str], out: Path, capsys: pytest.CaptureFixture[str]
 ) -> tuple[int, float, dict, str]:  # type: ignore[type-arg]
-    from hqts.cli.warmup import warmup
-
     from hqts.cli import main
+    from hqts.pipeline.warmup import warmup
 
     warmup()  # compiled kernels: the time limit below is then the whole command's
     t0 = time.perf_counter()

@@ -367,7 +367,7 @@ def test_vv_with_the_real_cloud_client_never_shows_the_token(tmp_path: Path) -> 
 def test_async_solve_on_a_hanging_client_holds_the_time_limit(
     fallback: list[str], fake_leap: type[FakeLeap], tmp_path: Path
 ) -> None:
-    from hqts.cli.warmup import warmup
+    from hqts.pipeline.warmup import warmup
 
     warmup()
     fake_leap.mode = "hang"

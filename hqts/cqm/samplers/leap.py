@@ -23,8 +23,8 @@ from hqts.cqm.samplers.cloud import (
     time_left,
     with_retries,
 )
+from hqts.cqm.samplers.ledger import LeapLedger
 from hqts.cqm.samplers.pending import NotSubmitted, RemoteCall
-from hqts.routing.ledger import LeapLedger
 
 log = logging.getLogger(__name__)
 
@@ -67,7 +67,7 @@ class LeapSampler:
         solver's run time.
     ledger
         Where problems and Leap's timing are counted, and the ``--leap-budget`` is kept
-        (:class:`hqts.routing.ledger.LeapLedger`); shared by concurrent calls.
+        (:class:`hqts.cqm.samplers.ledger.LeapLedger`); shared by concurrent calls.
 
     Notes
     -----
@@ -118,7 +118,7 @@ class LeapSampler:
 
         Raises
         ------
-        hqts.routing.ledger.LeapBudgetSpent
+        hqts.cqm.samplers.ledger.LeapBudgetSpent
             When the problem's time limit could take the run past the ledger's budget:
             it is not submitted.
         """

@@ -21,8 +21,8 @@ import numpy as np
 from hqts.base.errors import InputError
 from hqts.cqm.samplers.cloud import DeadlineReached, time_left
 from hqts.cqm.samplers.highs import HighsSampler
+from hqts.cqm.samplers.ledger import LeapLedger
 from hqts.cqm.samplers.pending import NotSubmitted, RemoteCall
-from hqts.routing.ledger import LeapLedger
 
 __all__ = ["DEFAULT_SIM_LATENCY_S", "SIMULATED_LABEL", "SimLeapSampler"]
 
@@ -45,7 +45,7 @@ class SimLeapSampler:
         Relative spread of the latency (0.2: ± 20 %).
     ledger
         Where problems, charge time and the budget are counted
-        (:class:`hqts.routing.ledger.LeapLedger`).
+        (:class:`hqts.cqm.samplers.ledger.LeapLedger`).
 
     Notes
     -----
@@ -89,7 +89,7 @@ class SimLeapSampler:
         ------
         DeadlineReached
             When the answer would come after ``deadline``, or ``call`` was cancelled.
-        hqts.routing.ledger.LeapBudgetSpent
+        hqts.cqm.samplers.ledger.LeapBudgetSpent
             When the problem could take the run past the ledger's budget.
         """
         start = time.perf_counter()
