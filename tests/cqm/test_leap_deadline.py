@@ -287,7 +287,9 @@ def test_a_bench_run_where_leap_never_ran_is_not_counted_as_leap(
     assert "sampler leap never ran" in row.error  # a failed run, not a Leap result
     assert row.solution and row.distance is not None  # the answer is still on record
     info = json.loads(row.info)
-    assert info["sampler"] is None and info["kept_calls"] >= 1
+    # Async (the default): calls unanswered at the end are pending, not kept.
+    assert info["sampler"] is None
+    assert info["kept_calls"] + info["leap"]["pending_at_end"] >= 1
     s = summarize([row])
     assert s.feasible[("all", "hqts/cqm:tsptw-arrival:leap")] == (0, 1)
     assert ("all", "hqts/cqm:tsptw-arrival:leap") not in s.mean_gap
