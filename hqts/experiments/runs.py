@@ -274,8 +274,15 @@ ProgressCallback = Callable[[SweepProgress], None]
 
 
 def solver_label(solver: str, router: str = "") -> str:
-    """``hqts/<router>`` for HQTS, the solver's name for a baseline."""
-    return f"{solver}/{router}" if router else solver
+    """``hqts/<router>`` for HQTS, the solver's name for a baseline.
+
+    A router on the latency double (``leap-sim``) is labelled ``(simulated latency)``, so
+    that every table and figure of a bench says so where its numbers are.
+    """
+    if not router:
+        return solver
+    simulated = " (simulated latency)" if "leap-sim" in router else ""
+    return f"{solver}/{router}{simulated}"
 
 
 def file_sha256(path: str | Path) -> str:
@@ -364,7 +371,7 @@ def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
     from hqts.pipeline.stop import MaxRuntime
     from hqts.pipeline.warmup import warmup
     from hqts.routing.registry import RouterSpec
-    from hqts.routing.usage import sampler_report
+    from hqts.routing.usage import leap_report, sampler_report
 
     router = RouterSpec.parse(spec.router or "classical").build()
     # As `hqts solve` does: a compilation (the first run after installation or a kernel
@@ -389,6 +396,11 @@ def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
         # What ran, not what the --router text asked for (a fallback says so).
         "formulation": getattr(router, "formulation", None),
         **sampler_report(router, stats.calls),
+        # The wall time the search was stopped for routing phases, and on a remote sampler
+        # the Leap ledger (issue #33): problems, Leap's run/charge/QPU time, pending at end.
+        "tabu_s": round(stats.tabu_s, 3),
+        "phase_s": round(stats.phase_s, 3),
+        **leap_report(router),
     }
     return [list(r) for r in res.routes], runtime, info
 
@@ -449,9 +461,14 @@ def _sampler_never_ran(info: dict[str, Any]) -> str:
     requested = info.get("requested_sampler")
     ran = info.get("sampler_calls") or {}
     not_run = int(info.get("fallback_calls") or 0) + int(info.get("kept_calls") or 0)
+    leap = info.get("leap")
+    pending = int(leap.get("pending_at_end") or 0) if isinstance(leap, dict) else 0
+    not_run += pending  # problems still pending at the end never ran either
     if not requested or not not_run or ran.get(requested):
         return ""
-    why = info.get("fallback_reason") or "unknown"
+    why = info.get("fallback_reason") or (
+        f"{pending} still pending at the end of the run" if pending else "unknown"
+    )
     text = f"sampler {requested} never ran ({not_run} calls fell back or kept their route: {why})"
     return text[:500]
 

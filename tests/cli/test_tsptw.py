@@ -332,3 +332,16 @@ def test_a_full_stdout_loses_no_file(tmp_path: Path) -> None:
         "hqts: stdout: cannot write the summary (No space left on device); the files, if any, "
         "were written before it"
     ]
+
+
+def test_tsptw_time_limit_bounds_fix_route_too(solomon_dir: Path, tmp_path: Path) -> None:
+    # Issue #30, item 13: with --router cqm, HiGHS proves the 35-stop model infeasible at
+    # once and Fix-Route then ran unbounded (8-19 s for --time-limit 2).
+    out = tmp_path / "t.json"
+    stops = ",".join(str(c) for c in range(1, 36))
+    argv = ["tsptw", str(solomon_dir / "R101.vrp"), "--customers", stops, "--router", "cqm"]
+    code = main([*argv, "--time-limit", "2", "--json", str(out)])
+    doc = json.loads(out.read_text())
+    assert code in (0, 1)
+    assert doc["runtime_s"] < 3.0, doc["runtime_s"]  # router + Fix-Route within the limit
+    assert doc["repair_timed_out"] is True

@@ -216,6 +216,7 @@ def test_solve_with_fallback_holds_the_time_limit_and_says_what_ran(
     warmup()  # compiled kernels: the time limit below is then the whole command's
     fake_leap.mode = mode
     argv = ["--router", "cqm", "--sampler", "leap", "--fallback", "highs", "--time-limit", "3"]
+    argv += ["--leap-mode", "sequential"]  # the search waits for each call (async: see below)
     code, elapsed, doc = _solve_cli(argv, tmp_path / "r.json")
     assert code == 0
     assert elapsed < 4.0, elapsed  # limit 3 s (+ slack for a loaded machine)
@@ -239,7 +240,16 @@ def test_solve_without_fallback_keeps_routes_and_holds_the_time_limit(
 
     warmup()
     fake_leap.mode = "hang"
-    argv = ["--router", "cqm", "--sampler", "leap", "--time-limit", "3"]
+    argv = [
+        "--router",
+        "cqm",
+        "--sampler",
+        "leap",
+        "--time-limit",
+        "3",
+        "--leap-mode",
+        "sequential",
+    ]
     code, elapsed, doc = _solve_cli(argv, tmp_path / "r.json")
     assert elapsed < 4.0, elapsed  # limit 3 s (+ slack for a loaded machine)
     assert code == 0 and doc["feasible"] is True
@@ -277,7 +287,9 @@ def test_a_bench_run_where_leap_never_ran_is_not_counted_as_leap(
     assert "sampler leap never ran" in row.error  # a failed run, not a Leap result
     assert row.solution and row.distance is not None  # the answer is still on record
     info = json.loads(row.info)
-    assert info["sampler"] is None and info["kept_calls"] >= 1
+    # Async (the default): calls unanswered at the end are pending, not kept.
+    assert info["sampler"] is None
+    assert info["kept_calls"] + info["leap"]["pending_at_end"] >= 1
     s = summarize([row])
     assert s.feasible[("all", "hqts/cqm:tsptw-arrival:leap")] == (0, 1)
     assert ("all", "hqts/cqm:tsptw-arrival:leap") not in s.mean_gap
@@ -336,6 +348,9 @@ def test_vv_with_the_real_cloud_client_never_shows_the_token(tmp_path: Path) -> 
     out = tmp_path / "r.json"
     argv = [sys.executable, "-m", "hqts", "-vv", "solve", "--router", "cqm", "--sampler"]
     argv += ["leap", "--fallback", "highs", "--time-limit", "8", "--json", str(out)]
+    # Sequential: the search waits for the client, which then surely logs its configuration
+    # before the run ends (async calls may still be importing it at the time limit).
+    argv += ["--leap-mode", "sequential"]
     t0 = time.perf_counter()
     proc = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120, cwd=tmp_path)
     elapsed = time.perf_counter() - t0
@@ -436,9 +451,11 @@ def test_a_crlf_token_with_the_real_cloud_client_leaks_nowhere(tmp_path: Path) -
             assert_no_token(f.read_bytes().decode("utf-8", "replace"))
 
 
+@pytest.mark.parametrize("mode", ["sequential", "async"])
 def test_a_crlf_token_reaches_no_result_json_nor_html(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
-) -> None:
+    mode: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:  # fmt: skip
     from hqts.cli import main
     from hqts.pipeline.warmup import warmup
 
@@ -449,8 +466,31 @@ def test_a_crlf_token_reaches_no_result_json_nor_html(
     js, page = tmp_path / "r.json", tmp_path / "r.html"
     argv = ["solve", "--router", "cqm", "--sampler", "leap", "--fallback", "highs"]
     argv += ["--iterations", "3", "--time-limit", "6", "--json", str(js), "--html", str(page)]
-    assert main(argv) == 0
+    assert main([*argv, "--leap-mode", mode]) == 0
     captured = capsys.readouterr()
     doc = json.loads(js.read_text())
-    assert doc["requested_sampler"] == "leap" and doc["fallback_reason"]  # Leap was tried
+    assert doc["requested_sampler"] == "leap"
+    if mode == "sequential":  # the one call fell back, with the client's error as its reason
+        assert doc["fallback_reason"]
     assert_no_token(captured.out + captured.err + js.read_text() + page.read_text())
+
+
+@pytest.mark.parametrize("fallback", [[], ["--fallback", "highs"]])
+def test_async_solve_on_a_hanging_client_holds_the_time_limit(
+    fallback: list[str], fake_leap: type[FakeLeap], tmp_path: Path
+) -> None:
+    from hqts.pipeline.warmup import warmup
+
+    warmup()
+    fake_leap.mode = "hang"
+    argv = ["--router", "cqm", "--sampler", "leap", "--time-limit", "3", *fallback]
+    code, elapsed, doc = _solve_cli(argv, tmp_path / "r.json")
+    assert code == 0 and doc["feasible"] is True
+    assert elapsed < 4.0, elapsed  # the search never waited for the hung client
+    leap = doc["leap"]  # type: ignore[index]
+    assert leap["mode"] == "async" and leap["wall_waiting_s"] < 0.5
+    assert leap["answered"] == 0 and leap["charge_time_s"] == 0
+    # What the JSON says ran is what was collected: the usage counts agree with the calls.
+    calls = doc["stats"]["calls"]  # type: ignore[index]
+    assert doc["fallback_calls"] == sum(1 for c in calls if c["sampler"] == "highs")
+    assert doc["kept_calls"] == sum(1 for c in calls if c["sampler"] is None)
