@@ -20,7 +20,7 @@ from hqts.base.errors import InstanceError
 from hqts.io._common import HEADER_RE, Parsed, ReadRounding, matrix_convention, read_lines
 from hqts.io._common import READ_ROUNDINGS as READ_ROUNDINGS
 from hqts.io.solomon import parse_solomon
-from hqts.io.vrplib import fleet_field, no_window_horizon, parse_tokens, tokenize
+from hqts.io.vrplib import fleet_field, no_window_horizon, parse_tokens, tokenize, visits_field
 from hqts.model.instance import Instance, Rounding, distance_matrix
 from hqts.model.validation import find_problem
 
@@ -62,8 +62,19 @@ FLEET_REFUSAL = (
 )
 
 
+#: Why an instance with optional visits is refused where every client must be served.
+VISITS_REFUSAL = (
+    "optional clients with prizes or mutually exclusive groups (PyVRP's PCVRPTW and GVRP) "
+    "are not handled by the search yet; `hqts check` judges a solution of it"
+)
+
+
 def read_instance(
-    path: str | Path, rounding: ReadRounding = "auto", *, fleet: bool = False
+    path: str | Path,
+    rounding: ReadRounding = "auto",
+    *,
+    fleet: bool = False,
+    visits: bool = False,
 ) -> Instance:
     """Read and validate a CVRPTW instance: VRPLIB, Solomon's layout or a VROOM JSON problem.
 
@@ -85,6 +96,11 @@ def read_instance(
         :class:`~hqts.model.fleet.Fleet`. By default such a file is refused (:data:`FLEET_REFUSAL`),
         naming the field that makes it one, so that code that handles only one depot and
         identical vehicles never drops a field silently.
+    visits
+        Accept optional visits (:mod:`hqts.io.vrplib_visits`: a ``PRIZE_SECTION``, a
+        ``MUTUALLY_EXCLUSIVE_GROUP_SECTION``, ``TYPE : PCVRPTW`` or ``GVRP``), returned with
+        their :class:`~hqts.model.visits.Visits`. By default refused (:data:`VISITS_REFUSAL`),
+        naming the field, as a fleet is.
 
     Returns
     -------
@@ -119,13 +135,16 @@ def read_instance(
         )
     if fmt == "vrplib":
         tok = tokenize(lines, p)
+        optional = visits_field(tok)
+        if optional is not None and not visits:
+            raise InstanceError(VISITS_REFUSAL, p, optional[1], optional[0])
         found = fleet_field(tok)
         if found is not None:  # vehicle types, several depots, route limits: PyVRP's dialect
             if not fleet:
                 raise InstanceError(FLEET_REFUSAL, p, found[1], found[0])
             from hqts.io.vrplib_fleet import read_fleet
 
-            return read_fleet(tok, p, rounding)
+            return _with_visits(read_fleet(tok, p, rounding), tok, p, optional, fleet=True)
         parsed = parse_tokens(tok, p)
     else:
         parsed = parse_solomon(lines, p)
@@ -143,6 +162,8 @@ def read_instance(
             parsed.lines[problem.category][problem.node],
             parsed.fields[problem.category],
         )
+    if fmt == "vrplib":
+        instance = _with_visits(instance, tok, p, optional, fleet=False)
     logger.debug(
         "read %s (%s): %d customers, %d vehicles of capacity %g",
         p,
@@ -152,6 +173,21 @@ def read_instance(
         instance.capacity,
     )
     return instance
+
+
+def _with_visits(
+    instance: Instance, tok: object, path: Path, optional: object, *, fleet: bool
+) -> Instance:
+    """``instance`` with the :class:`~hqts.model.visits.Visits` of its file, if it has any."""
+    if optional is None:
+        return instance
+    import dataclasses
+
+    from hqts.io.vrplib_visits import node_index, read_visits
+
+    index = node_index(tok, fleet)  # type: ignore[arg-type]
+    found = read_visits(tok, path, index, instance.num_depots)  # type: ignore[arg-type]
+    return dataclasses.replace(instance, visits=found)
 
 
 def write_instance(path: str | Path, instance: Instance) -> None:
@@ -168,6 +204,11 @@ def write_instance(path: str | Path, instance: Instance) -> None:
     OSError
         When the file cannot be written; a previous file is then left as it was.
     """
+    if instance.visits is not None:
+        from hqts.io.vrplib_visits import write_visits_instance
+
+        write_visits_instance(path, instance)
+        return
     if instance.fleet is not None:
         from hqts.io.vrplib_fleet import write_fleet_instance
 

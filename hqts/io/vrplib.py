@@ -59,6 +59,14 @@ ACCEPTED_TYPES = ("CVRPTW", "VRPTW", "CVRP")
 #: ``TYPE`` values of PyVRP's dialect for real fleets (:mod:`hqts.io.vrplib_fleet`).
 FLEET_TYPES = ("MDVRPTW", "HFVRP", "SDVRPTW")
 
+#: ``TYPE`` values of PyVRP's dialect for optional visits (:mod:`hqts.io.vrplib_visits`):
+#: prize-collecting clients and mutually exclusive groups.
+VISIT_TYPES = ("PCVRPTW", "GVRP")
+
+#: ``TYPE`` values without windows, whose distances round to the nearest integer (CVRPLIB's
+#: X set; the GVRP files of PyVRP's collection, ``round`` in ``gvrp/SOURCE-README.md``).
+ROUND_TYPES = ("CVRP", "GVRP")
+
 #: ``EDGE_WEIGHT_TYPE`` values that are read.
 EDGE_WEIGHT_TYPES = ("EUC_2D", "EXPLICIT")
 
@@ -88,6 +96,10 @@ FLEET_SECTIONS = ("CAPACITY_SECTION", "VEHICLES_DEPOT_SECTION", "VEHICLES_FIXED_
                   "VEHICLES_UNIT_DISTANCE_COST_SECTION", "VEHICLES_MAX_DURATION_SECTION",
                   "VEHICLES_MAX_DISTANCE_SECTION", "VEHICLES_ALLOWED_CLIENTS_SECTION")  # fmt: skip
 
+#: Sections of PyVRP's dialect for optional visits, read by :mod:`hqts.io.vrplib_visits`
+#: (``hqts check`` judges them; ``hqts solve`` refuses them until the search handles them).
+VISIT_SECTIONS = ("PRIZE_SECTION", "MUTUALLY_EXCLUSIVE_GROUP_SECTION")
+
 #: Fields that change nothing about the problem: read and ignored. ``NODE_COORD_TYPE`` only
 #: as ``TWOD_COORDS`` or ``NO_COORDS`` (3-D coordinates would change the distances).
 HARMLESS_SPECS = ("COMMENT", "NODE_COORD_TYPE", "DISPLAY_DATA_TYPE")
@@ -96,7 +108,7 @@ HARMLESS_SECTIONS = ("DISPLAY_DATA_SECTION",)
 #: Every field the reader accepts; any other specification or section is refused by name
 #: (issue 30 item 7): ignoring it would answer another problem than the file's.
 HONOURED_FIELDS = (*SPECS, *SECTIONS, "DEPOT_SECTION", _WEIGHTS, *FLEET_SPECS, *FLEET_SECTIONS,
-                   *HARMLESS_SPECS, *HARMLESS_SECTIONS)  # fmt: skip
+                   *VISIT_SECTIONS, *HARMLESS_SPECS, *HARMLESS_SECTIONS)  # fmt: skip
 
 #: Why a known field of another dialect is refused (the generic reason otherwise).
 _REFUSED = {
@@ -107,8 +119,6 @@ _REFUSED = {
     "LINEHAUL_SECTION": "backhauls (VRPB) are not supported yet",
     "PICKUP_SECTION": "pickups are not supported yet",
     "PICKUP_AND_DELIVERY_SECTION": "pickup and delivery is not supported yet",
-    "PRIZE_SECTION": "optional clients with prizes are not supported yet",
-    "MUTUALLY_EXCLUSIVE_GROUP_SECTION": "client groups are not supported yet",
     "VEHICLES_RELOAD_DEPOT_SECTION": "reloading at depots is not supported yet",
     "VEHICLES_MAX_RELOADS": "reloading at depots is not supported yet",
 }
@@ -133,7 +143,8 @@ class _Tokens:
 
     specs: dict[str, _Spec] = field(default_factory=dict)
     sections: dict[str, list[_Row]] = field(default_factory=dict)
-    #: The lines of the fleet sections (:data:`FLEET_SECTIONS`), read by vrplib_fleet.
+    #: The lines of the fleet and visit sections (:data:`FLEET_SECTIONS`,
+    #: :data:`VISIT_SECTIONS`), read by vrplib_fleet and vrplib_visits.
     raw: dict[str, list[Line]] = field(default_factory=dict)
     section_line: dict[str, int] = field(default_factory=dict)
     depots: list[tuple[int, int]] = field(default_factory=list)
@@ -181,7 +192,7 @@ def _tokenize(lines: list[Line], path: Path) -> _Tokens:
             tok.weights.append((ln.number, _weight_row(ln, path)))
         elif current in SECTIONS:
             _data_row(tok, current, ln, path)
-        elif current in FLEET_SECTIONS:
+        elif current in FLEET_SECTIONS or current in VISIT_SECTIONS:
             tok.raw[current].append(ln)
     return tok
 
@@ -209,7 +220,7 @@ def _keyword(tok: _Tokens, key: str, value: str | None, ln: Line, path: Path) ->
     if key.endswith("_SECTION") and not value:
         tok.section_line[key] = ln.number
         tok.sections[key] = []
-        if key in FLEET_SECTIONS:
+        if key in FLEET_SECTIONS or key in VISIT_SECTIONS:
             tok.raw[key] = []
         return key
     tok.specs[key] = _Spec((value or "").strip(), ln.number)
@@ -289,7 +300,7 @@ def _check_header(tok: _Tokens, path: Path) -> _Header:
         raise InstanceError(
             f"must be positive, got {cap_spec.value}", path, cap_spec.line, "CAPACITY"
         )
-    windowless = kind == "CVRP" and "TIME_WINDOW_SECTION" not in tok.section_line
+    windowless = kind in ROUND_TYPES and "TIME_WINDOW_SECTION" not in tok.section_line
     required = ["DEMAND_SECTION", "DEPOT_SECTION"]
     if weight_format is None:
         required.insert(0, "NODE_COORD_SECTION")
@@ -318,9 +329,10 @@ def _problem_type(tok: _Tokens, path: Path) -> str | None:
     spec = tok.specs.get("TYPE")
     if spec is None:
         return None
-    if spec.value.upper() not in ACCEPTED_TYPES + FLEET_TYPES:
+    known = ACCEPTED_TYPES + FLEET_TYPES + VISIT_TYPES
+    if spec.value.upper() not in known:
         raise InstanceError(
-            f"unknown TYPE {spec.value!r}; expected {', '.join(ACCEPTED_TYPES + FLEET_TYPES)}",
+            f"unknown TYPE {spec.value!r}; expected {', '.join(known)}",
             path,
             spec.line,
             "TYPE",
@@ -633,7 +645,7 @@ def _assemble(tok: _Tokens, head: _Header, depot: int, path: Path) -> Parsed:
         windowless=windowless,
         # CVRPLIB's CVRP sets (X and others) round to the nearest integer; the VRPTW sets
         # (Solomon, Gehring-Homberger) use DIMACS's truncation to one decimal.
-        convention="round" if _problem_type(tok, path) == "CVRP" else "dimacs",
+        convention="round" if _problem_type(tok, path) in ROUND_TYPES else "dimacs",
     )
 
 
@@ -660,6 +672,19 @@ def fleet_field(tok: _Tokens) -> tuple[str, int | None] | None:
     for r in tok.sections.get("DEMAND_SECTION", ()):
         if len(r.values) > 1:
             return "DEMAND_SECTION", r.line
+    return None
+
+
+def visits_field(tok: _Tokens) -> tuple[str, int | None] | None:
+    """The first field that makes the file one with optional visits (a visit ``TYPE`` or
+    section, :mod:`hqts.io.vrplib_visits`), with its line; ``None`` when every client is
+    required."""
+    spec = tok.specs.get("TYPE")
+    for k in VISIT_SECTIONS:
+        if k in tok.section_line:
+            return k, tok.section_line[k]
+    if spec is not None and spec.value.upper() in VISIT_TYPES:
+        return "TYPE", spec.line
     return None
 
 

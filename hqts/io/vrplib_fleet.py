@@ -39,6 +39,7 @@ from hqts.base.errors import InstanceError
 from hqts.io._common import to_float, to_int
 from hqts.io.vrplib import (
     FLEET_TYPES,
+    ROUND_TYPES,
     _edge_weights,
     _Header,
     _Tokens,
@@ -402,7 +403,7 @@ def _convention(kind: str | None, rounding: str) -> tuple[int, str]:
         return 1, rounding
     if kind in FLEET_TYPES:
         return EXACT_SCALE, "exact"
-    return 1, "round" if kind == "CVRP" else "dimacs"
+    return 1, "round" if kind in ROUND_TYPES else "dimacs"
 
 
 def read_fleet(tok: _Tokens, path: Path, rounding: str = "auto") -> Instance:

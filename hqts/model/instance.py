@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from hqts.model.fleet import Depot, Fleet, VehicleType
+    from hqts.model.visits import Visits
 
 Rounding = Literal["dimacs", "exact", "round"]
 ROUNDINGS: tuple[Rounding, ...] = ("dimacs", "exact", "round")
@@ -120,6 +121,10 @@ class Instance:
         ``0 .. num_depots - 1`` are its depots, and ``demand``, ``capacity`` and
         ``num_vehicles`` are its first load dimension, its largest capacity in it and its
         vehicle count (summaries only: the fleet's own fields are what is judged).
+    visits
+        ``None`` (default): every client must be served. Otherwise a
+        :class:`hqts.model.visits.Visits`: optional clients with prizes and mutually
+        exclusive groups (issue 29); the objective adds the prizes of the clients left out.
     """
 
     name: str
@@ -136,6 +141,7 @@ class Instance:
     duration: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[arg-type]
     objective: Objective = "distance"
     fleet: Fleet | None = None
+    visits: Visits | None = None
 
     def __post_init__(self) -> None:
         for name in ("demand", "ready", "due", "service"):
@@ -271,6 +277,8 @@ class Instance:
             return self
         if self.fleet is not None:
             raise ValueError(f"{self.name}: a fleet instance is read with its rounding")
+        if self.visits is not None:
+            raise ValueError(f"{self.name}: optional visits are read with their rounding")
         if (
             self.coords is None
             or not self.timed_by_distance
@@ -294,6 +302,8 @@ class Instance:
         """A smaller instance with the depot and the given customers (renumbered 1..k)."""
         if self.fleet is not None:
             raise ValueError(f"{self.name}: subsets of a fleet instance are not supported yet")
+        if self.visits is not None:
+            raise ValueError(f"{self.name}: subsets with optional visits are not supported yet")
         idx = [0, *customers]
         return Instance(
             name=name or f"{self.name}-sub{len(customers)}",
