@@ -67,7 +67,11 @@ def _shown(clients: Sequence[int], limit: int = 10) -> str:
     return head + (f", ... ({len(clients)} in all)" if len(clients) > limit else "")
 
 
-def check_visits_solution(instance: Instance, routes: Sequence[Sequence[int]]) -> VisitsCheckReport:
+def check_visits_solution(
+    instance: Instance,
+    routes: Sequence[Sequence[int]],
+    unserved: Sequence[int] | None = None,
+) -> VisitsCheckReport:
     """Check a solution of an instance with :class:`~hqts.model.visits.Visits`.
 
     Parameters
@@ -76,6 +80,9 @@ def check_visits_solution(instance: Instance, routes: Sequence[Sequence[int]]) -
         With ``visits``; with a fleet too, ``routes[k]`` is vehicle ``k``'s route.
     routes
         Client node indices per route, no depot.
+    unserved
+        The clients a ``.sol``'s ``Unserved:`` line says are left out, or ``None``; when given
+        it must be exactly the clients on no route.
 
     Returns
     -------
@@ -111,6 +118,15 @@ def check_visits_solution(instance: Instance, routes: Sequence[Sequence[int]]) -
             violations.append(
                 f"group {g} ({_shown(list(grp.clients))}): no client served; exactly one must be"
             )
+    if unserved is not None and set(map(int, unserved)) != set(left):
+        extra = sorted(set(map(int, unserved)) - set(left))
+        absent = sorted(set(left) - set(map(int, unserved)))
+        said = []
+        if extra:
+            said.append(f"lists {_shown(extra)}, which a route serves")
+        if absent:
+            said.append(f"omits {_shown(absent)}, which no route serves")
+        violations.append(f"the Unserved line {' and '.join(said)}")
     uncollected = math.fsum(float(visits.prize[c]) for c in left)
     collected = math.fsum(float(visits.prize[c]) for c in served if c >= d)
     return VisitsCheckReport(

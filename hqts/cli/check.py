@@ -18,7 +18,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "check",
         help="check a .sol file against an instance (exit 0 feasible, 1 not, 2 bad input)",
-        description="Recompute every route of a solution: schedule, load, lateness, overload.",
+        description="Recompute every route of a solution: schedule, load, lateness, overload. "
+        "Also judges instances `hqts solve` does not handle yet: a real fleet (PyVRP's "
+        "MDVRPTW, HFVRP, SDVRPTW) and optional visits (PCVRPTW: prizes; GVRP: mutually "
+        "exclusive groups), whose cost adds the prizes of the clients left out.",
     )
     p.add_argument("instance", help="instance file (VRPLIB, Solomon .txt or VROOM JSON problem)")
     p.add_argument("solution", help="VRPLIB .sol file, or an answer in VROOM's JSON layout")
@@ -52,6 +55,10 @@ def run(args: argparse.Namespace) -> int:
     plan_outputs([("--json", args.json)], [args.instance, args.solution])
     out = Console(highlight=False)
     problem = _load(args)
+    if problem.instance.visits is not None:
+        from hqts.cli.check_visits import run_visits
+
+        return run_visits(args, problem.instance)
     if problem.instance.fleet is not None:
         from hqts.cli.check_fleet import run_fleet
 
@@ -141,15 +148,17 @@ def _print_total(
 
 
 def _load(args: argparse.Namespace) -> Any:
-    """The instance as a :class:`hqts.io.vroom.VroomProblem`; a VRPLIB fleet is read too
-    (``fleet=True``: vehicle types, depots and route limits are judged here, issue 28)."""
+    """The instance as a :class:`hqts.io.vroom.VroomProblem`; a VRPLIB fleet and optional
+    visits are read too (``fleet=True``, ``visits=True``: vehicle types, depots and route
+    limits, prizes and groups are judged here, issues 28 and 29)."""
     from hqts.io import read_instance
     from hqts.io.instance import load_problem
     from hqts.io.vroom import VroomProblem, is_json
 
     if is_json(args.instance):
         return load_problem(args.instance, rounding=args.rounding)
-    return VroomProblem.from_instance(read_instance(args.instance, args.rounding, fleet=True))
+    instance = read_instance(args.instance, args.rounding, fleet=True, visits=True)
+    return VroomProblem.from_instance(instance)
 
 
 def _labels(sol: object) -> list[int | None]:

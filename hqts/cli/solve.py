@@ -51,7 +51,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "solve",
         help="solve a CVRPTW instance (default: the bundled demo instance)",
-        description="Solve a CVRPTW instance (VRPLIB or Solomon .txt) with HQTS.",
+        description="Solve a CVRPTW instance (VRPLIB or Solomon .txt) with HQTS. A real fleet "
+        "(several depots, vehicle types) or optional visits (PCVRPTW prizes, GVRP groups) is "
+        "refused with one line, exit 2: the search does not handle them yet; `hqts check` "
+        "judges their solutions.",
     )
     p.add_argument("instance", nargs="?", help="instance file (default: bundled demo)")
     p.add_argument(

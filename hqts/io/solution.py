@@ -4,6 +4,7 @@ Layout::
 
     Route #1: 5 3 7 8
     Route #2: 13 17 18
+    Unserved: 4 9            (an instance with optional visits: the clients left out)
     Cost 827.3
 
 Customers are numbered ``1..n`` by node id (the depot, VRPLIB node 1, is not written;
@@ -48,6 +49,12 @@ class SolutionFile:
         order; empty when the object was not read from a file.
     lines
         The 1-based line of each route, in file order (empty when not read from a file).
+    unserved
+        The clients of the ``Unserved:`` line (an instance with optional visits, issue 29),
+        or ``None`` when the file has none; the clients left out are those on no route
+        either way (the shared best-known files have no such line).
+    unserved_line
+        The 1-based line of the ``Unserved:`` line, if any.
     """
 
     routes: Routes
@@ -55,6 +62,8 @@ class SolutionFile:
     path: Path | None = None
     labels: tuple[int | None, ...] = ()
     lines: tuple[int, ...] = ()
+    unserved: tuple[int, ...] | None = None
+    unserved_line: int | None = None
 
     def route_labelled(self, k: int) -> tuple[int, ...] | None:
         """The route labelled ``Route #k``, or ``None`` when no route has that label."""
@@ -95,6 +104,8 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
     labels: list[int | None] = []
     route_lines: list[int] = []
     cost: float | None = None
+    unserved: tuple[int, ...] | None = None
+    unserved_line: int | None = None
     # Split on "\n" only, so that line numbers agree with the user's editor.
     for lineno, raw in enumerate(text.split("\n"), start=1):
         line = raw.strip()
@@ -127,6 +138,12 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
             routes.append(tuple(stops))
             labels.append(label)
             route_lines.append(lineno)
+        elif low.startswith("unserved"):
+            if unserved_line is not None:
+                raise SolutionFileError(
+                    f"appears twice (first on line {unserved_line})", p, lineno, "Unserved"
+                )
+            unserved, unserved_line = _unserved(line, p, lineno, instance), lineno
         elif low.startswith("cost"):
             parts = line.replace(":", " ").split()
             if len(parts) < 2:
@@ -144,7 +161,30 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
             continue
     if not routes:
         raise SolutionFileError("no 'Route #k:' lines", p)
-    return SolutionFile(tuple(routes), cost, p, tuple(labels), tuple(route_lines))
+    return SolutionFile(
+        tuple(routes), cost, p, tuple(labels), tuple(route_lines), unserved, unserved_line
+    )
+
+
+def _unserved(
+    line: str, path: Path, lineno: int, instance: Instance | None
+) -> tuple[int, ...]:
+    """The clients of an ``Unserved: c1 c2 ...`` line (node indices, as on the routes)."""
+    out = []
+    for tok in line.split(":", 1)[1].split() if ":" in line else line.split()[1:]:
+        try:
+            c = int(tok)
+        except ValueError:
+            raise SolutionFileError(
+                f"client {tok!r} is not an integer", path, lineno, "Unserved"
+            ) from None
+        if instance is not None and not instance.num_depots <= c < instance.num_nodes:
+            raise SolutionFileError(
+                f"client {c} is not in {instance.num_depots}..{instance.num_nodes - 1}",
+                path, lineno, "Unserved",
+            )  # fmt: skip
+        out.append(c)
+    return tuple(out)
 
 
 def _route_label(
@@ -172,7 +212,9 @@ def write_solution(
 ) -> None:
     """Write routes as a VRPLIB ``.sol`` file (empty routes are left out).
 
-    For an ``instance`` with more than one vehicle type or depot, ``routes[k]`` is vehicle
+    For an ``instance`` with optional visits an ``Unserved:`` line lists the clients on no
+    route (read back as :attr:`SolutionFile.unserved`). For an ``instance`` with more than one
+    vehicle type or depot, ``routes[k]`` is vehicle
     ``k``'s and the file is vehicle-aligned, every vehicle written, unused ones empty
     (:func:`hqts.io.solution_fleet.write_vehicle_solution`).
 
@@ -184,12 +226,19 @@ def write_solution(
     OSError
         When the file cannot be written.
     """
+    left = None
     if instance is not None:
         from hqts.io.solution_fleet import needs_vehicle_alignment, write_vehicle_solution
 
+        if instance.visits is not None:
+            served = {int(c) for r in routes for c in r}
+            left = [c for c in range(instance.num_depots, instance.num_nodes) if c not in served]
         if needs_vehicle_alignment(instance):
-            write_vehicle_solution(path, instance, routes, cost)
+            write_vehicle_solution(path, instance, routes, cost, unserved=left)
             return
     data: dict[str, object] = {"Cost": cost, **extra}
+    if left is not None:
+        # Before the Cost line, as the vehicle-aligned writer puts it.
+        data = {"Unserved": " ".join(map(str, left)), **data}
     with atomic_path(path) as tmp:
         vrplib.write_solution(str(tmp), [list(map(int, r)) for r in routes if len(r)], data)

@@ -81,7 +81,11 @@ def _plain(value: float) -> str:
 
 
 def write_vehicle_solution(
-    path: str | Path, instance: Instance, routes: Sequence[Sequence[int]], cost: float
+    path: str | Path,
+    instance: Instance,
+    routes: Sequence[Sequence[int]],
+    cost: float,
+    unserved: Sequence[int] | None = None,
 ) -> None:
     """Write a vehicle-aligned ``.sol``: one ``Route #k`` line per vehicle, unused ones empty.
 
@@ -95,6 +99,8 @@ def write_vehicle_solution(
         ``routes[k]``: the client node indices of vehicle ``k`` (at most ``num_vehicles``).
     cost
         The ``Cost`` line, in the instance's units.
+    unserved
+        The clients left out (an instance with optional visits): an ``Unserved:`` line.
     """
     fleet = instance.fleet
     assert fleet is not None
@@ -105,6 +111,8 @@ def write_vehicle_solution(
         route = routes[k] if k < len(routes) else ()
         stops = " ".join(str(int(c)) for c in route)
         text.append(f"Route #{k + 1}: {stops}".rstrip())
+    if unserved is not None:
+        text.append(f"Unserved: {' '.join(str(int(c)) for c in unserved)}".rstrip())
     text.append(f"Cost: {_plain(cost)}")
     with atomic_path(path) as tmp:
         Path(tmp).write_text("\n".join(text) + "\n", encoding="utf-8")
