@@ -187,6 +187,11 @@ def _with_visits(
 
     index = node_index(tok, fleet)  # type: ignore[arg-type]
     found = read_visits(tok, path, index, instance.num_depots)  # type: ignore[arg-type]
+    if instance.fleet is not None and instance.fleet.scale != 1:
+        # Prizes are costs: scaled and rounded as the fleet's distances and fixed costs are
+        # (PyVRP's round_func applies to prizes too).
+        prize = np.round(instance.fleet.scale * found.prize)
+        found = dataclasses.replace(found, prize=prize)
     return dataclasses.replace(instance, visits=found)
 
 

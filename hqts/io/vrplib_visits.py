@@ -184,9 +184,11 @@ def visit_lines(instance: Instance) -> list[str]:
                 "is in no group"
             )
     out: list[str] = []
+    # In the file's units: a fleet's exact convention scaled the prizes with the distances.
+    sc = 1 if instance.fleet is None else instance.fleet.scale
     if v.prize.any():
         out.append(PRIZE)
-        out.extend(f"{i + 1}\t{_plain(p)}" for i, p in enumerate(v.prize))
+        out.extend(f"{i + 1}\t{_plain(p / sc)}" for i, p in enumerate(v.prize))
     if v.groups:
         out.append(GROUP)
         for g, grp in enumerate(v.groups, start=1):
