@@ -87,14 +87,17 @@ def run_visits(args: argparse.Namespace, instance: Instance) -> int:
 
         routes = vehicle_routes(sol, instance)
     report = check_visits_solution(instance, routes, sol.unserved)
+    # One line per route (no stop-by-stop schedule here yet: `--json` has the routes).
     for k, rep in enumerate(report.routes, start=1):
-        if not args.summary:
-            out.print(
-                f"Route {k}: {len(rep.customers)} stops  distance {_n(rep.distance)}  "
-                f"load {_n(rep.load)}  " + ("ok" if rep.feasible else "INFEASIBLE")
-            )
+        out.print(
+            f"Route {k}: {len(rep.customers)} stops  distance {_n(rep.distance)}  "
+            f"load {_n(rep.load)}  " + ("ok" if rep.feasible else "INFEASIBLE")
+        )
     visits = instance.visits
     assert visits is not None
+    if not args.summary:
+        shown = " ".join(map(str, report.missing)) or "(none)"
+        out.print(f"Unserved ({len(report.missing)}): {shown}")
     served = instance.num_customers - len(report.missing)
     kept = sum(1 for k in report.group_counts if k)
     out.print(

@@ -1,0 +1,79 @@
+"""``hqts check`` and ``hqts solve`` on instances with optional visits (PCVRPTW, GVRP)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from hqts.cli import main
+from tests._paths import shared_instance
+from tests.io.test_vrplib_visits import GV, PC
+
+
+def files(tmp_path: Path, text: str, sol: str) -> tuple[Path, Path]:
+    vrp, s = tmp_path / "x.vrp", tmp_path / "x.sol"
+    vrp.write_text(text)
+    s.write_text(sol)
+    return vrp, s
+
+
+@pytest.mark.parametrize(("text", "field"), [(PC, "PRIZE_SECTION"),
+                                             (GV, "MUTUALLY_EXCLUSIVE_GROUP_SECTION")])
+def test_solve_refuses_optional_visits_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, field: str
+) -> None:
+    vrp, _ = files(tmp_path, text, "")
+    at = f"{text.splitlines().index(field) + 1}: {field}"
+    assert main(["solve", str(vrp), "--time-limit", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0
+    assert err.startswith(f"hqts: {vrp}:{at}: ")
+    assert "not handled by the search yet" in err and "hqts check" in err
+
+
+def test_check_judges_a_pcvrptw_bks_with_its_cost_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    vrp = shared_instance("pcvrptw", "C1_10_1.vrp")
+    rc = main(["check", str(vrp), str(vrp.with_suffix(".sol")), "--summary", "--json",
+               str(tmp_path / "c.json")])  # fmt: skip
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert "Cost 24539.1 = routes 2717.1 + uncollected prizes 21822  (PyVRP's units: 245391)" in out
+    assert "note:" not in out and out.rstrip().endswith("FEASIBLE")
+    doc = json.loads((tmp_path / "c.json").read_text())
+    assert doc["cost_pyvrp_units"] == doc["cost_line"] == 245391
+    assert doc["cost_line_agrees"] == "pyvrp" and len(doc["unserved"]) == 855
+
+
+def test_check_says_which_rule_breaks(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # Group 1 = nodes 1, 2 (VRPLIB 2, 3): both served; group 2 (3, 4) none; client 5 required.
+    vrp, sol = files(tmp_path, GV, "Route #1: 1 2\nCost: 22\n")
+    assert main(["check", str(vrp), str(sol)]) == 1
+    out = capsys.readouterr().out
+    assert "  - 1 required clients not served: 5" in out
+    assert "  - group 1 (1, 2): clients 1, 2 are all served; exactly one may be" in out
+    assert "  - group 2 (3, 4): no client served; exactly one must be" in out
+    assert "Unserved (3): 3 4 5" in out
+
+
+def test_check_reads_back_what_hqts_writes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    vrp, sol = files(tmp_path, PC, "Route #1: 1 2\nRoute #2: 4\nUnserved: 3\nCost: 1050\n")
+    assert main(["check", str(vrp), str(sol), "--summary"]) == 0
+    out = capsys.readouterr().out
+    # 0-10-20-0 (40) + 0-40-0 (80) + prize of client 3 (25): 145 = 1450 in PyVRP's units.
+    assert "Cost 145 = routes 120 + uncollected prizes 25  (PyVRP's units: 1450)" in out
+    assert "note: the file's Cost line says 1050" in out
+
+
+def test_check_refuses_bad_input_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = PC.replace("4 25\n", "4 -25\n")
+    vrp, sol = files(tmp_path, text, "Route #1: 1\n")
+    assert main(["check", str(vrp), str(sol)]) == 2
+    err = capsys.readouterr().err.strip()
+    at = text.splitlines().index("4 -25") + 1
+    assert err == f"hqts: {vrp}:{at}: PRIZE_SECTION: node 4's prize -25 is negative; it must be >= 0"
