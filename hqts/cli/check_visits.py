@@ -45,8 +45,12 @@ def report_doc(
             for g, (grp, k) in enumerate(zip(visits.groups, report.group_counts, strict=True))
         ],
         "routes": [
-            {"clients": list(r.customers), "distance": r.distance, "load": r.load,
-             "feasible": r.feasible}
+            {
+                "clients": list(r.customers),
+                "distance": r.distance,
+                "load": r.load,
+                "feasible": r.feasible,
+            }
             for r in report.routes
         ],  # fmt: skip
         "cost_line": cost_line,

@@ -20,7 +20,14 @@ from hqts.base.errors import InstanceError
 from hqts.io._common import HEADER_RE, Parsed, ReadRounding, matrix_convention, read_lines
 from hqts.io._common import READ_ROUNDINGS as READ_ROUNDINGS
 from hqts.io.solomon import parse_solomon
-from hqts.io.vrplib import fleet_field, no_window_horizon, parse_tokens, tokenize, visits_field
+from hqts.io.vrplib import (
+    _Tokens,
+    fleet_field,
+    no_window_horizon,
+    parse_tokens,
+    tokenize,
+    visits_field,
+)
 from hqts.model.instance import Instance, Rounding, distance_matrix
 from hqts.model.validation import find_problem
 
@@ -135,16 +142,9 @@ def read_instance(
         )
     if fmt == "vrplib":
         tok = tokenize(lines, p)
-        optional = visits_field(tok)
-        if optional is not None and not visits:
-            raise InstanceError(VISITS_REFUSAL, p, optional[1], optional[0])
-        found = fleet_field(tok)
-        if found is not None:  # vehicle types, several depots, route limits: PyVRP's dialect
-            if not fleet:
-                raise InstanceError(FLEET_REFUSAL, p, found[1], found[0])
-            from hqts.io.vrplib_fleet import read_fleet
-
-            return _with_visits(read_fleet(tok, p, rounding), tok, p, optional, fleet=True)
+        dialect, optional = _pyvrp_dialect(tok, p, rounding, fleet=fleet, visits=visits)
+        if dialect is not None:
+            return dialect
         parsed = parse_tokens(tok, p)
     else:
         parsed = parse_solomon(lines, p)
@@ -175,8 +175,35 @@ def read_instance(
     return instance
 
 
+def _pyvrp_dialect(
+    tok: _Tokens, path: Path, rounding: ReadRounding, *, fleet: bool, visits: bool
+) -> tuple[Instance | None, tuple[str, int | None] | None]:
+    """A fleet instance (with its visits) if the file is one, and the visit field if any.
+
+    Refuses, naming the field, a fleet without ``fleet`` (:data:`FLEET_REFUSAL`) and optional
+    visits without ``visits`` (:data:`VISITS_REFUSAL`).
+    """
+    optional = visits_field(tok)
+    if optional is not None and not visits:
+        raise InstanceError(VISITS_REFUSAL, path, optional[1], optional[0])
+    found = fleet_field(tok)
+    if found is None:
+        return None, optional
+    # Vehicle types, several depots, route limits: PyVRP's dialect.
+    if not fleet:
+        raise InstanceError(FLEET_REFUSAL, path, found[1], found[0])
+    from hqts.io.vrplib_fleet import read_fleet
+
+    return _with_visits(read_fleet(tok, path, rounding), tok, path, optional, fleet=True), optional
+
+
 def _with_visits(
-    instance: Instance, tok: object, path: Path, optional: object, *, fleet: bool
+    instance: Instance,
+    tok: _Tokens,
+    path: Path,
+    optional: tuple[str, int | None] | None,
+    *,
+    fleet: bool,
 ) -> Instance:
     """``instance`` with the :class:`~hqts.model.visits.Visits` of its file, if it has any."""
     if optional is None:
@@ -185,8 +212,8 @@ def _with_visits(
 
     from hqts.io.vrplib_visits import node_index, read_visits
 
-    index = node_index(tok, fleet)  # type: ignore[arg-type]
-    found = read_visits(tok, path, index, instance.num_depots)  # type: ignore[arg-type]
+    index = node_index(tok, fleet)
+    found = read_visits(tok, path, index, instance.num_depots)
     if instance.fleet is not None and instance.fleet.scale != 1:
         # Prizes are costs: scaled and rounded as the fleet's distances and fixed costs are
         # (PyVRP's round_func applies to prizes too).

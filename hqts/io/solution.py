@@ -104,8 +104,6 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
     labels: list[int | None] = []
     route_lines: list[int] = []
     cost: float | None = None
-    unserved: tuple[int, ...] | None = None
-    unserved_line: int | None = None
     # Split on "\n" only, so that line numbers agree with the user's editor.
     for lineno, raw in enumerate(text.split("\n"), start=1):
         line = raw.strip()
@@ -138,12 +136,6 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
             routes.append(tuple(stops))
             labels.append(label)
             route_lines.append(lineno)
-        elif low.startswith("unserved"):
-            if unserved_line is not None:
-                raise SolutionFileError(
-                    f"appears twice (first on line {unserved_line})", p, lineno, "Unserved"
-                )
-            unserved, unserved_line = _unserved(line, p, lineno, instance), lineno
         elif low.startswith("cost"):
             parts = line.replace(":", " ").split()
             if len(parts) < 2:
@@ -161,14 +153,28 @@ def read_solution(path: str | Path, instance: Instance | None = None) -> Solutio
             continue
     if not routes:
         raise SolutionFileError("no 'Route #k:' lines", p)
-    return SolutionFile(
-        tuple(routes), cost, p, tuple(labels), tuple(route_lines), unserved, unserved_line
-    )
+    left = _unserved_line(text, p, instance)
+    return SolutionFile(tuple(routes), cost, p, tuple(labels), tuple(route_lines), *left)
 
 
-def _unserved(
-    line: str, path: Path, lineno: int, instance: Instance | None
-) -> tuple[int, ...]:
+def _unserved_line(
+    text: str, path: Path, instance: Instance | None
+) -> tuple[tuple[int, ...] | None, int | None]:
+    """The clients of the ``Unserved:`` line and its number, or ``(None, None)``."""
+    found: tuple[tuple[int, ...] | None, int | None] = (None, None)
+    for lineno, raw in enumerate(text.split("\n"), start=1):
+        line = raw.strip()
+        if not line.lower().startswith("unserved"):
+            continue
+        if found[1] is not None:
+            raise SolutionFileError(
+                f"appears twice (first on line {found[1]})", path, lineno, "Unserved"
+            )
+        found = (_unserved(line, path, lineno, instance), lineno)
+    return found
+
+
+def _unserved(line: str, path: Path, lineno: int, instance: Instance | None) -> tuple[int, ...]:
     """The clients of an ``Unserved: c1 c2 ...`` line (node indices, as on the routes)."""
     out = []
     for tok in line.split(":", 1)[1].split() if ":" in line else line.split()[1:]:

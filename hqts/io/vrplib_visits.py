@@ -101,7 +101,9 @@ def _groups(
                                     "clients only", path, ln.number, GROUP)  # fmt: skip
             if node in member_of:
                 first = member_of[node]
-                where = "twice in it" if first == ln.number else f"also in the group on line {first}"
+                where = (
+                    "twice in it" if first == ln.number else f"also in the group on line {first}"
+                )
                 raise InstanceError(f"group {gid}: client {node} is {where}; a client is in at "
                                     "most one group", path, ln.number, GROUP)  # fmt: skip
             member_of[node] = ln.number
@@ -209,14 +211,17 @@ def write_visits_instance(path: str | Path, instance: Instance) -> None:
     ``DEPOT_SECTION`` and ``TYPE`` is the visits' own (``Visits.kind``) when it has one.
     """
     from hqts.base.atomic import atomic_path
-    from hqts.io.instance import write_instance
+    from hqts.io.vrplib import write_instance as write_plain
+    from hqts.io.vrplib_fleet import write_fleet_instance
 
     v = instance.visits
     assert v is not None
     extra = visit_lines(instance)
     with tempfile.TemporaryDirectory() as tmp:
         base = Path(tmp) / "base.vrp"
-        write_instance(base, dataclasses.replace(instance, visits=None))
+        # The two writers of hqts.io.write_instance, called here so as not to import it back.
+        write = write_plain if instance.fleet is None else write_fleet_instance
+        write(base, dataclasses.replace(instance, visits=None))
         lines = base.read_text(encoding="utf-8").splitlines()
     if v.kind:
         typed = [k for k, ln in enumerate(lines) if ln.split(":")[0].strip().upper() == "TYPE"]

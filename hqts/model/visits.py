@@ -114,7 +114,9 @@ def default_visits(num_nodes: int) -> Visits:
     return Visits(np.zeros(num_nodes), np.ones(num_nodes, dtype=bool))
 
 
-def find_visits_problem(visits: Visits, num_nodes: int, num_depots: int = 1) -> tuple[str, str] | None:
+def find_visits_problem(
+    visits: Visits, num_nodes: int, num_depots: int = 1
+) -> tuple[str, str] | None:
     """The first problem of ``visits`` for an instance of ``num_nodes``: ``(field, message)``.
 
     Checks: one prize and one flag per node; prizes finite and >= 0, 0 at the depots; the

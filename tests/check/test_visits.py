@@ -135,7 +135,9 @@ def test_bks_both_judges_feasible_with_the_same_cost(folder: str, name: str, rou
 
 
 @pytest.mark.parametrize(("folder", "name", "rounding"), SAMPLES)
-def test_leaving_one_more_client_out_both_judges_agree(folder: str, name: str, rounding: str) -> None:
+def test_leaving_one_more_client_out_both_judges_agree(
+    folder: str, name: str, rounding: str
+) -> None:
     inst, routes, _ = bks(folder, name)
     moved = [list(r) for r in routes]
     c = moved[0].pop(len(moved[0]) // 2)

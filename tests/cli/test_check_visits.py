@@ -19,8 +19,9 @@ def files(tmp_path: Path, text: str, sol: str) -> tuple[Path, Path]:
     return vrp, s
 
 
-@pytest.mark.parametrize(("text", "field"), [(PC, "PRIZE_SECTION"),
-                                             (GV, "MUTUALLY_EXCLUSIVE_GROUP_SECTION")])
+@pytest.mark.parametrize(
+    ("text", "field"), [(PC, "PRIZE_SECTION"), (GV, "MUTUALLY_EXCLUSIVE_GROUP_SECTION")]
+)
 def test_solve_refuses_optional_visits_in_one_line(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, field: str
 ) -> None:
@@ -59,7 +60,9 @@ def test_check_says_which_rule_breaks(tmp_path: Path, capsys: pytest.CaptureFixt
     assert "Unserved (3): 3 4 5" in out
 
 
-def test_check_reads_back_what_hqts_writes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_check_reads_back_what_hqts_writes(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     vrp, sol = files(tmp_path, PC, "Route #1: 1 2\nRoute #2: 4\nUnserved: 3\nCost: 1050\n")
     assert main(["check", str(vrp), str(sol), "--summary"]) == 0
     out = capsys.readouterr().out
@@ -76,4 +79,6 @@ def test_check_refuses_bad_input_in_one_line(
     assert main(["check", str(vrp), str(sol)]) == 2
     err = capsys.readouterr().err.strip()
     at = text.splitlines().index("4 -25") + 1
-    assert err == f"hqts: {vrp}:{at}: PRIZE_SECTION: node 4's prize -25 is negative; it must be >= 0"
+    assert (
+        err == f"hqts: {vrp}:{at}: PRIZE_SECTION: node 4's prize -25 is negative; it must be >= 0"
+    )

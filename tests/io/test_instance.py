@@ -382,7 +382,7 @@ def test_bad_file_on_both_roundings_and_str(tmp_path: Path) -> None:
         read_instance(BAD_DIR / "vrplib_unknown_type.vrp", rounding="exact")
     assert str(info.value) == (
         f"{BAD_DIR / 'vrplib_unknown_type.vrp'}:2: TYPE: unknown TYPE 'TSP'; "
-        "expected CVRPTW, VRPTW, CVRP, MDVRPTW, HFVRP, SDVRPTW"
+        "expected CVRPTW, VRPTW, CVRP, MDVRPTW, HFVRP, SDVRPTW, PCVRPTW, GVRP"
     )
 
 

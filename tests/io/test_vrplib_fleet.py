@@ -245,7 +245,9 @@ def test_the_honoured_list_is_documented_and_complete() -> None:
     for key in ("NAME", "CAPACITY_SECTION", "VEHICLES_ALLOWED_CLIENTS_SECTION", "DEPOT_SECTION",
                 "EDGE_WEIGHT_SECTION", *HARMLESS_SPECS, *HARMLESS_SECTIONS):  # fmt: skip
         assert key in HONOURED_FIELDS
-    for key in ("DISTANCE", "RELEASE_TIME_SECTION", "PRIZE_SECTION", "BACKHAUL_SECTION"):
+    # PRIZE_SECTION and MUTUALLY_EXCLUSIVE_GROUP_SECTION are read since issue 29 (behind
+    # read_instance(visits=True); refused by default, see REFUSED above).
+    for key in ("DISTANCE", "RELEASE_TIME_SECTION", "PICKUP_SECTION", "BACKHAUL_SECTION"):
         assert key not in HONOURED_FIELDS
 
 

@@ -111,8 +111,9 @@ def test_groups_are_read_required_and_a_single_client_group_is_dropped(tmp_path:
     assert inst.rounding == "round" and inst.distance[0, 5] == 7.0
 
 
-@pytest.mark.parametrize(("text", "field"), [(PC, "PRIZE_SECTION"),
-                                             (GV, "MUTUALLY_EXCLUSIVE_GROUP_SECTION")])
+@pytest.mark.parametrize(
+    ("text", "field"), [(PC, "PRIZE_SECTION"), (GV, "MUTUALLY_EXCLUSIVE_GROUP_SECTION")]
+)
 def test_without_visits_true_the_file_is_refused_naming_the_field(
     tmp_path: Path, text: str, field: str
 ) -> None:
@@ -171,8 +172,9 @@ def test_the_writer_round_trips(tmp_path: Path, text: str) -> None:
     assert same(read_instance(out, visits=True), inst)
 
 
-@pytest.mark.parametrize(("folder", "name"), [("pcvrptw", "RC2_10_3"),
-                                              ("gvrp", "M-n101-k10-C34-V4")])
+@pytest.mark.parametrize(
+    ("folder", "name"), [("pcvrptw", "RC2_10_3"), ("gvrp", "M-n101-k10-C34-V4")]
+)
 def test_shared_files_round_trip(tmp_path: Path, folder: str, name: str) -> None:
     inst = read_instance(shared_instance(folder, f"{name}.vrp"), visits=True)
     out = tmp_path / "back.vrp"
@@ -204,8 +206,13 @@ def test_sol_lists_the_clients_left_out_and_reads_them_back(tmp_path: Path) -> N
     assert read_solution(shared_instance("gvrp", "M-n101-k10-C34-V4.sol")).unserved is None
 
 
-@pytest.mark.parametrize(("body", "words"), [("Unserved: 3 x", "client 'x' is not an integer"),
-                                             ("Unserved: 3 9", "client 9 is not in 1..4")])
+@pytest.mark.parametrize(
+    ("body", "words"),
+    [
+        ("Unserved: 3 x", "client 'x' is not an integer"),
+        ("Unserved: 3 9", "client 9 is not in 1..4"),
+    ],
+)
 def test_a_bad_unserved_line_names_its_line(tmp_path: Path, body: str, words: str) -> None:
     inst = read_instance(write(tmp_path, PC), visits=True)
     sol = tmp_path / "x.sol"
