@@ -12,37 +12,13 @@ exit code is 0 when every BKS is feasible and agrees with its Cost line.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
-import json
 import sys
 import tempfile
-import time
 from pathlib import Path
 
+from bks_check import check_one, shared_instances
+
 FOLDERS = ("mdvrptw", "hfvrp", "sdvrptw")
-
-
-def _shared() -> Path:
-    here = Path(__file__).resolve()
-    for up in here.parents[1:3]:
-        if (up.parent / "shared" / "instances").is_dir():
-            return up.parent / "shared" / "instances"
-    return here.parents[1].parent / "shared" / "instances"
-
-
-def check_one(vrp: Path, tmp: Path) -> dict[str, object]:
-    """One ``hqts check --summary --json`` run; its exit code, verdict and timing."""
-    from hqts.cli import main
-
-    out = tmp / f"{vrp.stem}.json"
-    t0 = time.perf_counter()
-    with contextlib.redirect_stdout(io.StringIO()):
-        rc = main(["check", str(vrp), str(vrp.with_suffix(".sol")), "--summary", "--json",
-                   str(out)])  # fmt: skip
-    seconds = time.perf_counter() - t0
-    doc = json.loads(out.read_text()) if out.exists() else {}
-    return {"rc": rc, "doc": doc, "seconds": seconds}
 
 
 def _plain(value: float) -> str:
@@ -52,7 +28,7 @@ def _plain(value: float) -> str:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--shared", type=Path, default=_shared(), help="../shared/instances")
+    ap.add_argument("--shared", type=Path, default=shared_instances(), help="../shared/instances")
     ap.add_argument("--out", type=Path, help="also write the table to this file")
     args = ap.parse_args()
     rows = [

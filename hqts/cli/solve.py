@@ -218,6 +218,9 @@ def _run(args: argparse.Namespace) -> int:
     # job and vehicle ids for --vroom-json. Read before the kernels are compiled, so that a
     # bad file is reported at once, not after the one-time compile.
     problem = with_objective(load_problem(path, rounding=args.rounding), args.objective)
+    # The router too: an option that does nothing (--fallback with the classical router) or
+    # a missing token is refused before the compile, not after it.
+    router = _make_router(args, None)
     try:
         started += _warm_up(console)
         early = False
@@ -228,7 +231,6 @@ def _run(args: argparse.Namespace) -> int:
     estimates = [] if early else _rehearse(args, outputs, instance, started)
     reserve = sum(e.estimate_s for e in estimates)
     stop = MaxIterations(0) if early else _stop(args, started, reserve)
-    router = _make_router(args, None)
     initial = _warm_start(args.initial, problem, console) if args.initial else None
     live, callback = _live_line(args, console, instance, bks)
     try:
