@@ -364,6 +364,13 @@ def _locked_run(
             "solver_versions": solver_versions(solvers),
         },
     )
+    if "hqts" in solvers and args.scheduler is None:
+        # Compile the kernels into numba's cache here, once: each run's child then loads
+        # them, and a cold cache (the first bench after installation) no longer spends a
+        # short run's whole timeout compiling (killed after 61 s at --time-limit 1).
+        from hqts.pipeline.warmup import warmup
+
+        warmup()
     try:
         with sweep_progress(args.quiet, "bench") as progress:
             rows = run_sweep(

@@ -251,12 +251,12 @@ class Instance:
 
     @property
     def num_depots(self) -> int:
-        """Number of depots: 1, or the fleet's (nodes ``0 .. num_depots - 1``)."""
+        """Number of depots: 1, or the fleet's (the first ``num_depots`` nodes)."""
         return 1 if self.fleet is None else self.fleet.num_depots
 
     @property
     def num_customers(self) -> int:
-        """Number of customers ``n`` (nodes ``1..n``; ``num_depots..`` with a fleet)."""
+        """Number of customers ``n``: the nodes after the depots (``1`` to ``n`` with one depot)."""
         return len(self.demand) - self.num_depots
 
     @property
