@@ -136,9 +136,12 @@ def vroom_files(draw: st.DrawFn) -> str:
             node = node[part]
         if isinstance(node, dict) and draw(st.integers(0, 4)) == 0:
             key = draw(st.sampled_from(["priority", "shipments", "skills", "setup", "x"]))
-            node[key] = draw(HOSTILE_JSON)
+            node[key] = copy.deepcopy(draw(HOSTILE_JSON))
         else:
-            node[where[-1]] = draw(HOSTILE_JSON)
+            # A copy: sampled_from gives the same list or dict each time, and a later step
+            # may write into it, which made the strategy depend on earlier examples
+            # (hypothesis' FlakyStrategyDefinition).
+            node[where[-1]] = copy.deepcopy(draw(HOSTILE_JSON))
     text = json.dumps(doc)  # writes NaN and Infinity, as a careless writer would
     if draw(st.integers(0, 4)) == 0:
         depth = draw(st.sampled_from([63, 65, 200_000]))
