@@ -63,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
     if problem.instance.fleet is not None:
         from hqts.cli.check_fleet import run_fleet
 
-        return run_fleet(args, problem.instance)
+        # A VROOM fleet keeps its names: its VROOM answer is read by vehicle and job id.
+        return run_fleet(args, problem.instance, problem if is_json(args.instance) else None)
     problem = with_objective(problem, args.objective)
     instance = problem.instance
     # With the instance, a number that is no customer (999, 0, -3) is a malformed file:
@@ -149,15 +150,15 @@ def _print_total(
 
 
 def _load(args: argparse.Namespace) -> Any:
-    """The instance as a :class:`hqts.io.vroom.VroomProblem`; a VRPLIB fleet and optional
-    visits are read too (``fleet=True``, ``visits=True``: vehicle types, depots and route
+    """The instance as a :class:`hqts.io.vroom.VroomProblem`; a fleet (VRPLIB or VROOM) and
+    optional visits are read too (``fleet=True``, ``visits=True``: vehicle types, depots and route
     limits, prizes and groups are judged here, issues 28 and 29)."""
     from hqts.io import read_instance
     from hqts.io.instance import load_problem
     from hqts.io.vroom import VroomProblem, is_json
 
     if is_json(args.instance):
-        return load_problem(args.instance, rounding=args.rounding)
+        return load_problem(args.instance, rounding=args.rounding, fleet=True)
     instance = read_instance(args.instance, args.rounding, fleet=True, visits=True)
     return VroomProblem.from_instance(instance)
 

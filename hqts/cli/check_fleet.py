@@ -9,11 +9,14 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from hqts.base.errors import InputError
 from hqts.check.fleet import FleetCheckReport, FleetRouteReport
 from hqts.model.instance import Instance
+
+if TYPE_CHECKING:
+    from hqts.io.vroom import VroomProblem
 
 
 def _n(value: float) -> str:
@@ -102,8 +105,11 @@ def report_doc(
     }
 
 
-def run_fleet(args: argparse.Namespace, instance: Instance) -> int:
-    """``hqts check`` of a vehicle-aligned ``.sol`` against a fleet instance."""
+def run_fleet(
+    args: argparse.Namespace, instance: Instance, vroom: VroomProblem | None = None
+) -> int:
+    """``hqts check`` of a vehicle-aligned ``.sol`` against a fleet instance, or of a VROOM
+    answer against a VROOM fleet (``vroom``: its job and vehicle ids)."""
     from rich.console import Console
 
     from hqts.check.fleet import check_fleet_solution, cost_line_agrees
@@ -121,15 +127,20 @@ def run_fleet(args: argparse.Namespace, instance: Instance) -> int:
         )
     from hqts.io.vroom import is_json
 
-    if is_json(args.solution):
+    if is_json(args.solution) and vroom is None:
         raise InputError(
             "a fleet instance is checked against a vehicle-aligned .sol ('Route #k'"
-            " = vehicle k); a VROOM answer is not read for it yet",
+            " = vehicle k); a VROOM answer is read only for a VROOM JSON problem",
             args.solution,
         )
     out = Console(highlight=False, markup=False, soft_wrap=True)
-    sol = read_solution(args.solution, instance)
-    routes = vehicle_routes(sol, instance)
+    if vroom is not None and is_json(args.solution):
+        from hqts.io.vroom_fleet import read_vroom_fleet_answer
+
+        routes, cost = read_vroom_fleet_answer(args.solution, vroom)
+    else:
+        sol = read_solution(args.solution, instance)
+        routes, cost = vehicle_routes(sol, instance), sol.cost
     report = check_fleet_solution(instance, routes)
     used = [r.vehicle + 1 for r in report.fleet_routes]
     if args.route is not None and args.route not in used:
@@ -143,20 +154,20 @@ def run_fleet(args: argparse.Namespace, instance: Instance) -> int:
         if not args.summary:
             _print_stops(out, instance, rep)
     _print_totals(out, instance, report)
-    agrees = None if sol.cost is None else cost_line_agrees(instance, report, sol.cost)
-    if sol.cost is not None:
+    agrees = None if cost is None else cost_line_agrees(instance, report, cost)
+    if cost is not None:
         if agrees == "source":
             out.print(
-                f"the file's Cost line {_n(sol.cost)} is this cost in the source paper's "
+                f"the file's Cost line {_n(cost)} is this cost in the source paper's "
                 f"units ({instance.fleet.kind if instance.fleet else ''}: costs / 100, "
                 "unrounded distances), and agrees"
             )
         elif agrees is None:
-            out.print(
-                f"note: the file's Cost line says {_n(sol.cost)}, recomputed {_n(report.cost)}"
-            )
+            # A VROOM answer's summary.cost is VROOM's own (hqts/io/vroom_fleet.py: travel time).
+            said = "summary.cost" if vroom is not None and is_json(args.solution) else "Cost line"
+            out.print(f"note: the file's {said} says {_n(cost)}, recomputed {_n(report.cost)}")
     if getattr(args, "json", None):
-        write_json(args.json, report_doc(instance, report, agrees, sol.cost))
+        write_json(args.json, report_doc(instance, report, agrees, cost))
     if report.feasible:
         out.print("FEASIBLE")
         return 0

@@ -18,6 +18,12 @@ from numpy.typing import NDArray
 from hqts.base.errors import InstanceError
 from hqts.model.instance import ROUNDINGS, Rounding
 
+#: Why a fleet instance is refused where only today's CVRPTW is handled.
+FLEET_REFUSAL = (
+    "vehicle types, several depots, route limits or site dependence (a fleet instance, "
+    "PyVRP's dialect) are not handled by the search yet; `hqts check` judges a solution of it"
+)
+
 # Larger magnitudes are certainly typos and would overflow the squared distances.
 _MAX_ABS = 1e12
 _INT_RE = re.compile(r"[+-]?\d{1,12}\Z", re.ASCII)

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from hqts.base.errors import InstanceError
+from hqts.io._common import FLEET_REFUSAL as FLEET_REFUSAL
 from hqts.io._common import HEADER_RE, Parsed, ReadRounding, matrix_convention, read_lines
 from hqts.io._common import READ_ROUNDINGS as READ_ROUNDINGS
 from hqts.io.solomon import parse_solomon
@@ -60,13 +61,6 @@ def detect_format(lines: Sequence[str]) -> InstanceFormat | None:
         if up == "VEHICLE" or up == "CUSTOMER" or up.startswith("CUST NO"):
             return "solomon"
     return None
-
-
-#: Why a fleet instance is refused where only today's CVRPTW is handled.
-FLEET_REFUSAL = (
-    "vehicle types, several depots, route limits or site dependence (a fleet instance, "
-    "PyVRP's dialect) are not handled by the search yet; `hqts check` judges a solution of it"
-)
 
 
 #: Why an instance with optional visits is refused where every client must be served.
@@ -129,9 +123,9 @@ def read_instance(
     p = Path(path)
     lines = read_lines(p)
     if lines[0].text.startswith(("{", "[")):
-        from hqts.io.vroom import read_vroom
+        from hqts.io.vroom_fleet import read_vroom_problem
 
-        return read_vroom(p).instance
+        return read_vroom_problem(p, fleet=fleet).instance
     fmt = detect_format([ln.text for ln in lines])
     if fmt is None:
         raise InstanceError(
@@ -323,11 +317,15 @@ def _check_horizon(instance: Instance, parsed: Parsed, path: Path) -> None:
         )
 
 
-def load_problem(path: str | Path, rounding: ReadRounding = "auto") -> VroomProblem:
+def load_problem(
+    path: str | Path, rounding: ReadRounding = "auto", *, fleet: bool = False
+) -> VroomProblem:
     """Any instance file as a :class:`VroomProblem`: a VROOM JSON problem keeps its names,
-    another layout (:func:`hqts.io.read_instance`) is named by customer number."""
-    from hqts.io.vroom import VroomProblem, is_json, read_vroom
+    another layout (:func:`hqts.io.read_instance`) is named by customer number. ``fleet``
+    accepts a VROOM fleet (:mod:`hqts.io.vroom_fleet`), refused by default."""
+    from hqts.io.vroom import VroomProblem, is_json
+    from hqts.io.vroom_fleet import read_vroom_problem
 
     if is_json(path):
-        return read_vroom(path)
+        return read_vroom_problem(path, fleet=fleet)
     return VroomProblem.from_instance(read_instance(path, rounding))

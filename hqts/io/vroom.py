@@ -62,7 +62,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqts.base.errors import InputError, InstanceError, SolutionFileError
-from hqts.io._common import matrix_convention
+from hqts.io._common import FLEET_REFUSAL, matrix_convention
 from hqts.io.solution import SolutionFile
 from hqts.model.instance import Instance, Objective
 from hqts.model.validation import find_problem
@@ -113,6 +113,9 @@ class VroomProblem:
         ``location_index[i]`` is node ``i``'s row of the file's matrices (the depot's first).
     has_distances
         Whether the file gave distances; otherwise the answer reports none.
+    num_depots
+        Nodes ``0 .. num_depots - 1`` are depots (a fleet, :mod:`hqts.io.vroom_fleet`); job
+        ``jobs[i]`` is node ``num_depots + i``.
     """
 
     instance: Instance
@@ -120,6 +123,7 @@ class VroomProblem:
     vehicle_ids: tuple[int, ...]
     location_index: tuple[int, ...]
     has_distances: bool = True
+    num_depots: int = 1
 
     @classmethod
     def from_instance(cls, instance: Instance) -> VroomProblem:
@@ -133,8 +137,8 @@ class VroomProblem:
         )
 
     def customer_of(self) -> dict[int, int]:
-        """Job id to customer number."""
-        return {job: c for c, job in enumerate(self.job_ids, start=1)}
+        """Job id to customer number (node index)."""
+        return {job: c for c, job in enumerate(self.job_ids, start=self.num_depots)}
 
 
 def _fail(field: str, message: str, path: Path) -> InstanceError:
@@ -246,6 +250,54 @@ def _matrix(value: object, field: str, path: Path) -> NDArray[np.float64]:
         for j, v in enumerate(row):
             out[i, j] = _number(v, f"{field}[{i}][{j}]", path)
     return out
+
+
+# --- telling a fleet ------------------------------------------------------------------------
+
+_FLEET_ONLY = ("skills", "max_travel_time", "max_distance")
+_HOMOGENEOUS = ("start_index", "capacity", "time_window", "costs")
+
+
+def fleet_field(doc: dict[str, Any]) -> str | None:
+    """The JSON path of the first field that makes ``doc`` a fleet, or ``None``.
+
+    A fleet: vehicles that differ in depot, capacity, shift or costs; a vehicle with an
+    ``end_index`` other than its start or none (open route), ``skills``, a route limit, a
+    fixed cost or more than one capacity dimension; a job with ``skills`` or more than one
+    amount. Malformed values are left to the readers, which name them.
+    """
+    vehicles = doc.get("vehicles")
+    vehicles = vehicles if isinstance(vehicles, list) else []
+    first: dict[str, Any] | None = None
+    for k, v in enumerate(vehicles):
+        if not isinstance(v, dict):
+            return None
+        f = f"vehicles[{k}]"
+        for key in _FLEET_ONLY:
+            if key in v:
+                return f"{f}.{key}"
+        if "start_index" in v and v.get("end_index", -1) != v["start_index"]:
+            return f"{f}.end_index"
+        if isinstance(v.get("capacity"), list) and len(v["capacity"]) > 1:
+            return f"{f}.capacity"
+        costs = v.get("costs")
+        if isinstance(costs, dict) and costs.get("fixed", 0) != 0:
+            return f"{f}.costs.fixed"
+        if first is None:
+            first = v
+        for key in _HOMOGENEOUS:
+            if v.get(key) != first.get(key):
+                return f"{f}.{key}"
+    jobs = doc.get("jobs")
+    for i, job in enumerate(jobs if isinstance(jobs, list) else []):
+        if not isinstance(job, dict):
+            return None
+        if "skills" in job:
+            return f"jobs[{i}].skills"
+        for key in ("delivery", "amount"):
+            if isinstance(job.get(key), list) and len(job[key]) > 1:
+                return f"jobs[{i}].{key}"
+    return None
 
 
 # --- reading a problem ---------------------------------------------------------------------
@@ -570,14 +622,31 @@ def read_vroom(path: str | Path) -> VroomProblem:
     ------
     InstanceError
         With the JSON path of the field in ``field`` (the line for a JSON syntax error), for
-        anything outside the subset or data that make the problem impossible.
+        anything outside the subset or data that make the problem impossible. A fleet
+        (:func:`hqts.io.vroom_fleet.fleet_field`) is refused with
+        :data:`hqts.io.instance.FLEET_REFUSAL`; :func:`hqts.io.vroom_fleet.read_vroom_problem`
+        with ``fleet=True`` reads it.
     """
     p = Path(path)
+    doc = load_problem_doc(p)
+    found = fleet_field(doc)
+    if found is not None:
+        raise _fail(found, FLEET_REFUSAL, p)
+    return read_homogeneous(doc, p)
+
+
+def load_problem_doc(p: Path) -> dict[str, Any]:
+    """The top-level object of a VROOM problem: known keys only, no shipments."""
     doc = _object(load_json(p), "", p, _TOP)
     if "shipments" in doc:
         # [] is no shipments (nothing to drop); anything else would be dropped.
         if _list(doc["shipments"], "shipments", p):
             raise _fail("shipments", "not supported (pickup-and-delivery pairs)", p)
+    return doc
+
+
+def read_homogeneous(doc: dict[str, Any], p: Path) -> VroomProblem:
+    """Today's CVRPTW subset of a loaded problem: one depot, identical vehicles."""
     fleet = _vehicles(doc, p)
     jobs = _jobs(doc, p)
     mats = _matrices(doc, fleet.profile, p)

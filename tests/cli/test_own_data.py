@@ -104,7 +104,7 @@ JSON_BAD: dict[str, tuple[list[tuple[str, object]], str, str]] = {
                        "9 is outside the matrices"),
     "duplicate_job": ([("jobs[1].id", 9)], "jobs[2].id", "duplicate job id 9 (first at jobs[1])"),
     "capacity": ([("vehicles[1].capacity", [11])], "vehicles[1].capacity",
-                 "vehicles with different capacities are not supported"),
+                 "not handled by the search yet"),
     "windows": ([("jobs[0].time_windows", [[0, 10], [20, 300]])], "jobs[0].time_windows",
                 "more than one window"),
     "shipments": ([("shipments", [{"amount": [1]}])], "shipments", "not supported"),

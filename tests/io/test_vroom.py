@@ -216,25 +216,28 @@ def _set(doc: dict[str, Any], dotted: str, value: object) -> None:
         node[last] = value
 
 
+#: What ``solve`` says of a fleet (read by ``hqts check``, tests/io/test_vroom_fleet.py).
+FLEET = "not handled by the search yet"
+
 #: change (path, value; ``...`` deletes), expected field, phrase.
 REFUSED: dict[str, tuple[list[tuple[str, object]], str, str]] = {
     "shipments": ([("shipments", [{"amount": [1]}])], "shipments", "not supported"),
     "capacity": ([("vehicles[1].capacity", [12])], "vehicles[1].capacity",
-                 "vehicles with different capacities are not supported"),
+                 FLEET),
     "two_windows": ([("jobs[1].time_windows", [[0, 10], [20, 30]])], "jobs[1].time_windows",
                     "more than one window"),
     "two_dimensions": ([("jobs[0].delivery", [1, 2])], "jobs[0].delivery",
-                       "multi-dimensional amounts (2 entries)"),
-    "skills": ([("jobs[2].skills", [1])], "jobs[2].skills", "not supported"),
+                       FLEET),
+    "skills": ([("jobs[2].skills", [1])], "jobs[2].skills", FLEET),
     "breaks": ([("vehicles[0].breaks", [])], "vehicles[0].breaks", "not supported"),
     "pickup": ([("jobs[0].pickup", [1])], "jobs[0].pickup", "not supported"),
-    "open_route": ([("vehicles[0].end_index", ...)], "vehicles[0].end_index", "open routes"),
+    "open_route": ([("vehicles[0].end_index", ...)], "vehicles[0].end_index", FLEET),
     "start_end": ([("vehicles[0].end_index", 1)], "vehicles[0].end_index",
-                  "different start and end depots"),
+                  FLEET),
     "depots": ([("vehicles[1].start_index", 1), ("vehicles[1].end_index", 1)],
-               "vehicles[1].start_index", "vehicles at different depots"),
+               "vehicles[1].start_index", FLEET),
     "vehicle_window": ([("vehicles[1].time_window", [0, 100])], "vehicles[1].time_window",
-                       "different time windows"),
+                       FLEET),
     "index_range": ([("jobs[2].location_index", 5)], "jobs[2].location_index",
                     "5 is outside the matrices (rows 0..4)"),
     "duplicate_job": ([("jobs[2].id", 17)], "jobs[2].id", "duplicate job id 17 (first at jobs[0])"),
@@ -266,7 +269,7 @@ REFUSED: dict[str, tuple[list[tuple[str, object]], str, str]] = {
     "costs_matrix": ([("matrices.car.costs", [[2 * v for v in r] for r in DURATIONS])],
                      "matrices.car.costs", "costs that differ"),
     "fixed_cost": ([("vehicles[0].costs", {"fixed": 100}), ("vehicles[1].costs", {"fixed": 100})],
-                   "vehicles[0].costs.fixed", "fixed cost"),
+                   "vehicles[0].costs.fixed", FLEET),
     "profile": ([("vehicles[0].profile", "bike"), ("vehicles[1].profile", "bike")], "matrices",
                 "no matrices for the vehicles' profile 'bike'"),
     "no_matrices": ([("matrices", ...)], "matrices", "no routing engine"),
