@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -120,3 +121,171 @@ def test_check_refuses_a_vroom_answer_for_a_fleet(
     answer.write_text('{"code": 0, "routes": []}')
     assert main(["check", str(vrp), str(answer)]) == 2
     assert "vehicle-aligned .sol" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------- VROOM JSON fleets (issue 28)
+
+
+def _vroom_answer(problem_path: Path, out: Path) -> dict[str, Any]:
+    """VROOM's own answer to the problem (pyvroom, as hqts/baselines/vroom_solver.py)."""
+    vroom = pytest.importorskip("vroom")
+    sol = vroom.Input.from_json(str(problem_path)).solve(exploration_level=5, nb_threads=1)
+    sol.to_json(str(out))
+    doc: dict[str, Any] = json.loads(out.read_text())
+    return doc
+
+
+def _simulate(doc: dict[str, Any], vehicle: dict[str, Any], job_ids: list[int]) -> dict[str, float]:
+    """A route re-simulated from the JSON problem alone (nothing from hqts): distance, and
+    duration = the least end minus start over the departures that break no window."""
+    mats = doc["matrices"]["car"]
+    dist, dur = mats["distances"], mats["durations"]
+    jobs = {j["id"]: j for j in doc["jobs"]}
+    lo, hi = vehicle.get("time_window", [0, 10**9])
+    path = [vehicle["start_index"]] + [jobs[j]["location_index"] for j in job_ids]
+    if "end_index" in vehicle:
+        path.append(vehicle["end_index"])
+    distance = sum(dist[a][b] for a, b in zip(path[:-1], path[1:], strict=True))
+
+    def end_from(start: int) -> float | None:
+        t, here = float(start), vehicle["start_index"]
+        for j in job_ids:
+            job = jobs[j]
+            t += dur[here][job["location_index"]]
+            a, b = (job.get("time_windows") or [[0, 10**9]])[0]
+            t = max(t, a)
+            if t > b:
+                return None
+            t += job.get("service", 0)
+            here = job["location_index"]
+        if "end_index" in vehicle:
+            t += dur[here][vehicle["end_index"]]
+        return t if t <= hi else None
+
+    ends = {s: end_from(s) for s in range(int(lo), int(min(hi, 20000)) + 1)}
+    durations = [e - s for s, e in ends.items() if e is not None]
+    return {
+        "distance": float(distance),
+        "duration": min(durations),
+        "earliest_end": next(e for e in ends.values() if e is not None),
+    }
+
+
+def _fleet_files(tmp_path: Path) -> tuple[Path, Path, dict[str, Any], dict[str, Any]]:
+    from tests.io.test_vroom_fleet import fleet_problem
+
+    doc = fleet_problem()
+    problem = tmp_path / "problem.json"
+    problem.write_text(json.dumps(doc))
+    answer = tmp_path / "vroom_answer.json"
+    return problem, answer, doc, _vroom_answer(problem, answer)
+
+
+def _served_by(answer: dict[str, Any]) -> dict[int, list[int]]:
+    return {
+        r["vehicle"]: [s["id"] for s in r["steps"] if s["type"] == "job"] for r in answer["routes"]
+    }
+
+
+def test_check_judges_vroom_fleet_answer_feasible(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    problem, answer, doc, ans = _fleet_files(tmp_path)
+    assert ans["code"] == 0 and ans["summary"]["unassigned"] == 0
+    served = _served_by(ans)
+    out = tmp_path / "verdict.json"
+    assert main(["check", str(problem), str(answer), "--summary", "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert text.rstrip().endswith("FEASIBLE")
+    verdict = json.loads(out.read_text())
+    assert len(verdict["routes"]) == ans["summary"]["routes"] >= 2
+    vehicles = {v["id"]: v for v in doc["vehicles"]}
+    by_vehicle = {doc["vehicles"][r["vehicle"] - 1]["id"]: r for r in verdict["routes"]}
+    assert set(by_vehicle) == set(served)
+    depots = {v["start_index"] for v in doc["vehicles"]} | {
+        v["end_index"] for v in doc["vehicles"] if "end_index" in v
+    }
+    assert len({r["start_depot"] for r in verdict["routes"]}) >= 1 and len(depots) == 2
+    for vid, rep in by_vehicle.items():
+        own = _simulate(doc, vehicles[vid], served[vid])
+        assert rep["distance"] == pytest.approx(own["distance"])
+        assert rep["duration"] == pytest.approx(own["duration"])
+        # The job nodes are the jobs' in file order after the 2 depots.
+        ids = [j["id"] for j in doc["jobs"]]
+        assert rep["clients"] == [2 + ids.index(j) for j in served[vid]]
+        assert (rep["end_depot"] is None) == ("end_index" not in vehicles[vid])
+
+
+def test_solve_refuses_a_vroom_fleet_with_the_fleet_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.io.test_vroom_fleet import fleet_problem
+
+    problem = tmp_path / "problem.json"
+    problem.write_text(json.dumps(fleet_problem()))
+    assert main(["solve", str(problem), "--time-limit", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0
+    assert err.startswith(f"hqts: {problem}: vehicles[0].skills: ")
+    assert "not handled by the search yet" in err and "hqts check" in err
+
+
+def _infeasible(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], doc: dict[str, Any], ans: dict[str, Any]
+) -> str:
+    problem, answer = tmp_path / "p2.json", tmp_path / "a2.json"
+    problem.write_text(json.dumps(doc))
+    answer.write_text(json.dumps(ans))
+    capsys.readouterr()
+    assert main(["check", str(problem), str(answer), "--summary"]) == 1
+    return capsys.readouterr().out
+
+
+def test_check_names_a_skill_served_by_a_vehicle_without_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    _, _, doc, ans = _fleet_files(tmp_path)
+    # Job 104 needs skill 2, which only vehicle 4 has: move it onto another route.
+    cold = next(r for r in ans["routes"] if 104 in [s.get("id") for s in r["steps"]])
+    other = next(r for r in ans["routes"] if r is not cold)
+    step = next(s for s in cold["steps"] if s.get("id") == 104)
+    cold["steps"].remove(step)
+    other["steps"].insert(1, step)
+    out = _infeasible(tmp_path, capsys, doc, ans)
+    assert f"Route #{other['vehicle']}" in out and "(site dependence)" in out
+
+
+def test_check_names_an_overloaded_second_dimension(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    _, _, doc, ans = _fleet_files(tmp_path)
+    # Vehicle 4 alone serves jobs 104 and 107 (skill 2): 2 + 1 in dimension 2, and more.
+    doc["vehicles"][3]["capacity"] = [20, 2]
+    out = _infeasible(tmp_path, capsys, doc, ans)
+    assert (
+        "Route #4 (vehicle 4, type 4): load" in out and "in dimension 2 exceeds capacity 2" in out
+    )
+    assert "in dimension 1" not in out
+
+
+def test_check_names_a_route_past_its_shift_end(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    _, _, doc, ans = _fleet_files(tmp_path)
+    truck = doc["vehicles"][3]
+    end = _simulate(doc, truck, _served_by(ans)[4])["earliest_end"]
+    truck["time_window"] = [0, int(end) - 50]
+    out = _infeasible(tmp_path, capsys, doc, ans)
+    assert "Route #4" in out and "after the depot's and shift's close" in out
+    assert "(late by 50)" in out
+
+
+def test_check_refuses_a_vroom_fleet_route_without_its_vehicle(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    problem, answer, _, ans = _fleet_files(tmp_path)
+    del ans["routes"][0]["vehicle"]
+    answer.write_text(json.dumps(ans))
+    assert main(["check", str(problem), str(answer)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "routes[0].vehicle: missing" in err
