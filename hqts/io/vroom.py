@@ -42,11 +42,16 @@ beyond a double or an integer beyond ``2**64`` is refused with its JSON path, an
 ``shipments`` must be an array; an empty one (``[]``) is read as no shipments, a non-empty
 one is refused.
 
-Everything else (``shipments``, ``skills``, ``breaks``, ``pickup``, ``setup``, open routes,
-several depots, several windows, amounts with more than one entry, vehicles that differ)
-is refused with :class:`~hqts.base.errors.InstanceError` naming the JSON path in ``field``, e.g.
-``vehicles[2].capacity: vehicles with different capacities are not supported``. A JSON
-syntax error names the line.
+**Fleets.** Vehicles that differ (depot, capacity, shift, costs), open routes or different
+start and end depots, ``skills``, ``max_travel_time``, ``max_distance``, a fixed cost or
+amounts with more than one entry make the problem a fleet (:func:`fleet_field`): this reader
+refuses it with :data:`hqts.io.instance.FLEET_REFUSAL`, naming the JSON path (e.g.
+``vehicles[2].capacity``), as ``hqts solve`` refuses a VRPLIB fleet;
+:func:`hqts.io.vroom_fleet.read_vroom_problem` with ``fleet=True`` (``hqts check``) reads it.
+
+Everything else (``shipments``, ``breaks``, ``pickup``, ``setup``, several windows, ...) is
+refused with :class:`~hqts.base.errors.InstanceError` naming the JSON path in ``field``. A
+JSON syntax error names the line.
 """
 
 from __future__ import annotations

@@ -56,11 +56,13 @@ from hqts.io.vroom import (
     _fail,
     _int,
     _list,
+    _Matrices,
     _matrices,
     _number,
     _object,
     _values,
     _window,
+    _xy,
     fleet_field,
     load_json,
     load_problem_doc,
@@ -93,6 +95,7 @@ class _Vehicle:
     fixed: float
     per_hour: float
     per_km: float
+    xy: tuple[tuple[float, float] | None, tuple[float, float] | None] = (None, None)
 
 
 def _skills(value: object, field: str, path: Path) -> frozenset[int]:
@@ -133,6 +136,9 @@ def _vehicle(raw: object, k: int, path: Path) -> tuple[_Vehicle, str]:
         per_hour=_number(c.get("per_hour", 3600), f"{f}.costs.per_hour", path),
         per_km=_number(c.get("per_km", 0), f"{f}.costs.per_km", path),
     )  # fmt: skip
+    out.xy = tuple(  # type: ignore[assignment]
+        _xy(v[key], f"{f}.{key}", path) if key in v else None for key in ("start", "end")
+    )
     return out, str(v.get("profile", "car"))
 
 
@@ -144,6 +150,7 @@ class _Job:
     amount: list[float] | None
     window: tuple[float, float]
     skills: frozenset[int]
+    xy: tuple[float, float] | None = None
 
 
 def _job(raw: object, i: int, path: Path) -> _Job:
@@ -169,6 +176,7 @@ def _job(raw: object, i: int, path: Path) -> _Job:
         amount=_amounts(job[key], f"{f}.{key}", path) if key in job else None,
         window=_window(windows[0], f"{f}.time_windows[0]", path) if windows else (0.0, INF),
         skills=_skills(job.get("skills", []), f"{f}.skills", path),
+        xy=_xy(job["location"], f"{f}.location", path) if "location" in job else None,
     )
 
 
@@ -261,18 +269,8 @@ def read_vroom_fleet(doc: dict[str, Any], path: Path) -> VroomProblem:
             if used and mats.distances is None:
                 raise _fail(f"vehicles[{k}].{key}", f"needs {mats.field}.distances", path)
     dims = _dimensions(vehicles, jobs, path)
-    depot_locs: list[int] = []
-    for v in vehicles:
-        for loc in (v.start, v.end):
-            if loc is not None and loc not in depot_locs:
-                depot_locs.append(loc)
+    depot_locs, idx = _locations(vehicles, jobs, mats, path)
     d = len(depot_locs)
-    idx = depot_locs + [j.index for j in jobs]
-    size = len(mats.durations)
-    for n, k in enumerate(idx):
-        if k >= size:
-            where = f"jobs[{n - d}].location_index" if n >= d else "vehicles"
-            raise _fail(where, f"{k} is outside the matrices (rows 0..{size - 1})", path)
     sub = np.ix_(idx, idx)
     duration = mats.durations[sub]
     distance = mats.distances[sub] if mats.distances is not None else duration
@@ -295,6 +293,7 @@ def read_vroom_fleet(doc: dict[str, Any], path: Path) -> VroomProblem:
             num_depots=d,
             depots=[Depot(0.0, INF, f"location {loc}") for loc in depot_locs],
             name=path.stem,
+            coords=_coords(vehicles, jobs, depot_locs),
             kind="VROOM",
             source=path,
         )
@@ -305,6 +304,50 @@ def read_vroom_fleet(doc: dict[str, Any], path: Path) -> VroomProblem:
         instance, tuple(j.id for j in jobs), tuple(v.id for v in vehicles), tuple(idx),
         mats.distances is not None, num_depots=d,
     )  # fmt: skip
+
+
+def _locations(
+    vehicles: list[_Vehicle], jobs: list[_Job], mats: _Matrices, path: Path
+) -> tuple[list[int], list[int]]:
+    """The depots' matrix rows (each distinct vehicle start and end, first met first) and
+    every node's row, each inside the matrices with a 0 diagonal entry."""
+    depots: list[int] = []
+    where: list[tuple[str, int]] = []
+    for k, v in enumerate(vehicles):
+        for key, loc in (("start_index", v.start), ("end_index", v.end)):
+            if loc is not None:
+                where.append((f"vehicles[{k}].{key}", loc))
+                if loc not in depots:
+                    depots.append(loc)
+    where += [(f"jobs[{i}].location_index", j.index) for i, j in enumerate(jobs)]
+    size = len(mats.durations)
+    for field, loc in where:
+        if loc >= size:
+            raise _fail(field, f"{loc} is outside the matrices (rows 0..{size - 1})", path)
+        for name, m in (("durations", mats.durations), ("distances", mats.distances)):
+            if m is not None and m[loc, loc] != 0:
+                raise _fail(
+                    f"{mats.field}.{name}[{loc}][{loc}]",
+                    f"is {m[loc, loc]:g}; the travel from a location to itself must be 0",
+                    path,
+                )
+    return depots, depots + [j.index for j in jobs]
+
+
+def _coords(
+    vehicles: list[_Vehicle], jobs: list[_Job], depots: list[int]
+) -> list[tuple[float, float]] | None:
+    """``[lon, lat]`` of every node when all are given (plots only): a depot's from the
+    first vehicle ``start``/``end`` at it."""
+    at: dict[int, tuple[float, float]] = {}
+    for v in vehicles:
+        for loc, xy in zip((v.start, v.end), v.xy, strict=True):
+            if loc is not None and xy is not None:
+                at.setdefault(loc, xy)
+    points = [at.get(loc) for loc in depots] + [j.xy for j in jobs]
+    if any(p is None for p in points):
+        return None
+    return [p for p in points if p is not None]
 
 
 def _json_field(field: str | None, d: int) -> str:

@@ -143,6 +143,10 @@ REFUSED: dict[str, tuple[list[tuple[str, object]], str, str]] = {
                             "needs matrices.car.distances"),
     "unservable": ([("jobs[5].skills", [7])], "allowed_clients", "no vehicle may serve"),
     "duplicate": ([("vehicles[1].id", 1)], "vehicles[1].id", "duplicate vehicle id 1"),
+    "depot_range": ([("vehicles[3].end_index", 10)], "vehicles[3].end_index",
+                    "10 is outside the matrices (rows 0..9)"),
+    "diagonal": ([("matrices.car.distances[1][1]", 3)], "matrices.car.distances[1][1]",
+                 "travel from a location to itself must be 0"),
 }  # fmt: skip
 
 
@@ -158,6 +162,20 @@ def test_refused_by_json_path(tmp_path: Path, case: str) -> None:
         exc.value.field,
         exc.value.message,
     )
+
+
+def test_coordinates_kept_when_every_node_has_them(tmp_path: Path) -> None:
+    doc = fleet_problem()
+    for v in doc["vehicles"]:
+        v["start"] = list(XY[v["start_index"]])
+        if "end_index" in v:
+            v["end"] = list(XY[v["end_index"]])
+    for j in doc["jobs"]:
+        j["location"] = list(XY[j["location_index"]])
+    inst = read_vroom_problem(write(tmp_path, doc), fleet=True).instance
+    assert inst.coords is not None and inst.coords.tolist() == [list(map(float, p)) for p in XY]
+    del doc["jobs"][0]["location"]
+    assert read_vroom_problem(write(tmp_path, doc), fleet=True).instance.coords is None
 
 
 def test_homogeneous_problem_reads_as_before_with_fleet(tmp_path: Path) -> None:
