@@ -218,7 +218,7 @@ def _walk(instance: Instance, vt: VehicleType, route: Sequence[int], start_time:
 
 
 def _limits(vt: VehicleType, w: _Walk, distance: float, duration: float, where: str) -> list[str]:
-    """Capacity per dimension, maximum duration and maximum distance."""
+    """Capacity per dimension, maximum duration, travel time and distance."""
     out = []
     for k, (load, cap) in enumerate(zip(w.loads, vt.capacity, strict=True)):
         if load > cap + FEASIBILITY_TOL:
@@ -230,6 +230,12 @@ def _limits(vt: VehicleType, w: _Walk, distance: float, duration: float, where: 
         out.append(
             f"{where}: duration {_n(duration)} exceeds the maximum "
             f"{_n(vt.max_duration)} by {_n(duration - vt.max_duration)}"
+        )
+    travel = math.fsum(w.travels)
+    if travel > vt.max_travel_time + FEASIBILITY_TOL:
+        out.append(
+            f"{where}: travel time {_n(travel)} exceeds the maximum travel time "
+            f"{_n(vt.max_travel_time)} by {_n(travel - vt.max_travel_time)}"
         )
     if distance > vt.max_distance + FEASIBILITY_TOL:
         out.append(

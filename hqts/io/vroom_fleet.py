@@ -10,9 +10,9 @@ dialect), and refused with :data:`hqts.io.instance.FLEET_REFUSAL` otherwise.
 * ``vehicles[k]``: ``id``, ``start_index`` (required), ``end_index`` (none: an open route,
   ``VehicleType.end_depot`` ``None``), ``capacity`` (any number of dimensions, the same
   number for every vehicle and job), ``time_window`` (the shift: ``tw_early``/``tw_late``),
-  ``max_travel_time`` (``max_duration``), ``max_distance``, ``skills``, ``costs``
-  (``fixed``, ``per_hour``, ``per_km``), ``profile`` (the same for all), ``start``, ``end``,
-  ``description``.
+  ``max_travel_time`` (``VehicleType.max_travel_time``: travel only), ``max_distance``,
+  ``skills``, ``costs`` (``fixed``, ``per_hour``, ``per_km``), ``profile`` (the same for
+  all), ``start``, ``end``, ``description``.
 * ``jobs[i]``: as :mod:`hqts.io.vroom`, plus ``skills``; ``delivery``/``amount`` of the
   vehicles' number of dimensions.
 
@@ -27,11 +27,14 @@ durations (seconds) and distances (metres): ``unit_duration_cost = per_hour / 36
 ``unit_distance_cost = per_km / 1000``, ``fixed_cost = fixed``; VROOM's defaults
 (``per_hour`` 3600, ``per_km`` 0, ``fixed`` 0) give a cost of 1 per second.
 
-**Where hqts is stricter than VROOM.** VROOM's ``max_travel_time`` bounds travel time only,
-and its ``per_hour`` charges travel time only; hqts's ``max_duration`` and duration cost use
-the route's duration (end minus start: travel, service and the waiting that cannot be
-avoided). With no service and no waiting the two agree; otherwise a VROOM answer can break
-hqts's bound, which ``check`` then reports, and ``summary.cost`` can differ (a note).
+**Travel time and route duration.** VROOM's ``max_travel_time`` bounds the route's travel
+time only (service and waiting excluded; measured: VROOM serves a job of service 1000 s with
+100 s each way under ``max_travel_time`` 300), so it is read as
+``VehicleType.max_travel_time``, not ``max_duration``. VROOM's ``per_hour`` charges travel
+time too, while hqts's duration cost charges the route's duration (end minus start: travel,
+service and the waiting that cannot be avoided): a VROOM answer's ``summary.cost`` then
+differs from hqts's recomputed cost, which ``check`` prints as a note; feasibility is not
+affected.
 
 **Refused**, naming the JSON path: ``breaks``, ``speed_factor``, ``max_tasks``, ``steps``,
 ``type`` and any other vehicle key; ``shipments``; more than one job window; ``pickup`` or
@@ -89,7 +92,7 @@ class _Vehicle:
     end: int | None
     capacity: list[float] | None
     shift: tuple[float, float]
-    max_duration: float
+    max_travel_time: float
     max_distance: float
     skills: frozenset[int]
     fixed: float
@@ -129,7 +132,7 @@ def _vehicle(raw: object, k: int, path: Path) -> tuple[_Vehicle, str]:
         capacity=_amounts(v["capacity"], f"{f}.capacity", path) if "capacity" in v else None,
         shift=_window(v["time_window"], f"{f}.time_window", path) if "time_window" in v
         else (0.0, INF),
-        max_duration=limit["max_travel_time"],
+        max_travel_time=limit["max_travel_time"],
         max_distance=limit["max_distance"],
         skills=_skills(v.get("skills", []), f"{f}.skills", path),
         fixed=_number(c.get("fixed", 0), f"{f}.costs.fixed", path),
@@ -369,8 +372,8 @@ def _type(
         end_depot=None if v.end is None else depots.index(v.end),
         tw_early=v.shift[0],
         tw_late=v.shift[1],
-        max_duration=v.max_duration,
         max_distance=v.max_distance,
+        max_travel_time=v.max_travel_time,
         fixed_cost=v.fixed,
         # VROOM's per_hour is per 3600 s of duration, per_km per 1000 m of distance.
         unit_distance_cost=v.per_km / 1000.0,

@@ -81,6 +81,9 @@ class VehicleType:
         The client nodes it may serve (site dependence), or ``None`` for all.
     name
         A label for messages and reports.
+    max_travel_time
+        Longest total travel time of a route, service and waiting excluded (VROOM's
+        ``max_travel_time``; :attr:`max_duration` counts them).
     """
 
     num_available: int = 1
@@ -96,6 +99,7 @@ class VehicleType:
     unit_duration_cost: float = 0.0
     allowed_clients: frozenset[int] | None = None
     name: str = ""
+    max_travel_time: float = INF
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "capacity", tuple(float(c) for c in self.capacity))
@@ -241,7 +245,7 @@ def check_vehicle_type(vt: VehicleType, t: int, num_depots: int, num_nodes: int,
                 f"is {depot!r}, not a depot (depots are nodes 0..{num_depots - 1})",
                 field=f"{w}.{name}",
             )
-    for name in ("tw_early", "tw_late", "max_duration", "max_distance"):
+    for name in ("tw_early", "tw_late", "max_duration", "max_distance", "max_travel_time"):
         _number(getattr(vt, name), f"{w}.{name}", allow_inf=name != "tw_early")
     if vt.tw_early > vt.tw_late:
         raise InstanceError(

@@ -289,3 +289,25 @@ def test_check_refuses_a_vroom_fleet_route_without_its_vehicle(
     assert main(["check", str(problem), str(answer)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "routes[0].vehicle: missing" in err
+
+
+def test_max_travel_time_counts_travel_only_as_vroom_does(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """VROOM serves a job of service 1000 with 100 s of travel each way under
+    max_travel_time 300; hqts once read it as a route duration (1200) and said INFEASIBLE."""
+    doc: dict[str, Any] = {
+        "vehicles": [{"id": 1, "start_index": 0, "end_index": 0, "max_travel_time": 300}],
+        "jobs": [{"id": 1, "location_index": 1, "service": 1000}],
+        "matrices": {"car": {"durations": [[0, 100], [100, 0]]}},
+    }
+    problem, answer = tmp_path / "mt.json", tmp_path / "mt_answer.json"
+    problem.write_text(json.dumps(doc))
+    ans = _vroom_answer(problem, answer)
+    assert ans["summary"]["unassigned"] == 0
+    assert main(["check", str(problem), str(answer), "--summary"]) == 0
+    doc["vehicles"][0]["max_travel_time"] = 150
+    problem.write_text(json.dumps(doc))
+    capsys.readouterr()
+    assert main(["check", str(problem), str(answer), "--summary"]) == 1
+    assert "travel time 200 exceeds the maximum travel time 150 by 50" in capsys.readouterr().out

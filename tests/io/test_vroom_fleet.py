@@ -95,7 +95,9 @@ def test_depots_types_and_clients(tmp_path: Path) -> None:
     assert (v3.start_depot, v3.end_depot) == (1, None)  # no end_index: an open route
     assert (v4.start_depot, v4.end_depot) == (1, 0)
     assert v3.tw_late == 5000 and v4.tw_early == 0 and v4.tw_late == 6000
-    assert v4.max_duration == 5000 and v4.max_distance == 60000
+    # VROOM's max_travel_time is travel only: not the route duration.
+    assert v4.max_travel_time == 5000 and math.isinf(v4.max_duration)
+    assert v4.max_distance == 60000
     assert v1.capacity == (10.0, 4.0) and v4.capacity == (20.0, 10.0)
     # VROOM's units: per_hour per 3600 s, per_km per 1000 m.
     assert v1.unit_duration_cost == 1.0 and v1.unit_distance_cost == 0.0
