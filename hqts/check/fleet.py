@@ -18,7 +18,9 @@ The duration with a sliding start is the time-window segment concatenation of Vi
 PyVRP's ``DurationSegment`` computes it; the earliest-start schedule, simulated stop by stop,
 says where a window is missed and by how much. Cost per route: ``fixed_cost +
 unit_distance_cost * distance + unit_duration_cost * duration`` (issue 28; PyVRP's
-``CostEvaluator`` without penalties), in the instance's units (``Fleet.scale``).
+``CostEvaluator`` without penalties), in the instance's units (``Fleet.scale``); the duration
+part adds ``unit_travel_cost * travel time`` (VROOM's ``per_hour``, :mod:`hqts.io.vroom_fleet`).
+A ``max_travel_time`` bounds the travel time alone.
 """
 
 from __future__ import annotations
@@ -281,7 +283,8 @@ def evaluate_fleet_route(
     violations = w.violations + _limits(vt, w, distance, duration, where)
     fixed = vt.fixed_cost
     dist_cost = vt.unit_distance_cost * distance
-    dur_cost = vt.unit_duration_cost * duration
+    # VROOM's per_hour charges travel time only (VehicleType.unit_travel_cost).
+    dur_cost = vt.unit_duration_cost * duration + vt.unit_travel_cost * math.fsum(w.travels)
     return FleetRouteReport(
         customers=tuple(int(c) for c in route),
         distance=distance,

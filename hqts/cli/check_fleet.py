@@ -154,9 +154,19 @@ def run_fleet(
         if not args.summary:
             _print_stops(out, instance, rep)
     _print_totals(out, instance, report)
+    vroom_answer = vroom is not None and is_json(args.solution)
     agrees = None if cost is None else cost_line_agrees(instance, report, cost)
+    if cost is not None and vroom_answer and agrees is None:
+        # VROOM writes each route's cost as an integer (hqts/io/vroom_fleet.py).
+        if abs(cost - report.cost) <= 0.5 * report.num_routes + 1e-9:
+            agrees = "vroom"
     if cost is not None:
-        if agrees == "source":
+        if agrees == "vroom":
+            out.print(
+                f"the file's summary.cost {_n(cost)} is this cost with each route's cost "
+                "rounded to an integer as VROOM writes it, and agrees"
+            )
+        elif agrees == "source":
             out.print(
                 f"the file's Cost line {_n(cost)} is this cost in the source paper's "
                 f"units ({instance.fleet.kind if instance.fleet else ''}: costs / 100, "
@@ -164,7 +174,7 @@ def run_fleet(
             )
         elif agrees is None:
             # A VROOM answer's summary.cost is VROOM's own (hqts/io/vroom_fleet.py: travel time).
-            said = "summary.cost" if vroom is not None and is_json(args.solution) else "Cost line"
+            said = "summary.cost" if vroom_answer else "Cost line"
             out.print(f"note: the file's {said} says {_n(cost)}, recomputed {_n(report.cost)}")
     if getattr(args, "json", None):
         write_json(args.json, report_doc(instance, report, agrees, cost))

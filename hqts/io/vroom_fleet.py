@@ -23,18 +23,17 @@ the vehicle-aligned routes of :func:`hqts.check.fleet.check_fleet_solution` are 
 answer's routes by ``vehicle`` id.
 
 **Costs.** VROOM's unit is the hour of travel time and the kilometre of the matrices'
-durations (seconds) and distances (metres): ``unit_duration_cost = per_hour / 3600``,
-``unit_distance_cost = per_km / 1000``, ``fixed_cost = fixed``; VROOM's defaults
-(``per_hour`` 3600, ``per_km`` 0, ``fixed`` 0) give a cost of 1 per second.
+durations (seconds) and distances (metres): ``unit_travel_cost = per_hour / 3600``,
+``unit_distance_cost = per_km / 1000``, ``fixed_cost = fixed`` (``unit_duration_cost`` 0);
+VROOM's defaults (``per_hour`` 3600, ``per_km`` 0, ``fixed`` 0) give a cost of 1 per second
+of travel. VROOM writes each route's cost as an integer, so its ``summary.cost`` agrees with
+hqts's to within half a unit per route.
 
-**Travel time and route duration.** VROOM's ``max_travel_time`` bounds the route's travel
-time only (service and waiting excluded; measured: VROOM serves a job of service 1000 s with
-100 s each way under ``max_travel_time`` 300), so it is read as
-``VehicleType.max_travel_time``, not ``max_duration``. VROOM's ``per_hour`` charges travel
-time too, while hqts's duration cost charges the route's duration (end minus start: travel,
-service and the waiting that cannot be avoided): a VROOM answer's ``summary.cost`` then
-differs from hqts's recomputed cost, which ``check`` prints as a note; feasibility is not
-affected.
+**Travel time, not route duration.** VROOM's ``max_travel_time`` and ``per_hour`` count
+travel time only, service and waiting excluded (measured: VROOM serves a job of service
+1000 s with 100 s each way under ``max_travel_time`` 300, at cost 200): they are read as
+``VehicleType.max_travel_time`` and ``unit_travel_cost``, not ``max_duration`` and
+``unit_duration_cost``.
 
 **Refused**, naming the JSON path: ``breaks``, ``speed_factor``, ``max_tasks``, ``steps``,
 ``type`` and any other vehicle key; ``shipments``; more than one job window; ``pickup`` or
@@ -377,7 +376,8 @@ def _type(
         fixed_cost=v.fixed,
         # VROOM's per_hour is per 3600 s of duration, per_km per 1000 m of distance.
         unit_distance_cost=v.per_km / 1000.0,
-        unit_duration_cost=v.per_hour / 3600.0,
+        unit_duration_cost=0.0,
+        unit_travel_cost=v.per_hour / 3600.0,
         allowed_clients=None if len(allowed) == len(job_skills) else allowed,
         name=f"id {v.id}",
     )

@@ -506,8 +506,8 @@ def _refuse_unwritable(instance: Instance) -> None:
             what = "a shift window"
         elif vt.unit_duration_cost != 0.0:
             what = "a cost per unit of duration"
-        elif vt.max_travel_time != INF:
-            what = "a maximum travel time"
+        elif vt.max_travel_time != INF or vt.unit_travel_cost != 0.0:
+            what = "a maximum travel time or a cost per unit of travel time"
         if what is not None:
             raise ValueError(
                 f"{instance.name}: vehicle type {t + 1} has {what}, which PyVRP's "

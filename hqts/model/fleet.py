@@ -84,6 +84,9 @@ class VehicleType:
     max_travel_time
         Longest total travel time of a route, service and waiting excluded (VROOM's
         ``max_travel_time``; :attr:`max_duration` counts them).
+    unit_travel_cost
+        Cost per unit of travel time, service and waiting excluded (VROOM's ``per_hour``);
+        counted in the route's duration cost.
     """
 
     num_available: int = 1
@@ -100,6 +103,7 @@ class VehicleType:
     allowed_clients: frozenset[int] | None = None
     name: str = ""
     max_travel_time: float = INF
+    unit_travel_cost: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "capacity", tuple(float(c) for c in self.capacity))
@@ -251,7 +255,7 @@ def check_vehicle_type(vt: VehicleType, t: int, num_depots: int, num_nodes: int,
         raise InstanceError(
             f"shift [{vt.tw_early:g}, {vt.tw_late:g}] ends before it starts", field=f"{w}.tw_early"
         )
-    for name in ("fixed_cost", "unit_distance_cost", "unit_duration_cost"):
+    for name in ("fixed_cost", "unit_distance_cost", "unit_duration_cost", "unit_travel_cost"):
         _number(getattr(vt, name), f"{w}.{name}")
     if vt.allowed_clients is not None:
         for c in sorted(vt.allowed_clients):

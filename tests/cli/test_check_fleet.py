@@ -199,6 +199,12 @@ def test_check_judges_vroom_fleet_answer_feasible(
     assert text.rstrip().endswith("FEASIBLE")
     verdict = json.loads(out.read_text())
     assert len(verdict["routes"]) == ans["summary"]["routes"] >= 2
+    # VROOM's costs (per_hour on travel time, per_km, fixed), each route's an integer.
+    assert "summary.cost" in text and "and agrees" in text
+    assert verdict["cost_line_agrees"] == "vroom"
+    vroom_cost = {r["vehicle"]: r["cost"] for r in ans["routes"]}
+    for rep in verdict["routes"]:
+        assert abs(rep["cost"] - vroom_cost[doc["vehicles"][rep["vehicle"] - 1]["id"]]) <= 0.5
     vehicles = {v["id"]: v for v in doc["vehicles"]}
     by_vehicle = {doc["vehicles"][r["vehicle"] - 1]["id"]: r for r in verdict["routes"]}
     assert set(by_vehicle) == set(served)

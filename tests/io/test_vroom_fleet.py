@@ -100,8 +100,10 @@ def test_depots_types_and_clients(tmp_path: Path) -> None:
     assert v4.max_distance == 60000
     assert v1.capacity == (10.0, 4.0) and v4.capacity == (20.0, 10.0)
     # VROOM's units: per_hour per 3600 s, per_km per 1000 m.
-    assert v1.unit_duration_cost == 1.0 and v1.unit_distance_cost == 0.0
-    assert v4.unit_duration_cost == 0.5 and v4.unit_distance_cost == 0.2
+    # per_hour charges travel time only (VROOM), not the route's duration.
+    assert v1.unit_travel_cost == 1.0 and v1.unit_distance_cost == 0.0
+    assert v4.unit_travel_cost == 0.5 and v4.unit_distance_cost == 0.2
+    assert v1.unit_duration_cost == 0.0 == v4.unit_duration_cost
     assert v1.fixed_cost == 500 and v4.fixed_cost == 900
     # Skills: job 104 (node 5) needs 2, job 107 (node 8) needs 1 and 2.
     assert v1.allowed_clients == frozenset({2, 3, 4, 6, 7, 9})
