@@ -152,7 +152,7 @@ def run_fleet(
             continue
         out.print(route_line(instance, rep))
         if not args.summary:
-            _print_stops(out, instance, rep)
+            _print_stops(out, instance, rep, vroom)
     _print_totals(out, instance, report)
     vroom_answer = vroom is not None and is_json(args.solution)
     agrees = None if cost is None else cost_line_agrees(instance, report, cost)
@@ -187,7 +187,10 @@ def run_fleet(
     return 1
 
 
-def _print_stops(out: Any, instance: Instance, rep: FleetRouteReport) -> None:
+def _print_stops(
+    out: Any, instance: Instance, rep: FleetRouteReport, vroom: VroomProblem | None = None
+) -> None:
+    """The schedule of one route; a VROOM problem's clients by job id."""
     from rich.table import Table
 
     table = Table(box=None, pad_edge=False, show_edge=False)
@@ -196,6 +199,8 @@ def _print_stops(out: Any, instance: Instance, rep: FleetRouteReport) -> None:
     for s in rep.stops:
         depot = s.customer < instance.num_depots
         name = f"depot {s.customer}" if depot else str(s.customer)
+        if vroom is not None and not depot:
+            name = f"job {vroom.job_ids[s.customer - instance.num_depots]}"
         table.add_row(
             name,
             _n(instance.ready[s.customer]),

@@ -317,3 +317,15 @@ def test_max_travel_time_counts_travel_only_as_vroom_does(
     capsys.readouterr()
     assert main(["check", str(problem), str(answer), "--summary"]) == 1
     assert "travel time 200 exceeds the maximum travel time 150 by 50" in capsys.readouterr().out
+
+
+def test_check_shows_a_vroom_fleet_schedule_by_job_id(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    problem, answer, _, ans = _fleet_files(tmp_path)
+    first = next(s["id"] for s in ans["routes"][0]["steps"] if s["type"] == "job")
+    capsys.readouterr()
+    assert (
+        main(["check", str(problem), str(answer), "--route", str(ans["routes"][0]["vehicle"])]) == 0
+    )
+    assert f"job {first}" in capsys.readouterr().out
