@@ -81,6 +81,12 @@ class VehicleType:
         The client nodes it may serve (site dependence), or ``None`` for all.
     name
         A label for messages and reports.
+    max_travel_time
+        Longest total travel time of a route, service and waiting excluded (VROOM's
+        ``max_travel_time``; :attr:`max_duration` counts them).
+    unit_travel_cost
+        Cost per unit of travel time, service and waiting excluded (VROOM's ``per_hour``);
+        counted in the route's duration cost.
     """
 
     num_available: int = 1
@@ -96,6 +102,8 @@ class VehicleType:
     unit_duration_cost: float = 0.0
     allowed_clients: frozenset[int] | None = None
     name: str = ""
+    max_travel_time: float = INF
+    unit_travel_cost: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "capacity", tuple(float(c) for c in self.capacity))
@@ -241,13 +249,13 @@ def check_vehicle_type(vt: VehicleType, t: int, num_depots: int, num_nodes: int,
                 f"is {depot!r}, not a depot (depots are nodes 0..{num_depots - 1})",
                 field=f"{w}.{name}",
             )
-    for name in ("tw_early", "tw_late", "max_duration", "max_distance"):
+    for name in ("tw_early", "tw_late", "max_duration", "max_distance", "max_travel_time"):
         _number(getattr(vt, name), f"{w}.{name}", allow_inf=name != "tw_early")
     if vt.tw_early > vt.tw_late:
         raise InstanceError(
             f"shift [{vt.tw_early:g}, {vt.tw_late:g}] ends before it starts", field=f"{w}.tw_early"
         )
-    for name in ("fixed_cost", "unit_distance_cost", "unit_duration_cost"):
+    for name in ("fixed_cost", "unit_distance_cost", "unit_duration_cost", "unit_travel_cost"):
         _number(getattr(vt, name), f"{w}.{name}")
     if vt.allowed_clients is not None:
         for c in sorted(vt.allowed_clients):
