@@ -8,11 +8,11 @@ from typing import TYPE_CHECKING, Any
 from hqts.base.errors import InputError
 from hqts.base.tolerances import FEASIBILITY_TOL
 from hqts.cli.common import add_objective, add_rounding, with_objective
+from hqts.cli.text import markup_safe, print_verdict
 
 if TYPE_CHECKING:
     from hqts.check.evaluation import CheckReport
     from hqts.model.instance import Instance
-from hqts.cli.text import echo, markup_safe
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -119,13 +119,7 @@ def run(args: argparse.Namespace) -> int:
     _print_total(out, instance, report, sol.cost, is_json(args.solution))
     if args.json:
         _write_json(args.json, instance, report, labels, sol.cost)
-    if report.feasible:
-        out.print("FEASIBLE")
-        return 0
-    out.print("INFEASIBLE:")
-    for v in report.violations:
-        echo(f"  - {v}", out)
-    return 1
+    return print_verdict(out, report.feasible, report.violations)
 
 
 def _print_total(

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 from hqts.base.errors import InputError
 from hqts.check.fleet import FleetCheckReport, FleetRouteReport
+from hqts.cli.text import print_verdict
 from hqts.model.instance import Instance
 
 if TYPE_CHECKING:
@@ -178,13 +179,7 @@ def run_fleet(
             out.print(f"note: the file's {said} says {_n(cost)}, recomputed {_n(report.cost)}")
     if getattr(args, "json", None):
         write_json(args.json, report_doc(instance, report, agrees, cost))
-    if report.feasible:
-        out.print("FEASIBLE")
-        return 0
-    out.print("INFEASIBLE:")
-    for v in report.violations:
-        out.print(f"  - {v}")
-    return 1
+    return print_verdict(out, report.feasible, report.violations)
 
 
 def _print_stops(

@@ -12,6 +12,7 @@ from typing import Any
 
 from hqts.base.errors import InputError
 from hqts.check.visits import VisitsCheckReport
+from hqts.cli.text import print_verdict
 from hqts.model.instance import Instance
 
 
@@ -118,10 +119,4 @@ def run_visits(args: argparse.Namespace, instance: Instance) -> int:
         )
     if getattr(args, "json", None):
         write_json(args.json, report_doc(instance, report, agrees, sol.cost))
-    if report.feasible:
-        out.print("FEASIBLE")
-        return 0
-    out.print("INFEASIBLE:")
-    for v in report.violations:
-        out.print(f"  - {v}")
-    return 1
+    return print_verdict(out, report.feasible, report.violations)

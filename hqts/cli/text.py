@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import sys
 import unicodedata
+from collections.abc import Sequence
 from typing import Any
 
 __all__ = [
@@ -99,3 +100,15 @@ class PlainFormatter(logging.Formatter):
 
     def formatMessage(self, record: logging.LogRecord) -> str:  # noqa: N802 - logging's name
         return escape_controls(super().formatMessage(record))
+
+
+def print_verdict(out: Any, feasible: bool, violations: Sequence[str]) -> int:
+    """``hqts check``'s last lines: FEASIBLE, or INFEASIBLE and each violation as text;
+    the exit code, 0 or 1 (one place for the plain, fleet and optional-visit checks)."""
+    if feasible:
+        out.print("FEASIBLE")
+        return 0
+    out.print("INFEASIBLE:")
+    for v in violations:
+        echo(f"  - {v}", out)
+    return 1

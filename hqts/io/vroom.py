@@ -891,22 +891,7 @@ def read_vroom_solution(path: str | Path, problem: VroomProblem) -> SolutionFile
         if not isinstance(steps, list):
             raise SolutionFileError("no steps array", p, None, f"routes[{k}].steps")
         _check_vehicle(route, k, problem, used, p)
-        stops: list[int] = []
-        for s, step in enumerate(steps):
-            if not isinstance(step, dict) or step.get("type") != "job":
-                continue
-            key = "id" if "id" in step else "job"
-            job = step.get(key)
-            # An array or an object is no id (and cannot be looked up): refused as such.
-            if isinstance(job, bool) or not isinstance(job, int | float) or job not in customer:
-                raise SolutionFileError(
-                    f"{json.dumps(job)} is not a job id of the problem",
-                    p,
-                    None,
-                    f"routes[{k}].steps[{s}].{key}",
-                )
-            stops.append(customer[int(job)])
-        routes.append(tuple(stops))
+        routes.append(route_stops(steps, k, customer, p))
     labels = tuple(range(1, len(routes) + 1))
     cost = doc.get("summary", {}).get("cost") if isinstance(doc.get("summary"), dict) else None
     return SolutionFile(
@@ -934,6 +919,27 @@ def _check_code(doc: dict[str, Any], path: Path) -> None:
         None,
         "code",
     )
+
+
+def route_stops(steps: list[Any], k: int, customer: dict[int, int], path: Path) -> tuple[int, ...]:
+    """The customers of answer route ``k``, from its ``job`` steps (``id``, or the older
+    ``job``); an id that is not a job of the problem names its JSON path."""
+    stops: list[int] = []
+    for s, step in enumerate(steps):
+        if not isinstance(step, dict) or step.get("type") != "job":
+            continue
+        key = "id" if "id" in step else "job"
+        job = step.get(key)
+        # An array or an object is no id (and cannot be looked up): refused as such.
+        if isinstance(job, bool) or not isinstance(job, int | float) or job not in customer:
+            raise SolutionFileError(
+                f"{json.dumps(job)} is not a job id of the problem",
+                path,
+                None,
+                f"routes[{k}].steps[{s}].{key}",
+            )
+        stops.append(customer[int(job)])
+    return tuple(stops)
 
 
 def _check_vehicle(

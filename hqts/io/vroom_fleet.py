@@ -69,6 +69,7 @@ from hqts.io.vroom import (
     load_json,
     load_problem_doc,
     read_homogeneous,
+    route_stops,
 )
 from hqts.model.fleet import INF, Depot, VehicleType, fleet_fields
 from hqts.model.instance import Instance
@@ -419,21 +420,7 @@ def read_vroom_fleet_answer(
                 "missing: a fleet's route names its vehicle", p, None, f"routes[{r}].vehicle"
             )
         _check_vehicle(route, r, problem, used, p)
-        stops = []
-        for s, step in enumerate(steps):
-            if not isinstance(step, dict) or step.get("type") != "job":
-                continue
-            key = "id" if "id" in step else "job"
-            job = step.get(key)
-            if isinstance(job, bool) or not isinstance(job, int | float) or job not in customer:
-                raise SolutionFileError(
-                    f"{job!r} is not a job id of the problem",
-                    p,
-                    None,
-                    f"routes[{r}].steps[{s}].{key}",
-                )
-            stops.append(customer[int(job)])
-        out[vehicle[route["vehicle"]]] = tuple(stops)
+        out[vehicle[route["vehicle"]]] = route_stops(steps, r, customer, p)
     summary = doc.get("summary")
     cost = summary.get("cost") if isinstance(summary, dict) else None
     if isinstance(cost, bool) or not isinstance(cost, int | float) or not math.isfinite(cost):
