@@ -48,16 +48,11 @@ def parse_list(text: str, option: str) -> list[str]:
     return list(dict.fromkeys(items))
 
 
-#: The shared types (:mod:`hqts.cli.argtypes`), under the names this module had.
-positive_float = seconds
-positive_int = count
-
-
 def add_sweep_options(p: argparse.ArgumentParser, time_limit: float = 60.0) -> None:
     """Options shared by ``hqts bench`` and ``hqts experiment cvrptw``."""
     p.add_argument(
         "--time-limit",
-        type=positive_float,
+        type=seconds,
         default=time_limit,
         metavar="T",
         help=f"seconds per run, the same for every solver (default {time_limit:g})",
@@ -70,7 +65,7 @@ def add_sweep_options(p: argparse.ArgumentParser, time_limit: float = 60.0) -> N
     )
     p.add_argument(
         "--jobs",
-        type=positive_int,
+        type=count,
         default=1,
         metavar="N",
         help="solver processes at once on this machine; use at most one per core (default 1)",
@@ -82,7 +77,7 @@ def add_sweep_options(p: argparse.ArgumentParser, time_limit: float = 60.0) -> N
     )
     p.add_argument(
         "--timeout",
-        type=positive_float,
+        type=seconds,
         metavar="S",
         help="kill a run after S seconds (default: twice the time limit, at least limit + 60 s)",
     )

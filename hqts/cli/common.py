@@ -15,7 +15,6 @@ from typing import Any
 from hqts.base import jsonio
 from hqts.base.atomic import check_writable
 from hqts.base.errors import InputError, Terminated
-from hqts.cli.argtypes import nonneg_count, seconds, seed
 
 
 def demo_path() -> Path:
@@ -64,10 +63,6 @@ def with_objective(problem: Any, objective: str | None) -> Any:
     return dataclasses.replace(problem, instance=instance)
 
 
-#: Time limits: finite seconds > 0, bounded (:func:`hqts.cli.argtypes.seconds`).
-positive_float = seconds
-
-
 def bks_value(text: str) -> str:
     """``--bks``: a path, or a best-known distance that is finite and > 0."""
     try:
@@ -77,12 +72,6 @@ def bks_value(text: str) -> str:
     if not (math.isfinite(v) and v > 0):
         raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
     return text
-
-
-#: ``--iterations`` and the like: an integer >= 0.
-nonneg_int = nonneg_count
-#: ``--seed``: an integer in 0..2^32-1 (numpy takes no negative seed).
-seed_value = seed
 
 
 def parse_customers(text: str) -> list[int]:

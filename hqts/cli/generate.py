@@ -21,7 +21,8 @@ import numpy as np
 
 from hqts.base.errors import InputError
 from hqts.check.evaluation import check_solution, round_cost
-from hqts.cli.common import plan_outputs, seed_value, write_outputs
+from hqts.cli.argtypes import seed
+from hqts.cli.common import plan_outputs, write_outputs
 from hqts.cli.text import control_characters, escape_controls
 from hqts.io import write_instance, write_solution
 from hqts.io.vroom import write_vroom
@@ -76,7 +77,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--capacity", type=_positive_float, default=200.0, help="vehicle capacity")
     p.add_argument(
         "--seed",
-        type=seed_value,
+        type=seed,
         default=0,
         help="random seed, an integer >= 0 (default 0); a negative seed is refused (exit 2)",
     )

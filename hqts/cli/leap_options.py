@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from hqts.cli.common import nonneg_int, positive_float
+from hqts.cli.argtypes import count, seconds
 
 __all__ = ["add_leap_options", "leap_router_options", "leap_summary"]
 
@@ -14,14 +14,7 @@ __all__ = ["add_leap_options", "leap_router_options", "leap_summary"]
 def _nonneg_float(text: str) -> float:
     if text.strip() in ("0", "0.0"):
         return 0.0
-    return positive_float(text)
-
-
-def _concurrency(text: str) -> int:
-    value = nonneg_int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 1")
-    return value
+    return seconds(text)
 
 
 def add_leap_options(p: argparse.ArgumentParser) -> None:
@@ -37,14 +30,14 @@ def add_leap_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--leap-concurrency",
-        type=_concurrency,
+        type=count,
         metavar="N",
         help=f"with --sampler leap|leap-sim: problems in flight at once (default "
         f"{DEFAULT_CONCURRENCY})",
     )
     p.add_argument(
         "--leap-budget",
-        type=positive_float,
+        type=seconds,
         metavar="S",
         help="with --sampler leap|leap-sim: cap on the run's Leap charge time in seconds; "
         "no problem is sent that could take it past S",

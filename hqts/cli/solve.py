@@ -12,16 +12,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from hqts.check.evaluation import check_solution, round_cost
+from hqts.cli.argtypes import nonneg_count, seconds, seed
 from hqts.cli.common import (
     add_objective,
     add_rounding,
     bks_value,
     demo_path,
     format_gap,
-    nonneg_int,
     plan_outputs,
-    positive_float,
-    seed_value,
     terminate_as_interrupt,
     with_objective,
     write_json,
@@ -67,21 +65,21 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("instance", nargs="?", help="instance file (default: bundled demo)")
     p.add_argument(
         "--time-limit",
-        type=positive_float,
+        type=seconds,
         metavar="S",
         help=f"wall-clock seconds for everything (default {DEFAULT_TIME_LIMIT:g} when no "
         "other stopping option is given)",
     )
-    p.add_argument("--iterations", type=nonneg_int, metavar="N", help="stop after N iterations")
+    p.add_argument("--iterations", type=nonneg_count, metavar="N", help="stop after N iterations")
     p.add_argument(
         "--no-improvement",
-        type=nonneg_int,
+        type=nonneg_count,
         metavar="N",
         help="stop after N iterations without a better solution",
     )
     p.add_argument(
         "--seed",
-        type=seed_value,
+        type=seed,
         default=0,
         help="random seed, an integer >= 0 (default 0); a negative seed is refused (exit 2)",
     )

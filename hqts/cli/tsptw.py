@@ -16,12 +16,11 @@ from typing import Any
 import numpy as np
 
 from hqts.base.errors import InputError
+from hqts.cli.argtypes import seconds, seed
 from hqts.cli.common import (
     add_rounding,
     parse_customers,
     plan_outputs,
-    positive_float,
-    seed_value,
     write_json,
     write_outputs,
 )
@@ -76,14 +75,14 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument(
         "--time-limit",
-        type=positive_float,
+        type=seconds,
         metavar="S",
         help="seconds for the router and Fix-Route together (Fix-Route returns the best "
         "route it has when the time is up)",
     )
     p.add_argument(
         "--seed",
-        type=seed_value,
+        type=seed,
         default=0,
         help="random seed, an integer >= 0 (default 0); a negative seed is refused (exit 2)",
     )
