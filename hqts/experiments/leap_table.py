@@ -24,7 +24,16 @@ from typing import Any
 
 from hqts.experiments.runs import RunRow
 
-__all__ = ["ArmSummary", "leap_table", "problems_table", "summarize_arms"]
+__all__ = [
+    "ArmSummary",
+    "InstanceArm",
+    "instance_rows",
+    "instance_table",
+    "leap_table",
+    "problems_table",
+    "summarize_arms",
+    "write_instance_csv",
+]
 
 
 @dataclass(frozen=True)
@@ -162,14 +171,98 @@ def problems_table(rows: Sequence[RunRow]) -> str:
     return "\n".join(lines) + "\n"
 
 
+@dataclass(frozen=True)
+class InstanceArm:
+    """One router's run(s) on one instance, against the classical arm there."""
+
+    instance: str
+    router: str
+    iterations: float
+    pct_of_classical: float | None
+    problems: float
+    blocked_pct: float
+    waiting_s: float | None
+    gap_pct: float | None
+    simulated: bool
+
+    @property
+    def label(self) -> str:
+        """The router, with "simulated latency" for the double."""
+        return f"{self.router} (simulated latency)" if self.simulated else self.router
+
+
+def instance_rows(rows: Sequence[RunRow]) -> list[InstanceArm]:
+    """Per instance and HQTS router (in order of first appearance): means of
+    :func:`summarize_arms` over that instance's runs, and the tabu iterations as a share of
+    the classical arm's on the same instance, the per-instance target of issue #33."""
+    out: list[InstanceArm] = []
+    for inst in dict.fromkeys(r.instance for r in rows if r.solver == "hqts"):
+        arms = summarize_arms([r for r in rows if r.instance == inst])
+        base = next((a for a in arms if a.router == "classical"), None)
+        for a in arms:
+            pct = 100.0 * a.iterations / base.iterations if base and base.iterations else None
+            out.append(
+                InstanceArm(
+                    inst,
+                    a.router,
+                    a.iterations,
+                    pct,
+                    a.problems,
+                    a.blocked_pct,
+                    a.waiting_s,
+                    a.gap_pct,
+                    a.simulated,
+                )  # fmt: skip
+            )
+    return out
+
+
+def instance_table(items: Sequence[InstanceArm]) -> str:
+    """The per-instance Markdown table; an ``async`` row's verdict is its iterations >= 90 %
+    of classical's and its wall time blocked <= 5 % (issue #33)."""
+    lines = [
+        "Per instance (arms on leap-sim: simulated latency, HiGHS answers, no Leap time used):",
+        "",
+        "| instance | router | tabu iterations | % of classical | routing problems solved "
+        "| wall blocked % | leap.wall_waiting_s | gap % | async targets |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    for it in items:
+        verdict = ""
+        if it.router.endswith(":async") and it.pct_of_classical is not None:
+            ok = it.pct_of_classical >= 90.0 and it.blocked_pct <= 5.0
+            verdict = "met" if ok else "NOT met"
+        lines.append(
+            f"| {it.instance} | {it.label} | {it.iterations:,.0f} "
+            f"| {_num(it.pct_of_classical, '.1f')} | {it.problems:.1f} | {it.blocked_pct:.1f} "
+            f"| {_num(it.waiting_s, '.1f')} | {_num(it.gap_pct, '.2f')} | {verdict} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def write_instance_csv(items: Sequence[InstanceArm], path: str | Path) -> None:
+    """:func:`instance_rows` as CSV, one row per instance and router."""
+    fields = ["instance", "router", "simulated", "iterations", "pct_of_classical", "problems",
+              "blocked_pct", "waiting_s", "gap_pct"]  # fmt: skip
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=fields)
+        w.writeheader()
+        for it in items:
+            w.writerow({k: getattr(it, k) for k in fields})
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m hqts.experiments.leap_table")
     p.add_argument("csv", help="a bench results CSV")
     p.add_argument("-o", "--out", help="write the table here (default: stdout)")
+    p.add_argument("--instances-csv", help="also write the per-instance table as CSV here")
     args = p.parse_args(argv)
     with open(args.csv, newline="", encoding="utf-8") as f:
         rows = [RunRow.from_csv(rec) for rec in csv.DictReader(f)]
-    text = leap_table(summarize_arms(rows)) + "\n" + problems_table(rows)
+    per = instance_rows(rows)
+    text = "\n".join([leap_table(summarize_arms(rows)), instance_table(per), problems_table(rows)])
+    if args.instances_csv:
+        write_instance_csv(per, args.instances_csv)
     if args.out:
         Path(args.out).write_text(text, encoding="utf-8")
     else:
