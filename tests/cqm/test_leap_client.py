@@ -250,3 +250,17 @@ def test_no_token_in_any_output(
     for f in tmp_path.rglob("*"):
         if f.is_file() and f.name != "dwave.conf":
             assert SECRET.encode() not in f.read_bytes(), f
+
+
+def test_each_problems_client_is_closed(
+    sapi: type[FakeSapi], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Each problem makes its own LeapHybridCQMSampler and so its own Client (17 threads).
+    # Left open, 9 problems left 153 threads alive after the run.
+    before = threading.active_count()
+    code, _, doc, _ = _solve([*LEAP, "6", "--leap-mode", "async"], tmp_path / "r.json", capsys)
+    assert code == 0 and doc["leap"]["problems"] >= 2
+    deadline = time.perf_counter() + 5.0  # the clients close in the background
+    while threading.active_count() > before + 4 and time.perf_counter() < deadline:
+        time.sleep(0.1)
+    assert threading.active_count() <= before + 4, threading.active_count()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import logging
 import math
+import threading
 import time
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -46,6 +47,29 @@ def _hybrid_sampler(token: str, timeout_s: float | None = None) -> Any:
     # so that an abandoned call (see cloud.call_before) does not linger.
     timeout_s = max(1.0, timeout_s)
     return LeapHybridCQMSampler(token=token, request_timeout=timeout_s, polling_timeout=timeout_s)
+
+
+def _close_later(sampler: Any) -> None:
+    """Close the sampler's dwave-cloud-client ``Client`` in a daemon thread, once its one
+    problem is answered, refused or cancelled.
+
+    Each problem makes its own ``LeapHybridCQMSampler`` (its timeouts are the time left in
+    the run), and each makes a ``Client`` with its own worker threads (17 with
+    dwave-cloud-client 0.14.8). Left open, a 10 s run that sent 9 problems ended with 153
+    idle threads alive. ``close()`` joins the client's queues and threads, so it runs beside
+    the search, which never waits for it.
+    """
+    client = getattr(sampler, "client", None)
+    close = getattr(client, "close", None)
+    if callable(close):
+        threading.Thread(target=_quiet_close, args=(close,), name="leap-close", daemon=True).start()
+
+
+def _quiet_close(close: Any) -> None:
+    try:
+        close()
+    except Exception as exc:  # noqa: BLE001 - a failed close must not end the run
+        log.debug("leap: closing the cloud client failed: %s", type(exc).__name__)
 
 
 @dataclass
@@ -127,6 +151,12 @@ class LeapSampler:
 
         def request() -> dimod.SampleSet:
             sampler = _hybrid_sampler(token, None if deadline is None else time_left(deadline))
+            try:
+                return attempt(sampler)
+            finally:
+                _close_later(sampler)
+
+        def attempt(sampler: Any) -> dimod.SampleSet:
             minimum = float(sampler.min_time_limit(cqm))
             # No limit (or an infinite one, from a run bounded by iterations): the minimum.
             asked = float(time_limit_s or 0.0)
