@@ -589,7 +589,7 @@ def _store_fleet(moves, u, kk, mtype, va, vb, old_a, old_b, la, lb, na, nb, i, j
                 wa2 + wb2 - wa - wb)  # fmt: skip
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)  # not inlined, so that its fleet branches are pruned before inlining
 def _evaluate_empty(problem, sol, moves, u, kk, a, i, b, old_a, pieces, split, fleet):  # type: ignore[no-untyped-def]
     """Deltas of moving ``u`` onto the empty route ``b`` and of splitting ``a`` after ``u``."""
     routes, la = sol.routes, sol.rlen[a]
@@ -636,7 +636,11 @@ def _fleet_two_opt(problem, sol, bw0, a, i, b, j):  # type: ignore[no-untyped-de
     return na, nb
 
 
-@njit(cache=True, inline="always")
+# Compiled on its own, not inlined into evaluate_moves: numba inlines by copying a callee's
+# IR, with every helper inlined into it, before it prunes the fleet branches, and that copy
+# was half of the first run's compile. Called once per re-evaluated customer, the call costs
+# nothing measurable (benchmarks/results/first-run/).
+@njit(cache=True)
 def _evaluate_customer(  # type: ignore[no-untyped-def]
     problem, nbrs, sol, moves, dirty, empty, scratch, u, with_empty, n_pair, split, fleet
 ):
@@ -1135,7 +1139,11 @@ def tabu_iterations(problem, nbrs, sol, record, memory, moves, penalties, schedu
     empty = _totals(problem, sol, fleet)[3]
     if fleet is not None:
         empties_changed(fleet)
+    # A bool, not the literal False: numba would compile evaluate_moves (and
+    # _evaluate_customer) once more for a literal argument (Literal[bool]).
+    with_empty = np.bool_(False)
     evaluate_moves(
-        problem, nbrs, sol, moves, dirty, empty, scratch, bound, False, n_pair, split, fleet
-    )
+        problem, nbrs, sol, moves, dirty, empty, scratch, bound, with_empty, n_pair, split,
+        fleet,
+    )  # fmt: skip
     return improvements, steps, last
