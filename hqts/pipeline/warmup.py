@@ -77,20 +77,26 @@ def _tabu_engine(swap_star: bool):  # type: ignore[no-untyped-def]
     return TabuEngine(_tiny(), [tuple(range(1, 13))], params, np.random.default_rng(0), 4)
 
 
-def warm_tabu_half() -> None:
+def warm_tabu_half(fleet: bool = False) -> None:
     """The helper process's half of a cold compile: the tabu kernel and SWAP*.
 
     About half of the compile (the tabu iterations with their inlined move evaluation, and
-    the SWAP* descent), and nothing of the other half, so that two processes compile at once.
+    the SWAP* descent; with ``fleet``, the fleet search's tabu iterations too), and little
+    of the other half, so that two processes compile at once.
     """
     from hqts.search.swapstar import swap_star_descent
 
     engine = _tabu_engine(swap_star=False)
     engine.run(5)  # well under restart_after: no restart, no perturbation
     swap_star_descent(engine.problem, engine.nbrs, engine.state.arrays(), 2)
+    if fleet:
+        from hqts.search.fleet_engine import FleetEngine
+        from hqts.search.tabu import TabuParams
+
+        FleetEngine(_tiny_fleet(), TabuParams(), np.random.default_rng(0)).run(5)
 
 
-def _warm_other_half() -> None:
+def _warm_other_half(fleet: bool) -> None:
     """The main process's half: construction, routers, restarts' perturbations."""
     from hqts.routing.classical import ClassicalRouter
     from hqts.search.construction import clarke_wright
@@ -104,6 +110,14 @@ def _warm_other_half() -> None:
     rng = np.random.default_rng(0)
     ClassicalRouter().route(inst, list(range(1, 6)), rng)
     ClassicalRouter().route(inst, list(range(1, 13)), rng)
+    if fleet:
+        from hqts.search.fleet_engine import FleetEngine
+        from hqts.search.tabu import TabuParams
+
+        finst = _tiny_fleet()
+        FleetEngine(finst, TabuParams(), np.random.default_rng(0)).restart()
+        ClassicalRouter().route(finst, [2, 3, 4], rng, vehicle=0)
+        ClassicalRouter().route(finst, list(range(2, 14)), rng, vehicle=0)
 
 
 def tabu_kernel_cached() -> bool:
@@ -127,7 +141,7 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
-def _start_helper() -> subprocess.Popen[bytes] | None:
+def _start_helper(fleet: bool = False) -> subprocess.Popen[bytes] | None:
     """On a cold cache with a free core: compile :func:`warm_tabu_half` in a second process.
 
     numba compiles under a process-wide lock, so only a second process uses a second core.
@@ -139,7 +153,7 @@ def _start_helper() -> subprocess.Popen[bytes] | None:
     root = str(Path(__file__).resolve().parents[2])
     code = (
         f"import sys; sys.path.insert(0, {root!r}); "
-        "from hqts.pipeline.warmup import warm_tabu_half; warm_tabu_half()"
+        f"from hqts.pipeline.warmup import warm_tabu_half; warm_tabu_half({fleet!r})"
     )
     try:
         return subprocess.Popen(
@@ -172,11 +186,11 @@ def warmup(fleet: bool = False) -> float:
     turns the helper off.
     """
     t0 = time.perf_counter()
-    helper = _start_helper()
+    helper = _start_helper(fleet)
     done = False
     try:
         if helper is not None:
-            _warm_other_half()
+            _warm_other_half(fleet)
         done = True
     finally:
         _wait(helper, interrupted=not done)
