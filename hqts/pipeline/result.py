@@ -64,6 +64,45 @@ class RunStats:
 
 
 @dataclass
+class ParallelStats:
+    """How a parallel search ran (``hqts solve --workers N``, :mod:`hqts.pipeline.workers`).
+
+    Attributes
+    ----------
+    workers
+        Searches started.
+    lost
+        Worker number -> why it was lost (it died, or did not answer by the deadline); its
+        last report still counted.
+    exchanges
+        Epochs that began by handing each worker the others' best solution.
+    scheduler
+        The Dask scheduler's address, or ``None`` for local processes.
+    iterations
+        Each worker's iterations (``Result.iterations`` is their sum).
+    best_distances
+        Each worker's best distance at its last report (``inf``: none feasible).
+    received
+        Elites taken in by a crossover, over all workers.
+    """
+
+    workers: int
+    lost: dict[int, str] = field(default_factory=dict)
+    exchanges: int = 0
+    scheduler: str | None = None
+    iterations: list[int] = field(default_factory=list)
+    best_distances: list[float] = field(default_factory=list)
+    received: int = 0
+
+    def to_dict(self) -> dict[str, object]:
+        d = asdict(self)
+        d["lost"] = {str(k): v for k, v in self.lost.items()}  # JSON keys are strings
+        d["best_distances"] = [round(x, 6) if x != float("inf") else None
+                               for x in self.best_distances]  # fmt: skip
+        return d
+
+
+@dataclass
 class Result:
     """Best solution of a run and how it was found.
 
@@ -97,6 +136,9 @@ class Result:
         vehicle types in order, as ``Route #k + 1`` of a vehicle-aligned ``.sol``) that drives
         each of ``routes``; empty on today's CVRPTW. ``distance`` is then the fleet objective
         (fixed + distance + duration costs, :func:`hqts.check.fleet.check_fleet_solution`).
+    parallel
+        :class:`ParallelStats` of a parallel search (``workers > 1``), else ``None``; then
+        ``iterations`` and the times and counts of ``stats`` are sums over the workers.
     """
 
     instance: str
@@ -111,6 +153,7 @@ class Result:
     history: list[tuple[float, int, float]] = field(default_factory=list)
     interrupted: bool = False
     vehicles: tuple[int, ...] = ()
+    parallel: ParallelStats | None = None
 
     @property
     def num_routes(self) -> int:
@@ -151,6 +194,8 @@ def result_to_dict(
             for t, it, d in result.history
         ],
     }
+    if result.parallel is not None:
+        doc["parallel"] = result.parallel.to_dict()
     if result.vehicles:
         doc["vehicles"] = list(result.vehicles)
         if instance is not None and instance.fleet is not None:
