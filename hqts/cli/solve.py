@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from hqts.check.evaluation import check_solution, round_cost
-from hqts.cli.argtypes import nonneg_count, seconds, seed
+from hqts.cli.argtypes import count, nonneg_count, seconds, seed
 from hqts.cli.common import (
     add_objective,
     add_rounding,
@@ -136,10 +136,31 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="with --sampler leap: solve locally when the cloud cannot be reached",
     )
     add_leap_options(p)
+    p.add_argument(
+        "--workers",
+        type=count,
+        default=1,
+        metavar="N",
+        help="search with N processes that exchange their best solutions every "
+        "4000 iterations (for the crossover); the answer is a function of the seed, N and "
+        "--iterations (per worker). 1 (default) is the single-process search. Classical "
+        "router, no fleets, no --no-improvement",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="run the --workers searches on this Dask cluster (default N: one per cluster "
+        "worker); a worker lost mid-run is reported, and the others finish the run",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress line")
     add_rounding(p)
     add_objective(p)
     p.set_defaults(func=run)
+
+
+def _parallel(args: argparse.Namespace) -> bool:
+    """Whether ``--workers``/``--scheduler`` ask for the parallel search."""
+    return getattr(args, "workers", 1) != 1 or getattr(args, "scheduler", None) is not None
 
 
 def _time_limit(args: argparse.Namespace) -> float | None:
@@ -226,6 +247,11 @@ def _run(args: argparse.Namespace) -> int:
     if problem.instance.fleet is not None:
         check_solvable(args, problem.instance, path)
     problem = with_objective(problem, args.objective)
+    parallel = _parallel(args)
+    if parallel:
+        from hqts.cli.solve_workers import refuse_unsupported
+
+        refuse_unsupported(args, problem.instance, path)
     # The router too: an option that does nothing (--fallback with the classical router) or
     # a missing token is refused before the compile, not after it.
     router = _make_router(args, None)
@@ -242,9 +268,14 @@ def _run(args: argparse.Namespace) -> int:
     initial = _warm_start(args.initial, problem, console) if args.initial else None
     live, callback = _live_line(args, console, instance, bks)
     try:
-        result = solve(
-            instance, stop, seed=args.seed, router=router, initial=initial, progress=callback
-        )
+        if parallel:
+            from hqts.cli.solve_workers import solve_parallel
+
+            result = solve_parallel(args, instance, stop, router, initial, callback)
+        else:
+            result = solve(
+                instance, stop, seed=args.seed, router=router, initial=initial, progress=callback
+            )
     except ValueError as exc:
         from hqts.cli.solve_fleet import as_refusal
 
@@ -277,6 +308,10 @@ def _run(args: argparse.Namespace) -> int:
         logger.info(
             "results and files took %.2f s; %.2f s were kept for them",
             time.perf_counter() - t_write, sum(e.estimate_s for e in estimates))  # fmt: skip
+    if result.parallel is not None:
+        from hqts.cli.solve_workers import report_lost
+
+        report_lost(result)
     if fleet is None:
         _print_summary(result, instance.name, distance, gap, bks, instance.objective, router)
     else:
@@ -443,6 +478,10 @@ def _print_summary(
     status = "feasible" if result.feasible else "INFEASIBLE"
     gtxt = f"  gap {format_gap(gap)}% (BKS {bks:g})" if gap is not None and bks else ""
     note = "  (interrupted)" if result.interrupted else ""
+    if getattr(result, "parallel", None) is not None:
+        from hqts.cli.solve_workers import summary_note
+
+        note = summary_note(result) + note
     echo(
         f"{name}: {objective} {distance}  "
         f"routes {result.num_routes}  {status}{gtxt}  "

@@ -166,7 +166,7 @@ class ProcessCrew:
         for i in self._conns:
             with contextlib.suppress(OSError, ValueError):
                 self._conns[i].send(None)
-        ends = time.time() + 1.0
+        ends = time.time() + 0.5  # an idle child exits at once; a busy one is ended
         for proc in self._procs.values():
             proc.join(timeout=max(0.0, ends - time.time()))
         for proc in self._procs.values():

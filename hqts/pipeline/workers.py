@@ -242,8 +242,10 @@ def _result(
     else:
         routes = normalize_routes(start_routes)
     report = check_solution(instance, routes)  # the independent checker has the last word
-    parallel.iterations = [r.iteration for r in ordered]
-    parallel.best_distances = [r.best_distance for r in ordered]
+    # Per worker number; a worker lost before its first answer ran 0 and found nothing.
+    every = [reports.get(i) for i in range(parallel.workers)]
+    parallel.iterations = [0 if r is None else r.iteration for r in every]
+    parallel.best_distances = [math.inf if r is None else r.best_distance for r in every]
     parallel.received = sum(r.received for r in ordered)
     return Result(
         instance.name, routes, report.cost, report.feasible,
