@@ -42,7 +42,8 @@ if TYPE_CHECKING:
     from hqts.model.validation import find_problem, validate_instance
     from hqts.pipeline.cache import CachedRoute, RouteCache
     from hqts.pipeline.result import Result, RunStats
-    from hqts.pipeline.solver import Progress, solve
+    from hqts.pipeline.solver import Progress
+    from hqts.pipeline.workers import solve
     from hqts.pipeline.stop import (
         MaxIterations,
         MaxRuntime,
@@ -114,7 +115,7 @@ _LAZY = {
     "read_instance": "hqts.io",
     "read_solution": "hqts.io",
     "read_tsptw": "hqts.io",
-    "solve": "hqts.pipeline.solver",
+    "solve": "hqts.pipeline.workers",  # solver.solve, or the parallel search (workers > 1)
     "validate_instance": "hqts.model.validation",
     "write_instance": "hqts.io",
     "write_solution": "hqts.io",
