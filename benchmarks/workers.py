@@ -39,7 +39,12 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-GH1000 = ROOT.parent / "shared" / "instances" / "gh1000"
+#: ``../shared/instances/gh1000`` beside the checkout (or beside the ``wt/`` folder of a worktree).
+GH1000 = next(
+    (up / "shared" / "instances" / "gh1000" for up in (ROOT.parent, ROOT.parent.parent)
+     if (up / "shared" / "instances").is_dir()),
+    ROOT.parent / "shared" / "instances" / "gh1000",
+)  # fmt: skip
 #: The issue's 12: ``_10_1`` and ``_10_2`` of each family.
 NAMES = [f"{fam}_10_{k}" for fam in ("C1", "C2", "R1", "R2", "RC1", "RC2") for k in (1, 2)]
 FIELDS = ["instance", "arm", "seed", "time_limit", "distance", "routes", "feasible", "bks",
