@@ -78,7 +78,12 @@ def run_hqts(path: Path, workers: int, limit: float, seed: int) -> dict[str, obj
                     "load_before": before}  # fmt: skip
         doc = json.loads(out.read_text())
     par = doc.get("parallel") or {}
-    note = f"per worker {par.get('iterations')}, lost {par.get('lost')}" if par else ""
+    note = (
+        f"per worker {par.get('iterations')}, exchanges {par.get('exchanges')}, "
+        f"elites taken {par.get('received')}, lost {par.get('lost')}"
+        if par
+        else ""
+    )
     return {
         "distance": doc["distance"], "routes": doc["num_routes"], "feasible": doc["feasible"],
         "bks": doc["bks"], "gap_pct": doc["gap_pct"], "iterations": doc["iterations"],
