@@ -43,7 +43,6 @@ if TYPE_CHECKING:
     from hqts.pipeline.cache import CachedRoute, RouteCache
     from hqts.pipeline.result import Result, RunStats
     from hqts.pipeline.solver import Progress
-    from hqts.pipeline.workers import solve
     from hqts.pipeline.stop import (
         MaxIterations,
         MaxRuntime,
@@ -51,6 +50,7 @@ if TYPE_CHECKING:
         NoImprovement,
         StoppingCriterion,
     )
+    from hqts.pipeline.workers import solve
     from hqts.routing import Router, RouteResult
     from hqts.routing.classical import ClassicalRouter
     from hqts.routing.cqm_router import CQMRouter, QUBORouter

@@ -193,6 +193,8 @@ class DaskCrew:
         The scheduler's address (``tcp://host:port``).
     start_routes
         The run's start: an actor is built with it.
+    connect_s
+        Seconds to wait for the scheduler (the caller keeps it within its time limit).
     """
 
     def __init__(
@@ -201,6 +203,7 @@ class DaskCrew:
         workers: int | None,
         scheduler: str,
         start_routes: Sequence[Sequence[int]],
+        connect_s: float = 30.0,
     ) -> None:
         try:
             from distributed import Client
@@ -209,7 +212,7 @@ class DaskCrew:
                 "--scheduler needs dask.distributed (pip install 'hqts[cluster]')"
             ) from exc
         try:
-            self.client = Client(scheduler, timeout=30)
+            self.client = Client(scheduler, timeout=connect_s)
         except OSError as exc:
             why = f"cannot reach the Dask scheduler {scheduler}: {exc}"
             raise SolverUnavailableError(why) from None

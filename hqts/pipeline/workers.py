@@ -159,7 +159,9 @@ def solve_parallel(
             crew = ProcessCrew(setup, workers)  # the children load while the start is built
         start_routes = solver._start_routes(instance, initial)
         if scheduler is not None:
-            crew = DaskCrew(setup, workers, scheduler, start_routes)
+            # An unreachable scheduler is reported within the time limit (at least 5 s).
+            connect_s = max(5.0, min(30.0, deadline - time.time()))
+            crew = DaskCrew(setup, workers, scheduler, start_routes, connect_s)
         assert crew is not None
         crew.start(start_routes)
         exchanges = _epochs(crew, reports, budget, deadline, progress, t_run)

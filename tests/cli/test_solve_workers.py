@@ -67,7 +67,8 @@ def _children(pid: int) -> list[int]:
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_a_signal_to_the_parent_ends_every_child(tmp_path: Path, sig: int) -> None:
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    path = os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])
+    env = {**os.environ, "PYTHONPATH": path}
     out = tmp_path / "r.json"
     proc = subprocess.Popen(
         [sys.executable, "-m", "hqts", "solve", "--time-limit", "120", "--quiet",
@@ -109,3 +110,15 @@ def _cmd(pid: int) -> str:
         return Path(f"/proc/{pid}/cmdline").read_text().replace("\0", " ")[:120]
     except OSError:
         return "?"
+
+
+@pytest.mark.slow
+def test_an_unreachable_scheduler_is_one_line_within_the_limit(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    pytest.importorskip("distributed")
+    t0 = time.perf_counter()
+    rc = main(["solve", "--time-limit", "6", "--quiet", "--scheduler", "tcp://127.0.0.1:1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "cannot reach the Dask scheduler" in err[0]
+    assert time.perf_counter() - t0 < 12
