@@ -196,10 +196,11 @@ def _epochs(
             break
         requests = {i: _request(i, reports, until, deadline) for i in crew.alive}
         exchanges += any(r.elite is not None for r in requests.values())
+        known = set(crew.lost)
         reports.update(crew.epoch(requests, deadline + ANSWER_GRACE_S))
         done = until
-        for i, why in crew.lost.items():
-            log.warning("lost worker %d: %s", i, why)
+        for i in sorted(set(crew.lost) - known):
+            log.warning("lost worker %d: %s", i, crew.lost[i])
         if progress is not None and reports:
             best = min(reports.values(), key=_rank)
             total = sum(r.iteration for r in reports.values())

@@ -83,6 +83,7 @@ def test_a_killed_dask_worker_is_reported_and_the_solve_ends_on_time(
             proc.kill()
             proc.wait(timeout=10)
     took = time.monotonic() - t0
+    print(stdout, stderr, f"took {took:.1f} s", sep="\n")  # shown with pytest -s
     assert proc.returncode == 0, stderr
     assert took < LIMIT_S + 6, took  # the limit, plus the interpreter's start and exit
     doc = json.loads(out.read_text())
