@@ -91,8 +91,9 @@ def solve_pyvrp(instance: Instance, time_limit_s: float, seed: int = 0) -> Basel
     BaselineResult
         Distance and feasibility per :func:`hqts.check.evaluation.check_solution`; ``info`` holds
         PyVRP's own ``objective`` (the total of the cost matrix, unscaled),
-        ``pyvrp_feasible``, ``iterations`` and the integer factors (``scale``,
-        ``scale_exact``).
+        ``pyvrp_feasible``, ``iterations``, the integer factors (``scale``,
+        ``scale_exact``) and ``anytime_trace`` (:func:`feasible_trace`: when the best feasible
+        cost improved, in seconds from the start of this call).
 
     Raises
     ------
@@ -105,8 +106,14 @@ def solve_pyvrp(instance: Instance, time_limit_s: float, seed: int = 0) -> Basel
     import pyvrp
     from pyvrp.stop import MaxRuntime
 
-    remaining = max(0.001, time_limit_s - (time.perf_counter() - t0))
-    res = pyvrp.solve(data, MaxRuntime(remaining), seed=int(seed), display=False)
+    t_call = time.perf_counter()
+    remaining = max(0.001, time_limit_s - (t_call - t0))
+    res = pyvrp.solve(
+        data, MaxRuntime(remaining), seed=int(seed), collect_stats=True, display=False
+    )
+    # PyVRP's statistics clock starts once its first local search is done: what the call
+    # took beyond the search's own runtime came before it.
+    setup = (t_call - t0) + max(0.0, time.perf_counter() - t_call - float(res.runtime))
     best = res.best
     info: dict[str, Any] = {
         "objective": best.distance() / ints.cost_scale,
@@ -114,6 +121,7 @@ def solve_pyvrp(instance: Instance, time_limit_s: float, seed: int = 0) -> Basel
         "iterations": int(res.num_iterations),
         "seed_used": True,
         **ints.info(),
+        "anytime_trace": feasible_trace(res.stats, ints.cost_scale, setup),
     }
     routes: list[list[int]] | None = None
     if best.is_complete():
@@ -123,3 +131,35 @@ def solve_pyvrp(instance: Instance, time_limit_s: float, seed: int = 0) -> Basel
             for route in best.routes()
         ]
     return judged("pyvrp", instance, routes, time.perf_counter() - t0, info)
+
+
+def feasible_trace(stats: Any, cost_scale: float, offset_s: float = 0.0) -> list[list[float]]:
+    """``[elapsed_s, cost]`` each time PyVRP's best feasible cost improved.
+
+    Parameters
+    ----------
+    stats
+        PyVRP's ``Result.stats`` (:class:`pyvrp.Statistics`, collected with
+        ``collect_stats=True``): per iteration its duration (``runtimes``) and the best
+        solution's penalised cost and feasibility (``data``). With unit distance cost and no
+        other cost, a feasible solution's penalised cost is its cost matrix total.
+    cost_scale
+        The integer factor of the cost matrix (:attr:`hqts.baselines.IntegerData.cost_scale`).
+    offset_s
+        Seconds before PyVRP's statistics clock started (model building, first local search).
+
+    Returns
+    -------
+    list of [float, float]
+        Strictly decreasing costs (unscaled), at non-decreasing times; empty when the search
+        never held a feasible solution (or collected no statistics).
+    """
+    out: list[list[float]] = []
+    elapsed = float(offset_s)
+    best = float("inf")
+    for dt, datum in zip(stats.runtimes, stats.data, strict=False):
+        elapsed += float(dt)
+        if datum.best_feas and datum.best_cost / cost_scale < best:
+            best = datum.best_cost / cost_scale
+            out.append([round(elapsed, 4), best])
+    return out

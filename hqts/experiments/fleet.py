@@ -191,6 +191,9 @@ def execute_fleet(
         logger.debug("run %s failed:\n%s", spec, traceback.format_exc())
         return row
     row.runtime_s = runtime
+    # A fleet's history is in the instance's units, its BKS maybe in others: the anytime
+    # columns stay "not recorded" (hqts.experiments.anytime).
+    info.pop("anytime_trace", None)
     if routes is None:
         row.error = "no solution found"
         row.info = json.dumps({**info, **base}, default=str, separators=(",", ":"))

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from hqts.base.atomic import atomic_path, atomic_write_text
+from hqts.experiments.anytime import summarize_anytime
 from hqts.experiments.fleet import FLEET_FAMILIES
 from hqts.experiments.results import ResultsCSV
 from hqts.experiments.runs import FAMILIES, RunRow, row_family
@@ -282,6 +283,9 @@ def write_bench_report(csv_path: str | Path) -> BenchReport:
         "Mean gap to the BKS, `100 (distance - BKS) / BKS`, over feasible runs (feasible/runs).\n",
         summary.markdown(),
     ]
+    anytime = summarize_anytime(rows, order_labels)
+    if anytime.groups:
+        text += ["\n## Gap at 10/25/50/100 % of the limit\n", ANYTIME_NOTE, anytime.markdown()]
     families_json = None
     if has_fleet_rows(rows):
         text += ["\n## Fleet instances\n", FLEET_NOTE, fleet_markdown(summary)]
@@ -291,6 +295,16 @@ def write_bench_report(csv_path: str | Path) -> BenchReport:
     png = plot_family_gaps(summary, side.png, png_title(store.path))
     inst_csv = write_csv(side.instances_csv, per_instance)
     return BenchReport(summary, side.markdown, png, inst_csv, families_json)
+
+
+#: What the anytime table of the summary means (hqts.experiments.anytime).
+ANYTIME_NOTE = (
+    "The best feasible answer each solver held at that share of the time limit, as a mean gap "
+    "to the BKS over the runs feasible by then (feasible by then/runs recorded). HQTS's from "
+    "its history, PyVRP's from its `Result.stats`; OR-Tools and VROOM record none. A user "
+    "with a 10-second budget reads the 10 % column of a 100 s bench (roughly: a solver "
+    "that paces itself by its limit may do better when given 10 s).\n"
+)
 
 
 #: What the fleet table of the summary means (hqts.experiments.fleet).

@@ -19,7 +19,13 @@ from pathlib import Path
 from typing import Any
 
 from hqts.base.errors import InputError
-from hqts.experiments.runs import CSV_FIELDS, LEGACY_CSV_FIELDS, RunRow, RunSpec
+from hqts.experiments.runs import (
+    CSV_FIELDS,
+    LEGACY_CSV_FIELDS,
+    PRE_ANYTIME_CSV_FIELDS,
+    RunRow,
+    RunSpec,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -231,14 +237,18 @@ class ResultsCSV:
         self._warned: set[int] = set()
 
     def columns(self) -> tuple[str, ...]:
-        """The header of the file: :data:`CSV_FIELDS`, or the older
-        :data:`LEGACY_CSV_FIELDS` (no ``instance_sha256``) of a file not yet migrated."""
+        """The header of the file: :data:`CSV_FIELDS`, or that of an older file not yet
+        migrated: :data:`LEGACY_CSV_FIELDS` (no ``instance_sha256``) or
+        :data:`PRE_ANYTIME_CSV_FIELDS` (no anytime columns)."""
         try:
             with self.path.open("rb") as fh:
                 first = fh.readline().rstrip(b"\r\n")
         except OSError:
             return CSV_FIELDS
-        return LEGACY_CSV_FIELDS if first == ",".join(LEGACY_CSV_FIELDS).encode() else CSV_FIELDS
+        for older in (LEGACY_CSV_FIELDS, PRE_ANYTIME_CSV_FIELDS):
+            if first == ",".join(older).encode():
+                return older
+        return CSV_FIELDS
 
     def scan(self) -> CSVScan:
         """The file's sound rows and damage (see :func:`scan_csv`)."""
@@ -260,12 +270,13 @@ class ResultsCSV:
         return repair_tail(self.path, self.scan())
 
     def migrate(self, specs: Sequence[RunSpec] = ()) -> Path | None:
-        """Give a CSV of the older layout the ``instance_sha256`` column; see
-        :func:`migrate_legacy_csv`. Returns the copy of the old file, or ``None`` when
-        there was nothing to migrate."""
-        if self.columns() != LEGACY_CSV_FIELDS:
+        """Give a CSV of an older layout the columns it lacks (``instance_sha256``, the
+        anytime columns); see :func:`migrate_legacy_csv`. Returns the copy of the old
+        file, or ``None`` when there was nothing to migrate."""
+        old = self.columns()
+        if old == CSV_FIELDS:
             return None
-        return migrate_legacy_csv(self.path, specs)
+        return migrate_legacy_csv(self.path, specs, old)
 
     def rows(self) -> list[RunRow]:
         """Every sound row, in file order (a damaged last line is left out)."""
@@ -288,11 +299,15 @@ class ResultsCSV:
         append_record(self.path, CSV_FIELDS, row.to_csv(), _check_run_record)
 
 
-def migrate_legacy_csv(path: str | Path, specs: Sequence[RunSpec] = ()) -> Path:
-    """Rewrite a results CSV of the older layout (runs keyed by file stem) with the
-    ``instance_sha256`` column, losing nothing.
+def migrate_legacy_csv(
+    path: str | Path, specs: Sequence[RunSpec] = (), old: Sequence[str] = LEGACY_CSV_FIELDS
+) -> Path:
+    """Rewrite a results CSV of an older layout ``old`` with the columns of
+    :data:`CSV_FIELDS`, losing nothing: runs keyed by file stem get the ``instance_sha256``
+    column, and every older row empty anytime columns (not recorded).
 
-    The old file is first copied to ``<csv>.v1`` (``<csv>.v1.2``, ... if taken). A row
+    The old file is first copied to ``<csv>.v1`` (``<csv>.v1.2``, ... if taken); ``.v2``
+    for the layout with ``instance_sha256`` but without the anytime columns. A row
     written before content keys names its instance by the file stem only; when exactly one
     instance of the sweep about to run (``specs``) has that stem, the row is that
     instance's: it gets its hash and its name, and its run is not done again. A stem that
@@ -311,7 +326,8 @@ def migrate_legacy_csv(path: str | Path, specs: Sequence[RunSpec] = ()) -> Path:
 
     p = Path(path)
     data = p.read_bytes()
-    backup = _free_name(p.with_name(p.name + ".v1"))
+    version = 1 if tuple(old) == LEGACY_CSV_FIELDS else 2
+    backup = _free_name(p.with_name(f"{p.name}.v{version}"))
     shutil.copy2(p, backup)
     by_stem: dict[str, set[tuple[str, str]]] = {}
     for s in specs:
@@ -321,11 +337,12 @@ def migrate_legacy_csv(path: str | Path, specs: Sequence[RunSpec] = ()) -> Path:
     out.write((",".join(CSV_FIELDS) + "\n").encode())
     for _, line, _, chunk in list(_split_records(data))[1:]:
         fields_ = _parse_record(chunk)
-        if fields_ is None or len(fields_) != len(LEGACY_CSV_FIELDS):
+        if fields_ is None or len(fields_) != len(old):
             out.write(chunk)  # damaged (or blank): kept as it was
             continue
-        rec = dict(zip(LEGACY_CSV_FIELDS, fields_, strict=True))
-        owners = by_stem.get(rec["instance"], set())
+        rec = dict(zip(old, fields_, strict=True))
+        # A row keyed by content keeps its key; one keyed by stem is matched to a spec.
+        owners = set() if rec.get("instance_sha256") else by_stem.get(rec["instance"], set())
         if len(owners) == 1:
             rec["instance_sha256"], rec["instance"] = next(iter(owners))
         elif len(owners) > 1:
@@ -337,8 +354,9 @@ def migrate_legacy_csv(path: str | Path, specs: Sequence[RunSpec] = ()) -> Path:
                        restval="").writerow(rec)  # fmt: skip
         out.write(buf.getvalue().encode("utf-8"))
     atomic_write_bytes(p, out.getvalue())
-    logger.warning("%s: added the instance_sha256 column (runs are now keyed by content); "
-                   "the file as it was is kept in %s", p, backup)  # fmt: skip
+    added = ", ".join(c for c in CSV_FIELDS if c not in old)
+    logger.warning("%s: added the columns %s (older rows: not recorded); "
+                   "the file as it was is kept in %s", p, added, backup)  # fmt: skip
     return backup
 
 

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from hqts.base.errors import InputError, SolverUnavailableError
+from hqts.experiments.anytime import ANYTIME_FIELDS, best_at_fractions, hqts_trace, take_trace
 from hqts.io.bks import find_bks, gap_pct
 
 logger = logging.getLogger(__name__)
@@ -47,11 +48,17 @@ CSV_FIELDS = (
     "solution",
     "info",
     "instance_sha256",
+    *ANYTIME_FIELDS,
 )
 
 #: The columns of a results CSV written before runs were keyed by content: still read, and
 #: migrated to :data:`CSV_FIELDS` before a sweep appends to it.
-LEGACY_CSV_FIELDS = CSV_FIELDS[:-1]
+LEGACY_CSV_FIELDS = CSV_FIELDS[: CSV_FIELDS.index("instance_sha256")]
+
+#: The columns of a results CSV written before the anytime columns
+#: (:mod:`hqts.experiments.anytime`): still read (those cells are "not recorded"), and
+#: migrated to :data:`CSV_FIELDS` before a sweep appends to it.
+PRE_ANYTIME_CSV_FIELDS = CSV_FIELDS[: CSV_FIELDS.index("instance_sha256") + 1]
 
 #: Hex digits of the instance file's SHA-256 kept in the ``instance_sha256`` column.
 SHA_DIGITS = 16
@@ -159,6 +166,10 @@ class RunRow:
     instance_sha256
         The first 16 hex digits of the instance file's SHA-256: with the solver, router,
         seed and limit, the run's identity (empty in rows of older CSVs).
+    best_at_10pct, best_at_25pct, best_at_50pct, best_at_100pct
+        The best feasible cost the solver held at 10, 25, 50 and 100 % of ``time_limit``
+        (:mod:`hqts.experiments.anytime`): ``inf`` when it held none by then, ``None`` when
+        not recorded (OR-Tools, VROOM, rows of older CSVs).
     """
 
     instance: str
@@ -176,6 +187,10 @@ class RunRow:
     solution: str = ""
     info: str = ""
     instance_sha256: str = ""
+    best_at_10pct: float | None = None
+    best_at_25pct: float | None = None
+    best_at_50pct: float | None = None
+    best_at_100pct: float | None = None
 
     @property
     def label(self) -> str:
@@ -204,6 +219,8 @@ class RunRow:
                 out[f.name] = ""
             elif f.name == "time_limit":
                 out[f.name] = f"{float(value):g}"
+            elif f.name in ANYTIME_FIELDS and not math.isfinite(value):
+                out[f.name] = "inf"  # no feasible solution by then; "" is not recorded
             elif isinstance(value, bool):
                 out[f.name] = "true" if value else "false"
             elif isinstance(value, float):
@@ -239,6 +256,8 @@ class RunRow:
             solution=str(rec.get("solution") or ""),
             info=str(rec.get("info") or ""),
             instance_sha256=str(rec.get("instance_sha256") or ""),
+            # Columns an older CSV lacks are None: not recorded.
+            **{name: num(name) for name in ANYTIME_FIELDS},
         )
 
 
@@ -414,6 +433,8 @@ def _run_hqts(spec: RunSpec, instance: Any) -> SolverOutput:
         "tabu_s": round(stats.tabu_s, 3),
         "phase_s": round(stats.phase_s, 3),
         **leap_report(router),
+        # Taken out by execute() into the anytime columns (hqts.experiments.anytime).
+        "anytime_trace": hqts_trace(res.history),
     }
     if res.vehicles:  # a fleet instance: the vehicle of each route (hqts.experiments.fleet)
         info["vehicles"] = list(res.vehicles)
@@ -532,6 +553,10 @@ def execute(spec: RunSpec) -> RunRow:
         logger.debug("run %s failed:\n%s", spec, traceback.format_exc())
         return row
     row.runtime_s = runtime
+    trace = take_trace(info)
+    if trace is not None:
+        values = best_at_fractions(trace, spec.time_limit)
+        row.best_at_10pct, row.best_at_25pct, row.best_at_50pct, row.best_at_100pct = values
     row.info = json.dumps(info, default=str, separators=(",", ":"))
     if routes is None:
         row.error = "no solution found"

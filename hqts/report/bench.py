@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from hqts.report.anytime import anytime_section
 from hqts.report.page import (
     esc,
     facts_html,
@@ -305,6 +306,8 @@ def bench_report_html(csv_path: str | Path) -> str:
             ]
         )
     )
+    # First on the page: how good an answer is early (issue 31, a 10-second budget).
+    parts.append(anytime_section(rows))
     scatter = scatter_figure(table, instances, solvers)
     if scatter is None:
         peers = '<p class="note">No instance has a gap from HQTS and a peer.</p>'
