@@ -420,6 +420,8 @@ def _locked_run(
             print_fleet_summary(
                 report.summary, f"Fleet instances: gap in the BKS's units, routes used ({out.name})"
             )
+        if report.anytime is not None and report.anytime.groups:
+            print_records(report.anytime.records(), "Gap at 10/25/50/100 % of the limit")
         print_runtimes(runtimes)
         print(f"wrote {out}, {report.markdown}, {report.png}, {out.parent / 'run.json'}")
         if report.families_json is not None:

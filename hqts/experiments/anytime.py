@@ -103,6 +103,17 @@ class AnytimeSummary:
         gap = self.mean_gap.get((group, k))
         return f"{'-' if gap is None else f'{gap:.2f}'} ({ok}/{n})"
 
+    def records(self) -> list[dict[str, object]]:
+        """One record per solver and limit: ``solver``, ``limit``, then a cell per fraction."""
+        return [
+            {
+                "solver": g[0],
+                "limit": f"{g[1]:g} s",
+                **{f"gap at {f:.0%}": self.cell(g, k) for k, f in enumerate(FRACTIONS)},
+            }
+            for g in self.groups
+        ]
+
     def markdown(self) -> str:
         """The summary as a Markdown table, one line per solver and limit."""
         head = ["solver", "limit", *(f"gap at {f:.0%}" for f in FRACTIONS)]

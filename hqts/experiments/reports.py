@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from hqts.base.atomic import atomic_path, atomic_write_text
-from hqts.experiments.anytime import summarize_anytime
+from hqts.experiments.anytime import AnytimeSummary, summarize_anytime
 from hqts.experiments.fleet import FLEET_FAMILIES
 from hqts.experiments.results import ResultsCSV
 from hqts.experiments.runs import FAMILIES, RunRow, row_family
@@ -258,13 +258,15 @@ def plot_family_gaps(summary: Summary, path: str | Path, title: str | None = Non
 
 @dataclass(frozen=True)
 class BenchReport:
-    """Files written by :func:`write_bench_report` and the summary they show."""
+    """Files written by :func:`write_bench_report` and the summaries they show (``anytime``:
+    the gap at 10/25/50/100 % of the limit, :mod:`hqts.experiments.anytime`)."""
 
     summary: Summary
     markdown: Path
     png: Path
     instances_csv: Path
     families_json: Path | None = None
+    anytime: AnytimeSummary | None = None
 
 
 def write_bench_report(csv_path: str | Path) -> BenchReport:
@@ -294,7 +296,7 @@ def write_bench_report(csv_path: str | Path) -> BenchReport:
     atomic_write_text(side.markdown, "\n".join(text))
     png = plot_family_gaps(summary, side.png, png_title(store.path))
     inst_csv = write_csv(side.instances_csv, per_instance)
-    return BenchReport(summary, side.markdown, png, inst_csv, families_json)
+    return BenchReport(summary, side.markdown, png, inst_csv, families_json, anytime)
 
 
 #: What the anytime table of the summary means (hqts.experiments.anytime).

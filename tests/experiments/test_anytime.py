@@ -100,6 +100,9 @@ def test_summary_means_the_gap_over_the_runs_feasible_by_then() -> None:
     assert s.mean_gap[(h, 1)] == pytest.approx((4.0 + 5.0) / 2)
     assert s.mean_gap[(h, 3)] == pytest.approx(0.5)
     assert s.cell(h, 0) == "10.00 (1/2)"
+    assert s.records()[0] == {"solver": "hqts/classical", "limit": "10 s",
+                              "gap at 10%": "10.00 (1/2)", "gap at 25%": "4.50 (2/2)",
+                              "gap at 50%": "2.00 (2/2)", "gap at 100%": "0.50 (2/2)"}  # fmt: skip
     table = s.markdown()
     assert "| pyvrp | 10 s | 20.00 (1/1) | 1.00 (1/1) | 0.00 (1/1) | 0.00 (1/1) |" in table
 
