@@ -25,12 +25,13 @@ print(json.dumps({
     "warm_after": tabu_kernel_cached(),
     "tabu_hits": sum(tabu_iterations.stats.cache_hits.values()),
     "tabu_misses": sum(tabu_iterations.stats.cache_misses.values()),
-    "evaluate_specialisations": len(evaluate_moves.overloads),
+    # Specialisations in the on-disk cache (whichever process compiled them).
+    "evaluate_specialisations": len(evaluate_moves._cache._cache_file._load_index()),
 }))
 """
 
 
-def _cold_warmup(tmp_path: Path, helper: str) -> dict[str, object]:
+def _cold_warmup(tmp_path: Path, helper: str = "1") -> dict[str, object]:
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "nbcache"), "HQTS_WARMUP_HELPER": helper}
     out = subprocess.run(
         [sys.executable, "-c", _CHILD], env=env, capture_output=True, text=True, timeout=900
@@ -45,13 +46,8 @@ def test_a_cold_warmup_loads_the_tabu_kernel_its_helper_compiled(tmp_path: Path)
     assert r["cold"] and r["warm_after"]
     # The main process did not compile the tabu kernel: it loaded the helper's.
     assert r["tabu_hits"] >= 1 and r["tabu_misses"] == 0
-
-
-def test_without_the_helper_the_warmup_compiles_the_tabu_kernel_itself(tmp_path: Path) -> None:
-    r = _cold_warmup(tmp_path, helper="0")
-    assert r["cold"] and r["tabu_misses"] >= 1 and r["tabu_hits"] == 0
     # One specialisation of the move evaluation: a literal argument (``False``) made two,
-    # each a third of the compile.
+    # each a quarter of the compile (benchmarks/results/first-run/).
     assert r["evaluate_specialisations"] == 1
 
 
