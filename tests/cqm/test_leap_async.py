@@ -12,7 +12,6 @@ the dispatcher, the solver and the CLI run as shipped.
 
 from __future__ import annotations
 
-import json
 import threading
 import time
 from collections.abc import Iterator
@@ -26,6 +25,7 @@ import pytest
 from hqts.base.errors import InputError
 from hqts.cqm.samplers import HighsSampler
 from hqts.cqm.samplers.ledger import LeapBudgetSpent, LeapLedger
+from tests.cqm._leap_cli import LEAP, solve_cli
 
 SECRET = "DEV-0123456789abcdef-not-a-real-token"
 
@@ -89,28 +89,11 @@ def lazy_leap(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Iterator[type[
     yield LazyLeap
 
 
-def _solve(
-    argv: list[str], out: Path, capsys: pytest.CaptureFixture[str]
-) -> tuple[int, float, dict, str]:  # type: ignore[type-arg]
-    from hqts.cli import main
-    from hqts.pipeline.warmup import warmup
-
-    warmup()  # compiled kernels: the time limit below is then the whole command's
-    t0 = time.perf_counter()
-    code = main(["solve", *argv, "--quiet", "--json", str(out)])
-    elapsed = time.perf_counter() - t0
-    captured = capsys.readouterr()
-    return code, elapsed, json.loads(out.read_text()), captured.out + captured.err
-
-
-LEAP = ["--router", "cqm", "--sampler", "leap", "--time-limit"]
-
-
 @pytest.mark.parametrize("mode", ["concurrent", "async"])
 def test_the_deadline_holds_with_concurrent_problems(
     mode: str, lazy_leap: type[LazyLeap], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    code, elapsed, doc, text = _solve(
+    code, elapsed, doc, text = solve_cli(
         [*LEAP, "6", "--leap-mode", mode], tmp_path / "r.json", capsys
     )
     assert code == 0 and doc["feasible"] is True
@@ -129,7 +112,9 @@ def test_the_deadline_holds_with_concurrent_problems(
 def test_the_ledger_is_written_from_the_sample_sets_info(
     lazy_leap: type[LazyLeap], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    code, _, doc, _ = _solve([*LEAP, "5", "--leap-mode", "concurrent"], tmp_path / "r.json", capsys)
+    code, _, doc, _ = solve_cli(
+        [*LEAP, "5", "--leap-mode", "concurrent"], tmp_path / "r.json", capsys
+    )
     leap = doc["leap"]
     n = leap["answered"]
     assert code == 0 and n >= 1
@@ -146,7 +131,7 @@ def test_async_cancels_what_is_pending_at_the_deadline(
     lazy_leap: type[LazyLeap], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     lazy_leap.answer_s = 30.0  # Leap is slow today: no answer comes before the time limit
-    code, elapsed, doc, _ = _solve(
+    code, elapsed, doc, _ = solve_cli(
         [*LEAP, "5", "--leap-mode", "async"], tmp_path / "r.json", capsys
     )
     assert code == 0 and doc["feasible"] is True
@@ -163,7 +148,7 @@ def test_leap_budget_stops_submissions(
     lazy_leap: type[LazyLeap], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     argv = [*LEAP, "5", "--leap-mode", "concurrent", "--leap-budget", "2.5"]
-    code, _, doc, _ = _solve(argv, tmp_path / "r.json", capsys)
+    code, _, doc, _ = solve_cli(argv, tmp_path / "r.json", capsys)
     leap = doc["leap"]
     assert code == 0
     assert len(lazy_leap.submitted) == 2  # 1 s each: a third could pass 2.5 s
@@ -201,7 +186,7 @@ def test_no_token_in_any_output(
         "--sol",
         str(tmp_path / "r.sol"),
     ]
-    code, _, doc, text = _solve(argv, out, capsys)
+    code, _, doc, text = solve_cli(argv, out, capsys)
     assert code == 0 and doc["leap"]["problems"] >= 1
     assert SECRET not in text and SECRET not in caplog.text
     for f in tmp_path.rglob("*"):
@@ -227,7 +212,7 @@ def test_leap_sim_is_marked_simulated_everywhere(
         "--time-limit",
         "12",
     ]
-    code, elapsed, doc, text = _solve(argv, tmp_path / "r.json", capsys)
+    code, elapsed, doc, text = solve_cli(argv, tmp_path / "r.json", capsys)
     assert code == 0 and elapsed < 13.0
     assert doc["stats"]["router_calls"] >= 1, "no routing problem was answered"
     assert doc["sampler"] == "leap-sim (SIMULATED)"
@@ -296,7 +281,7 @@ def test_a_run_bounded_by_iterations_waits_without_a_deadline(
     # No time limit: the phase's deadline is infinite, which a timed wait cannot take.
     argv = ["--router", "cqm", "--sampler", "leap-sim", "--sim-latency", "0.1"]
     argv += ["--iterations", "300", "--leap-mode", mode]
-    code, _, doc, _ = _solve(argv, tmp_path / "r.json", capsys)
+    code, _, doc, _ = solve_cli(argv, tmp_path / "r.json", capsys)
     assert code == 0 and doc["iterations"] == 300
     if mode == "concurrent":  # the phase waits for its answers
         assert doc["leap"]["answered"] >= 1

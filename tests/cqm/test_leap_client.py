@@ -34,6 +34,7 @@ from dwave.cloud.client import Client  # noqa: E402
 from dwave.cloud.testing.mocks import hybrid_cqm_solver_data  # noqa: E402
 
 from hqts.cqm.samplers import HighsSampler  # noqa: E402
+from tests.cqm._leap_cli import LEAP, solve_cli  # noqa: E402
 
 SECRET = "DEV-a1b2c3d4e5f60718-not-a-real-token"
 
@@ -141,23 +142,6 @@ def sapi(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Iterator[type[FakeS
     yield FakeSapi
 
 
-def _solve(
-    argv: list[str], out: Path, capsys: pytest.CaptureFixture[str]
-) -> tuple[int, float, dict[str, Any], str]:
-    from hqts.cli import main
-    from hqts.pipeline.warmup import warmup
-
-    warmup()  # compiled kernels: the time limit below is then the whole command's
-    t0 = time.perf_counter()
-    code = main(["solve", *argv, "--quiet", "--json", str(out)])
-    elapsed = time.perf_counter() - t0
-    captured = capsys.readouterr()
-    return code, elapsed, json.loads(out.read_text()), captured.out + captured.err
-
-
-LEAP = ["--router", "cqm", "--sampler", "leap", "--time-limit"]
-
-
 def test_the_real_client_samples_through_the_fake_server(sapi: type[FakeSapi]) -> None:
     """The boundary itself: the real LeapHybridCQMSampler, lazy sample set, real cancel."""
     from dwave.system import LeapHybridCQMSampler
@@ -177,7 +161,7 @@ def test_the_real_client_samples_through_the_fake_server(sapi: type[FakeSapi]) -
 def test_the_deadline_holds_with_concurrent_problems(
     mode: str, sapi: type[FakeSapi], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    code, elapsed, doc, text = _solve(
+    code, elapsed, doc, text = solve_cli(
         [*LEAP, "6", "--leap-mode", mode], tmp_path / "r.json", capsys
     )
     assert code == 0 and doc["feasible"] is True
@@ -191,7 +175,9 @@ def test_the_deadline_holds_with_concurrent_problems(
 def test_the_ledger_is_written_from_the_sample_sets_info(
     sapi: type[FakeSapi], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    code, _, doc, _ = _solve([*LEAP, "5", "--leap-mode", "concurrent"], tmp_path / "r.json", capsys)
+    code, _, doc, _ = solve_cli(
+        [*LEAP, "5", "--leap-mode", "concurrent"], tmp_path / "r.json", capsys
+    )
     leap = doc["leap"]
     n = leap["answered"]
     assert code == 0 and n >= 1
@@ -205,7 +191,7 @@ def test_async_cancels_what_is_pending_at_the_deadline(
     sapi: type[FakeSapi], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     sapi.answer_s = 30.0  # Leap is slow today: no answer comes before the time limit
-    code, elapsed, doc, _ = _solve(
+    code, elapsed, doc, _ = solve_cli(
         [*LEAP, "5", "--leap-mode", "async"], tmp_path / "r.json", capsys
     )
     assert code == 0 and doc["feasible"] is True
@@ -224,7 +210,7 @@ def test_leap_budget_stops_submissions(
     sapi: type[FakeSapi], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     argv = [*LEAP, "5", "--leap-mode", "concurrent", "--leap-budget", "2.5"]
-    code, _, doc, _ = _solve(argv, tmp_path / "r.json", capsys)
+    code, _, doc, _ = solve_cli(argv, tmp_path / "r.json", capsys)
     leap = doc["leap"]
     assert code == 0
     assert len(sapi.submitted) == 2  # 1 s each: a third could pass 2.5 s
@@ -240,7 +226,7 @@ def test_no_token_in_any_output(
     # DEBUG everywhere: the real cloud client logs its configuration, token included.
     caplog.set_level(logging.DEBUG)
     argv = [*LEAP, "8", "--leap-mode", "async", "--sol", str(tmp_path / "r.sol")]
-    code, _, doc, text = _solve(
+    code, _, doc, text = solve_cli(
         [*argv, "--html", str(tmp_path / "r.html")], tmp_path / "r.json", capsys
     )
     assert code == 0 and doc["leap"]["problems"] >= 1
@@ -258,7 +244,7 @@ def test_each_problems_client_is_closed(
     # Each problem makes its own LeapHybridCQMSampler and so its own Client (17 threads).
     # Left open, 9 problems left 153 threads alive after the run.
     before = threading.active_count()
-    code, _, doc, _ = _solve([*LEAP, "6", "--leap-mode", "async"], tmp_path / "r.json", capsys)
+    code, _, doc, _ = solve_cli([*LEAP, "6", "--leap-mode", "async"], tmp_path / "r.json", capsys)
     assert code == 0 and doc["leap"]["problems"] >= 2
     deadline = time.perf_counter() + 5.0  # the clients close in the background
     while threading.active_count() > before + 4 and time.perf_counter() < deadline:
