@@ -33,6 +33,7 @@ from hqts.search.tabu import TabuParams
 
 if TYPE_CHECKING:  # the dispatcher pulls in the cloud samplers (dimod): not for a classical run
     from hqts.routing.dispatch import RouteDispatcher
+    from hqts.search.fleet_engine import FleetEngine
 
 log = logging.getLogger(__name__)
 
@@ -387,6 +388,14 @@ def solve(
     rng = np.random.default_rng(seed)
     router = router or ClassicalRouter()
     params = params or TabuParams()
+    if instance.visits is not None and not instance.visits.is_trivial:
+        # Prizes and groups (issue 29): the fleet search with the optional moves.
+        from hqts.pipeline.solver_visits import search_instance, visits_result
+        from hqts.search.visits_engine import VisitsEngine
+
+        inner = search_instance(instance)
+        done = _solve_fleet(inner, stop, rng, seed, router, initial, progress, params, VisitsEngine)
+        return visits_result(instance, done)
     if instance.fleet is not None:
         return _solve_fleet(instance, stop, rng, seed, router, initial, progress, params)
     stop.start()
@@ -441,8 +450,10 @@ def _solve_fleet(
     initial: Sequence[Sequence[int]] | None,
     progress: ProgressCallback | None,
     params: TabuParams,
+    engine_type: type[FleetEngine] | None = None,
 ) -> Result:
-    """:func:`solve` on a fleet instance (see its notes)."""
+    """:func:`solve` on a fleet instance (see its notes); ``engine_type``: the search
+    (default :class:`hqts.search.fleet_engine.FleetEngine`)."""
     from hqts.check.fleet import check_fleet_solution
     from hqts.search.fleet_engine import FleetEngine
 
@@ -454,7 +465,7 @@ def _solve_fleet(
     engine: FleetEngine | None = None
     try:
         t0 = time.perf_counter()
-        engine = FleetEngine(instance, params, rng, initial)
+        engine = (engine_type or FleetEngine)(instance, params, rng, initial)
         phase.stats.construction_s = time.perf_counter() - t0
         if math.isfinite(engine.best_distance):
             history.append((time.perf_counter() - t_run, 0, engine.best_distance))

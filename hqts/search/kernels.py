@@ -673,6 +673,10 @@ def _evaluate_customer(  # type: ignore[no-untyped-def]
             v = nbrs[u, kk]
             b = sol.route_of[v]
             j = sol.pos_of[v]
+            if b < 0:  # v is left out (optional visits): no move with it
+                for mtype in range(NUM_MOVES):
+                    moves.valid[u, kk, mtype] = False
+                continue
             if not (dirty[a] or dirty[b]):
                 continue
         else:
@@ -759,6 +763,8 @@ def evaluate_moves(  # type: ignore[no-untyped-def]
     route_of = sol.route_of
     K = nbrs.shape[1]
     for u in range(_first(fleet), problem.cost.shape[0]):
+        if route_of[u] < 0:
+            continue  # left out (optional visits, hqts.search.visits_engine): no move
         # Only customers with a move that touches a changed route (checked here, not in a
         # call per customer: the calls would dominate at thousands of customers).
         touched = with_empty or dirty[route_of[u]]
@@ -835,10 +841,14 @@ def select_move(  # type: ignore[no-untyped-def]
         if bound[u, 0] + alpha * bound[u, 1] + beta * bound[u, 2] >= best_val:
             continue
         a = sol.route_of[u]
+        if a < 0:
+            continue  # left out (optional visits): its cached moves are stale
         for kk in range(K + n_empty):
             if kk < K:
                 v = nbrs[u, kk]
                 b = sol.route_of[v]
+                if b < 0:
+                    continue
                 lo, hi = 0, INTRA_MOVES
             else:
                 v = empty if fleet is None else fleet.empty[kk - K]
