@@ -93,9 +93,10 @@ def rehearse(
         rehearsal stops there (what is left to reserve no longer matters).
     """
     n = instance.num_customers
-    # A fleet has no subsets (its vehicles' depots and allowed clients name its nodes):
-    # rehearsed whole.
-    sizes = [n] if n <= LARGE or instance.fleet is not None else [SMALL, LARGE]
+    # A fleet has no subsets (its vehicles' depots and allowed clients name its nodes), nor
+    # have optional visits (groups name nodes): rehearsed whole.
+    whole = n <= LARGE or instance.fleet is not None or instance.visits is not None
+    sizes = [n] if whole else [SMALL, LARGE]
     if not options or n == 0:
         return []
     with tempfile.TemporaryDirectory(prefix="hqts-rehearsal-") as folder:

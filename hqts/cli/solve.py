@@ -60,8 +60,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         description="Solve a CVRPTW instance (VRPLIB or Solomon .txt) with HQTS. A real fleet "
         "(several depots, vehicle types) is solved when the installed search solves fleets, "
         "every output then naming each route's vehicle (--sol vehicle-aligned); else it is "
-        "refused with one line, exit 2, as optional visits (PCVRPTW prizes, GVRP groups) "
-        "are: the search does not handle them yet; `hqts check` judges their solutions.",
+        "refused with one line, exit 2. Optional visits (PCVRPTW prizes, GVRP groups, "
+        "several windows per client) are solved: the cost is distance + uncollected prizes, "
+        "and --sol lists the clients left out (Unserved).",
     )
     p.add_argument("instance", nargs="?", help="instance file (default: bundled demo)")
     p.add_argument(
@@ -222,7 +223,8 @@ def _run(args: argparse.Namespace) -> int:
     # job and vehicle ids for --vroom-json. Read before the kernels are compiled, so that a
     # bad file is reported at once, not after the one-time compile. A fleet is read only
     # when the installed solve solves fleets; else it is refused, naming its field.
-    problem = load_problem(path, rounding=args.rounding, fleet=solver_accepts_fleet())
+    # Optional visits (prizes, groups; a VROOM job of several windows as copies) are read too.
+    problem = load_problem(path, rounding=args.rounding, fleet=solver_accepts_fleet(), visits=None)
     if problem.instance.fleet is not None:
         check_solvable(args, problem.instance, path)
     problem = with_objective(problem, args.objective)
@@ -230,7 +232,7 @@ def _run(args: argparse.Namespace) -> int:
     # a missing token is refused before the compile, not after it.
     router = _make_router(args, None)
     try:
-        started += _warm_up(console, problem.instance.fleet is not None)
+        started += _warm_up(console, problem.instance.fleet is not None, _visits(problem))
         early = False
     except KeyboardInterrupt:
         early = True  # Ctrl-C while compiling: return the start, as a later Ctrl-C would
@@ -261,8 +263,12 @@ def _run(args: argparse.Namespace) -> int:
 
         print(too_short_message(limit, time.perf_counter() - started, estimates), file=sys.stderr)
     distance = round_cost(instance, result.distance)
-    fleet = _fleet_report(instance, result)
-    if fleet is None:
+    fleet = None if _visits(problem) else _fleet_report(instance, result)
+    if _visits(problem):
+        from hqts.cli.solve_visits import visits_gap
+
+        gap = visits_gap(instance, distance, bks) if result.feasible else None
+    elif fleet is None:
         gap = gap_pct(distance, bks) if result.feasible else None
     else:
         from hqts.cli.solve_fleet import fleet_gap
@@ -277,7 +283,13 @@ def _run(args: argparse.Namespace) -> int:
         logger.info(
             "results and files took %.2f s; %.2f s were kept for them",
             time.perf_counter() - t_write, sum(e.estimate_s for e in estimates))  # fmt: skip
-    if fleet is None:
+    if _visits(problem):
+        from hqts.cli.leap_options import leap_summary
+        from hqts.cli.solve_visits import print_summary as print_visits, visits_report
+
+        report = visits_report(instance, result)
+        print_visits(instance, result, report, gap, bks, leap_summary(router))
+    elif fleet is None:
         _print_summary(result, instance.name, distance, gap, bks, instance.objective, router)
     else:
         from hqts.cli.leap_options import leap_summary
@@ -353,11 +365,22 @@ def _inputs(args: argparse.Namespace, path: str) -> list[str | Path]:
     return files
 
 
-def _warm_up(console: Any, fleet: bool = False) -> float:
+def _visits(problem: Any) -> bool:
+    """Whether the instance has optional visits (prizes, groups, several windows)."""
+    from hqts.cli.solve_visits import has_visits
+
+    return has_visits(problem.instance)
+
+
+def _warm_up(console: Any, fleet: bool = False, visits: bool = False) -> float:
     """Compile or load the kernels; return the seconds not to count against the limit."""
     from hqts.pipeline.warmup import warmup
 
-    compile_s = warmup(fleet)
+    compile_s = warmup(fleet or visits)
+    if visits:
+        from hqts.pipeline.solver_visits import warmup_visits
+
+        compile_s += warmup_visits()
     if compile_s <= COMPILED_AFTER_S:
         return 0.0
     # A one-time cost after installation; later runs load the kernels from the cache.
@@ -496,7 +519,13 @@ def _result_doc(
         **sampler_report(router, result.stats.calls),
         **leap_report(router),
     }
-    if instance.fleet is None:
+    if instance.visits is not None and not instance.visits.is_trivial:
+        from hqts.check.evaluation import schedules
+        from hqts.cli.solve_visits import doc_fields, visits_report
+
+        extra = {**doc_fields(instance, visits_report(instance, result)), **run_facts}
+        extra["schedules"] = schedules(instance, result.routes)
+    elif instance.fleet is None:
         totals = check_solution(instance, result.routes)
         extra: dict[str, object] = {
             # "distance" is the total distance, "cost" what was minimised (the same number
@@ -538,6 +567,11 @@ def _writers(
     doc = _result_doc(args, path, problem, router, result, gap, bks)
 
     def write_sol(target: Path) -> None:
+        if instance.visits is not None and not instance.visits.is_trivial:
+            from hqts.cli.solve_visits import write_sol as write_visits_sol
+
+            write_visits_sol(target, instance, result, distance)
+            return
         if instance.fleet is not None:
             from hqts.cli.solve_fleet import write_sol as write_fleet_sol
 

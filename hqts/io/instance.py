@@ -335,10 +335,14 @@ def load_problem(
     (:mod:`hqts.io.vroom_fleet`) or PyVRP's VRPLIB dialect (:mod:`hqts.io.vrplib_fleet`),
     refused by default (:data:`FLEET_REFUSAL`); ``visits`` reads a VROOM problem's jobs as
     optional (``None``: when a job has several windows, see
-    :func:`hqts.io.vroom_fleet.read_vroom_problem`)."""
+    :func:`hqts.io.vroom_fleet.read_vroom_problem`); for another layout, ``True`` or ``None``
+    reads optional visits (``read_instance(visits=True)``)."""
     from hqts.io.vroom import VroomProblem, is_json
     from hqts.io.vroom_fleet import read_vroom_problem
 
     if is_json(path):
         return read_vroom_problem(path, fleet=fleet, visits=visits)
-    return VroomProblem.from_instance(read_instance(path, rounding, fleet=fleet))
+    # visits=None (solve): VRPLIB prizes and groups are read (the search serves them).
+    return VroomProblem.from_instance(
+        read_instance(path, rounding, fleet=fleet, visits=visits is not False)
+    )

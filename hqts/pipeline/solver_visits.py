@@ -57,3 +57,43 @@ def visits_result(instance: Instance, inner: Result) -> Result:
     return dataclasses.replace(
         inner, routes=routes, distance=report.cost, feasible=report.feasible, vehicles=()
     )
+
+
+def tiny_visits_instance() -> Instance:
+    """Twelve clients: four optional with prizes, a required group of three, an optional
+    group of two (what :func:`warmup_visits` runs, and the tests' smallest case)."""
+    import numpy as np
+
+    from hqts.model.visits import ClientGroup, make_visits
+
+    rng = np.random.default_rng(0)
+    n = 12
+    inst = Instance(
+        name="warmup-visits",
+        coords=rng.integers(0, 10, size=(n + 1, 2)).astype(float),
+        demand=np.r_[0.0, np.ones(n)],
+        ready=np.zeros(n + 1),
+        due=np.r_[1000.0, np.full(n, 500.0)],
+        service=np.r_[0.0, np.ones(n)],
+        capacity=5,
+        num_vehicles=4,
+    )
+    prize = np.r_[0.0, np.zeros(5), [3.0, 30.0, 1.0, 25.0], np.zeros(3)]
+    groups = (ClientGroup((6, 7, 8), required=False), ClientGroup((10, 11, 12)))
+    prize[[10, 11, 12]] = 0.0
+    required = [True] * 6 + [False] * 7
+    visits = make_visits(n + 1, prize=prize, required=required, groups=groups)
+    return dataclasses.replace(inst, visits=visits)
+
+
+def warmup_visits() -> float:
+    """Compile (or load) the optional moves with a short solve; return the seconds."""
+    import time
+
+    from hqts.pipeline.solver import solve
+    from hqts.pipeline.stop import MaxIterations
+
+    t0 = time.perf_counter()
+    if solve(tiny_visits_instance(), MaxIterations(3), seed=0).interrupted:
+        raise KeyboardInterrupt
+    return time.perf_counter() - t0
