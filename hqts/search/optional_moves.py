@@ -246,3 +246,21 @@ def drop_routes(problem, sol, fleet, prize, required, gid, w_ex, w_tw):  # type:
             _update(problem, sol, r, fleet)
             dropped += 1
     return dropped
+
+
+@njit(cache=True)
+def insert_feasible(problem, sol, fleet, order, group, rank):  # type: ignore[no-untyped-def]
+    """Insert each left-out client of ``order`` at its cheapest feasible position, whatever
+    its prize (a new vehicle included); return how many found none. The construction then
+    trims what does not pay (:func:`optional_pass`, :func:`drop_routes`)."""
+    missed = 0
+    for k in range(order.shape[0]):
+        c = order[k]
+        if sol.route_of[c] >= 0:
+            continue
+        _, r, p = best_feasible_insertion(problem, sol, fleet, c, group, rank)
+        if r < 0:
+            missed += 1
+            continue
+        _put(problem, sol, fleet, c, r, p)
+    return missed

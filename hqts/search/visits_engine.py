@@ -46,14 +46,18 @@ from hqts.search.kernels import (
     Schedule,
     tabu_iterations,
 )
-from hqts.search.optional_moves import drop_routes, optional_pass
+from hqts.search.optional_moves import drop_routes, insert_feasible, optional_pass
 from hqts.search.state import SearchState
 from hqts.search.tabu import TabuParams
 from hqts.search.vehicles import fleet_totals
 
-#: Sweeps of the optional moves after each chunk of iterations, and at a restart.
-CHUNK_SWEEPS = 1
+#: Sweeps of the optional moves at a restart; chunks of kernel iterations between two sweeps
+#: during the walk (a sweep that changes the served set makes the kernel re-evaluate every
+#: move, about a chunk's time at 1,000 clients).
 RESTART_SWEEPS = 4
+SWEEP_EVERY = 5
+#: Trim the construction at once (else the walk's sweeps trim it as the routes improve).
+TRIM_AT_START = False
 
 
 class VisitArrays(NamedTuple):
@@ -113,6 +117,7 @@ class VisitsEngine(FleetEngine):
         self._req = clients[self.va.required[first:]]
         self._opt = clients[~self.va.required[first:] & (self.va.gid[first:] < 0)]
         self.optional_moves = 0
+        self._chunks = 0
         super().__init__(instance, params, rng, initial, layout)
 
     # --- state and objective -------------------------------------------------------------
@@ -164,10 +169,16 @@ class VisitsEngine(FleetEngine):
             st.routes[s, len(nodes) + 1] = lay.end[s]
             st.rlen[s] = len(nodes)
         self._refresh_all(st)
+        self._penalized([int(c) for c in self._req])
         if initial is None:
-            # Every optional client in, then trimmed: a route of optional clients only pays
-            # as a whole, which no insertion into an empty solution sees.
-            self._penalized([int(c) for c in self._opt])
+            # Every optional client in where it fits, then trimmed: a route of optional
+            # clients only pays as a whole, which no insertion into an empty solution sees.
+            order = np.array(self._construction_order([int(c) for c in self._opt]), np.int64)
+            insert_feasible(self.problem, st.arrays(), self.fleet, order, self._group, self._rank)
+            if not TRIM_AT_START:
+                self._penalized([int(c) for c in self._req])
+                self._cached = False
+                return
         self._recreate(RESTART_SWEEPS)
 
     def _penalized(self, nodes: list[int]) -> None:
@@ -269,7 +280,8 @@ class VisitsEngine(FleetEngine):
                 total += improvements
                 self._refresh_all(self.best)
             w = self.penalties.weights
-            if self._sweep(float(w[0]), float(w[1]), 1):
+            self._chunks += 1
+            if self._chunks % SWEEP_EVERY == 0 and self._sweep(float(w[0]), float(w[1]), 1):
                 self._cached = False
                 self._offer_state()
             if self.iteration - self.last_improvement >= self.restart_after:
