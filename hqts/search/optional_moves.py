@@ -264,3 +264,14 @@ def insert_feasible(problem, sol, fleet, order, group, rank):  # type: ignore[no
             continue
         _put(problem, sol, fleet, c, r, p)
     return missed
+
+
+@njit(cache=True)
+def group_pass(problem, sol, fleet, prize, gptr, gmem, greq, w_ex, w_tw, group, rank):  # type: ignore[no-untyped-def]
+    """The group move on every group once (a required group with none served gets its
+    cheapest member); return how many groups changed."""
+    moved = 0
+    for g in range(greq.shape[0]):
+        moved += _group_move(problem, sol, fleet, g, prize, gptr, gmem, greq, w_ex, w_tw,
+                             group, rank)  # fmt: skip
+    return moved

@@ -46,7 +46,7 @@ from hqts.search.kernels import (
     Schedule,
     tabu_iterations,
 )
-from hqts.search.optional_moves import drop_routes, insert_feasible, optional_pass
+from hqts.search.optional_moves import drop_routes, group_pass, insert_feasible, optional_pass
 from hqts.search.state import SearchState
 from hqts.search.tabu import TabuParams
 from hqts.search.vehicles import fleet_totals
@@ -176,6 +176,9 @@ class VisitsEngine(FleetEngine):
             order = np.array(self._construction_order([int(c) for c in self._opt]), np.int64)
             insert_feasible(self.problem, st.arrays(), self.fleet, order, self._group, self._rank)
             if not TRIM_AT_START:
+                va = self.va
+                group_pass(self.problem, st.arrays(), self.fleet, va.prize, va.gptr, va.gmem,
+                           va.greq, INSERT_WEIGHT, INSERT_WEIGHT, self._group, self._rank)  # fmt: skip
                 self._penalized([int(c) for c in self._req])
                 self._cached = False
                 return
