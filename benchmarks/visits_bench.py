@@ -68,7 +68,9 @@ def run_pair(vrp: Path, limit: float, seed: int, tmp: Path) -> dict[str, object]
           "--seed", str(seed), "--sol", str(sol), "--json", str(doc), "--quiet"]  # fmt: skip
     py = [sys.executable, __file__, "--pyvrp-one", str(vrp), f"{limit:g}", str(seed), str(pv)]
     t0 = time.perf_counter()
-    procs = [subprocess.Popen(c, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE) for c in (hq, py)]
+    procs = [
+        subprocess.Popen(c, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE) for c in (hq, py)
+    ]
     errs = []
     for p in procs:
         try:
@@ -108,8 +110,8 @@ def table(rows: list[dict[str, object]]) -> list[str]:
             f"{'FEASIBLE' if r['hqts_feasible'] else 'INFEASIBLE'} / "
             f"{'FEASIBLE' if r['pyvrp_feasible'] else 'INFEASIBLE'} |"
         )
-    out += ["", "| folder | instances | mean gap hqts % | mean gap PyVRP % | hqts - PyVRP (points) |",
-            "|---|---:|---:|---:|---:|"]  # fmt: skip
+    head = "| folder | instances | mean gap hqts % | mean gap PyVRP % | hqts - PyVRP (points) |"
+    out += ["", head, "|---|---:|---:|---:|---:|"]
     for folder in dict.fromkeys(str(r["folder"]) for r in rows):
         sub = [r for r in rows if r["folder"] == folder]
         gh = [_gap(r["hqts_cost"], float(r["bks"])) for r in sub if r["hqts_feasible"]]  # type: ignore[arg-type]
@@ -119,6 +121,15 @@ def table(rows: list[dict[str, object]]) -> list[str]:
         out.append(f"| {folder} | {len(sub)} | {mh:.2f} ({len(gh)} feasible) | "
                    f"{mp:.2f} ({len(gp)} feasible) | {mh - mp:+.2f} |")  # fmt: skip
     return out
+
+
+def warm_up(path: Path) -> None:
+    """Compile the kernels once, untimed (``hqts solve --iterations 10``): a first compile
+    on a busy machine can outlast a solve's time limit and its kill, and a killed compile
+    leaves nothing in numba's cache."""
+    target = next(path.glob("*.vrp")) if path.is_dir() else path
+    cmd = [sys.executable, "-m", "hqts", "solve", str(target), "--iterations", "10", "--quiet"]
+    subprocess.run(cmd, capture_output=True, timeout=1800, check=False)
 
 
 def main() -> int:
@@ -142,6 +153,7 @@ def main() -> int:
     jobs = jobs[: args.first] if args.first else jobs
     args.out.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, object]] = []
+    warm_up(next(iter(vrp for vrp, _ in jobs)))
     with tempfile.TemporaryDirectory(prefix="visits-bench-") as d:
         for vrp, limit in jobs:
             rows.append(run_pair(vrp, limit, args.seed, Path(d)))

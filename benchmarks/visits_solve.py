@@ -74,6 +74,15 @@ def solve_one(vrp: Path, limit: float, tmp: Path) -> tuple[str, bool]:
     )
 
 
+def warm_up(path: Path) -> None:
+    """Compile the kernels once, untimed (``hqts solve --iterations 10``): a first compile
+    on a busy machine can outlast a solve's time limit and its kill, and a killed compile
+    leaves nothing in numba's cache."""
+    target = next(path.glob("*.vrp")) if path.is_dir() else path
+    cmd = [sys.executable, "-m", "hqts", "solve", str(target), "--iterations", "10", "--quiet"]
+    subprocess.run(cmd, capture_output=True, timeout=1800, check=False)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n")[0])
     ap.add_argument("--shared", type=Path, default=shared_instances(), help="../shared/instances")
@@ -89,6 +98,7 @@ def main() -> int:
         "|---|---|---:|---:|---:|---:|---:|---:|---|---:|",
     ]
     feasible = total = 0
+    warm_up(next(iter(args.shared / f for f in args.folders)))
     with tempfile.TemporaryDirectory(prefix="visits-solve-") as d:
         for folder in args.folders:
             for vrp in sorted((args.shared / folder).glob("*.vrp")):

@@ -72,7 +72,9 @@ def solve_pyvrp_visits(
         import pyvrp
         from pyvrp.stop import MaxRuntime
     except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise SolverUnavailableError("PyVRP is not installed (pip install 'hqts[baselines]')") from exc
+        raise SolverUnavailableError(
+            "PyVRP is not installed (pip install 'hqts[baselines]')"
+        ) from exc
     t0 = time.perf_counter()
     rounding = PYVRP_VISITS_ROUNDING.get(file_type(path) or "", "dimacs")
     data = pyvrp.read(str(path), round_func=rounding)

@@ -285,7 +285,8 @@ def _run(args: argparse.Namespace) -> int:
             time.perf_counter() - t_write, sum(e.estimate_s for e in estimates))  # fmt: skip
     if _visits(problem):
         from hqts.cli.leap_options import leap_summary
-        from hqts.cli.solve_visits import print_summary as print_visits, visits_report
+        from hqts.cli.solve_visits import print_summary as print_visits
+        from hqts.cli.solve_visits import visits_report
 
         report = visits_report(instance, result)
         print_visits(instance, result, report, gap, bks, leap_summary(router))
@@ -378,7 +379,7 @@ def _warm_up(console: Any, fleet: bool = False, visits: bool = False) -> float:
 
     compile_s = warmup(fleet or visits)
     if visits:
-        from hqts.pipeline.solver_visits import warmup_visits
+        from hqts.pipeline.warmup_visits import warmup_visits
 
         compile_s += warmup_visits()
     if compile_s <= COMPILED_AFTER_S:
@@ -523,11 +524,14 @@ def _result_doc(
         from hqts.check.evaluation import schedules
         from hqts.cli.solve_visits import doc_fields, visits_report
 
-        extra = {**doc_fields(instance, visits_report(instance, result)), **run_facts}
+        extra: dict[str, object] = {
+            **doc_fields(instance, visits_report(instance, result)),
+            **run_facts,
+        }
         extra["schedules"] = schedules(instance, result.routes)
     elif instance.fleet is None:
         totals = check_solution(instance, result.routes)
-        extra: dict[str, object] = {
+        extra = {
             # "distance" is the total distance, "cost" what was minimised (the same number
             # unless the objective is duration).
             "objective": instance.objective,

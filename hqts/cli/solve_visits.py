@@ -36,8 +36,10 @@ def visits_gap(instance: Instance, cost: float, bks: float | None) -> float | No
     ``Cost`` line, :func:`hqts.check.visits.cost_line_agrees`)."""
     if bks is None:
         return None
-    gaps = [gap_pct(cost, bks), gap_pct(pyvrp_units(instance, cost), bks)]
-    return min(gaps, key=abs)
+    gaps = [
+        g for g in (gap_pct(cost, bks), gap_pct(pyvrp_units(instance, cost), bks)) if g is not None
+    ]
+    return min(gaps, key=lambda g: abs(g)) if gaps else None
 
 
 def doc_fields(instance: Instance, report: VisitsCheckReport) -> dict[str, object]:

@@ -84,16 +84,3 @@ def tiny_visits_instance() -> Instance:
     required = [True] * 6 + [False] * 7
     visits = make_visits(n + 1, prize=prize, required=required, groups=groups)
     return dataclasses.replace(inst, visits=visits)
-
-
-def warmup_visits() -> float:
-    """Compile (or load) the optional moves with a short solve; return the seconds."""
-    import time
-
-    from hqts.pipeline.solver import solve
-    from hqts.pipeline.stop import MaxIterations
-
-    t0 = time.perf_counter()
-    if solve(tiny_visits_instance(), MaxIterations(3), seed=0).interrupted:
-        raise KeyboardInterrupt
-    return time.perf_counter() - t0

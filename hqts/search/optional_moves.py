@@ -202,8 +202,24 @@ def _group_move(problem, sol, fleet, g, prize, gptr, gmem, greq, w_ex, w_tw, gro
 
 
 @njit(cache=True)
-def optional_pass(problem, sol, fleet, order, prize, required, gid, gptr, gmem, greq, nbrs,
-                  w_ex, w_tw, group, rank, sweeps):  # type: ignore[no-untyped-def]
+def optional_pass(
+    problem,
+    sol,
+    fleet,
+    order,
+    prize,
+    required,
+    gid,
+    gptr,
+    gmem,
+    greq,
+    nbrs,
+    w_ex,
+    w_tw,
+    group,
+    rank,
+    sweeps,
+):  # type: ignore[no-untyped-def]
     """Up to ``sweeps`` sweeps of the optional moves (singles in ``order``, then every
     group), until one changes nothing; return how many moves were made."""
     total = 0

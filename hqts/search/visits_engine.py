@@ -10,9 +10,9 @@ best cost minus the current uncollected prizes, :meth:`VisitsEngine.run`).
 
 Who is served is decided by :mod:`hqts.search.optional_moves`:
 
-- the construction serves every required client and one member of every required group,
-  then every optional client (penalized cheapest insertion), and trims: optional clients whose
-  removal saves more than their prize go, then whole routes worth less than they cost;
+- the construction puts every optional client where it fits (cheapest feasible insertion),
+  gives every required group its cheapest member and serves every required client
+  (penalized insertion); the walk's sweeps then trim what does not pay;
 - after every chunk of kernel iterations, one sweep of the optional moves (insert when the
   cheapest feasible insertion costs less than the prize, remove when the saving is larger,
   replace a served optional neighbour, re-decide each group's member) on the current state,
@@ -56,8 +56,6 @@ from hqts.search.vehicles import fleet_totals
 #: move, about a chunk's time at 1,000 clients).
 RESTART_SWEEPS = 4
 SWEEP_EVERY = 5
-#: Trim the construction at once (else the walk's sweeps trim it as the routes improve).
-TRIM_AT_START = False
 
 
 class VisitArrays(NamedTuple):
@@ -169,20 +167,18 @@ class VisitsEngine(FleetEngine):
             st.routes[s, len(nodes) + 1] = lay.end[s]
             st.rlen[s] = len(nodes)
         self._refresh_all(st)
-        self._penalized([int(c) for c in self._req])
         if initial is None:
-            # Every optional client in where it fits, then trimmed: a route of optional
-            # clients only pays as a whole, which no insertion into an empty solution sees.
+            # Every optional client in where it fits (a route of optional clients only pays
+            # as a whole, which no insertion into an empty solution sees); the walk's sweeps
+            # trim what does not pay as its routes improve. Trimming at once, before the
+            # routes are any good, left C2_10_1 at 26,301 after the construction and 17,459
+            # after 40 s; this start gives 16,603 (BKS 16,581).
             order = np.array(self._construction_order([int(c) for c in self._opt]), np.int64)
             insert_feasible(self.problem, st.arrays(), self.fleet, order, self._group, self._rank)
-            if not TRIM_AT_START:
-                va = self.va
-                group_pass(self.problem, st.arrays(), self.fleet, va.prize, va.gptr, va.gmem,
-                           va.greq, INSERT_WEIGHT, INSERT_WEIGHT, self._group, self._rank)  # fmt: skip
-                self._penalized([int(c) for c in self._req])
-                self._cached = False
-                return
-        self._recreate(RESTART_SWEEPS)
+        va = self.va
+        group_pass(self.problem, st.arrays(), self.fleet, va.prize, va.gptr, va.gmem, va.greq,
+                   INSERT_WEIGHT, INSERT_WEIGHT, self._group, self._rank)  # fmt: skip
+        self._penalized([int(c) for c in self._req])
 
     def _penalized(self, nodes: list[int]) -> None:
         """Cheapest (penalized) insertion of the left-out ``nodes``, farthest first."""

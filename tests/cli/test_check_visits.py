@@ -19,19 +19,34 @@ def files(tmp_path: Path, text: str, sol: str) -> tuple[Path, Path]:
     return vrp, s
 
 
-@pytest.mark.parametrize(
-    ("text", "field"), [(PC, "PRIZE_SECTION"), (GV, "MUTUALLY_EXCLUSIVE_GROUP_SECTION")]
-)
-def test_solve_refuses_optional_visits_in_one_line(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, field: str
+@pytest.mark.parametrize("text", [PC, GV])
+def test_solve_serves_prizes_and_groups_and_check_passes_its_answer(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str
 ) -> None:
     vrp, _ = files(tmp_path, text, "")
-    at = f"{text.splitlines().index(field) + 1}: {field}"
-    assert main(["solve", str(vrp), "--time-limit", "1"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0
-    assert err.startswith(f"hqts: {vrp}:{at}: ")
-    assert "not handled by the search yet" in err and "hqts check" in err
+    sol, doc = tmp_path / "a.sol", tmp_path / "a.json"
+    rc = main(["solve", str(vrp), "--iterations", "300", "--quiet", "--sol", str(sol),
+               "--json", str(doc)])  # fmt: skip
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert "= distance" in out and "uncollected prizes" in out and "feasible" in out
+    assert "Unserved:" in sol.read_text()
+    d = json.loads(doc.read_text())
+    assert d["cost"] == pytest.approx(d["distance"] + d["uncollected_prizes"])
+    assert main(["check", str(vrp), str(sol)]) == 0
+    assert capsys.readouterr().out.rstrip().endswith("FEASIBLE")
+
+
+def test_solve_pc_leaves_out_the_client_not_worth_its_detour(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # PC: clients on a line at 10, 20, 30, 40; 1 (prize 15) and 3 (prize 25) optional, 2 and
+    # 4 required. Serving all: 0-40-0 = 80, nothing uncollected: cheaper than leaving any out.
+    vrp, _ = files(tmp_path, PC, "")
+    doc = tmp_path / "a.json"
+    assert main(["solve", str(vrp), "--iterations", "300", "--quiet", "--json", str(doc)]) == 0
+    d = json.loads(doc.read_text())
+    assert d["cost"] == pytest.approx(80.0) and d["unserved"] == []
 
 
 def test_check_judges_a_pcvrptw_bks_with_its_cost_line(

@@ -105,8 +105,6 @@ JSON_BAD: dict[str, tuple[list[tuple[str, object]], str, str]] = {
     "duplicate_job": ([("jobs[1].id", 9)], "jobs[2].id", "duplicate job id 9 (first at jobs[1])"),
     "capacity": ([("vehicles[1].capacity", [11])], "vehicles[1].capacity",
                  "not handled by the search yet"),
-    "windows": ([("jobs[0].time_windows", [[0, 10], [20, 300]])], "jobs[0].time_windows",
-                "several windows per job are read as a group of copies"),
     "shipments": ([("shipments", [{"amount": [1]}])], "shipments", "not supported"),
 }  # fmt: skip
 
@@ -129,6 +127,23 @@ def test_bad_vroom_problem_one_line_exit_2(
     assert main([*SOLVE, str(path)]) == 2
     err = _one_line(capsys)
     assert err.startswith(f"hqts: {path}: {field}: ") and phrase in err
+
+
+def test_solve_a_job_of_several_windows_and_check_its_vroom_answer(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A job of two windows is a required group of copies (issue 29): solve picks one, and
+    its VROOM answer passes ``hqts check``."""
+    from tests.io.test_vroom import _set
+
+    doc = problem()
+    _set(doc, "jobs[0].time_windows", [[0, 10], [20, 3600]])
+    path = _json(tmp_path, doc)
+    answer = tmp_path / "answer.json"
+    assert main([*SOLVE, str(path), "--vroom-json", str(answer)]) == 0
+    assert "feasible" in capsys.readouterr().out
+    assert json.loads(answer.read_text())["unassigned"] == []
+    assert main(["check", str(path), str(answer)]) == 0
 
 
 def test_json_syntax_error_one_line_with_its_line(
