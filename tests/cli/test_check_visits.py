@@ -133,3 +133,42 @@ def test_windows_lines_for_an_instance_of_one_window_per_client_are_refused_as_a
     assert "the Windows #1 line (line 2) names clients' windows, but every client" in (
         capsys.readouterr().out
     )
+
+
+@pytest.mark.parametrize(
+    ("text", "old", "new", "words"),
+    [
+        (PC, "4 25\n", "4 -25\n", "prize -25 is negative"),
+        (GV, "1 2 3\n", "1 1 2 3\n", "node 1 is a depot"),
+        (GV, "2 4 5\n", "2 4 5 3\n", "client 3 is also in the group on line"),
+    ],
+)
+def test_solve_refuses_bad_visits_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, old: str, new: str, words: str
+) -> None:
+    vrp, _ = files(tmp_path, text.replace(old, new, 1), "")
+    assert main(["solve", str(vrp), "--iterations", "10", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and err.startswith(f"hqts: {vrp}:") and words in err
+
+
+@pytest.mark.parametrize(
+    ("windows", "field", "words"),
+    [
+        ([], "jobs[2].time_windows", "is empty"),
+        ([[0, 50], [40, 60]], "jobs[2].time_windows[1]", "starts inside time_windows[0]"),
+        ([[40, 60], [0, 5]], "jobs[2].time_windows[1]", "starts before time_windows[0]"),
+    ],
+)
+def test_solve_refuses_bad_windows_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], windows: object, field: str, words: str
+) -> None:
+    from tests.io.test_vroom_visits import PRIORITY_JOBS, tight_problem
+
+    jobs = [dict(j) for j in PRIORITY_JOBS]
+    jobs[2]["time_windows"] = windows
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(tight_problem(jobs)))
+    assert main(["solve", str(path), "--iterations", "10", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and err.startswith(f"hqts: {path}: {field}: ") and words in err
