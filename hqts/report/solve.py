@@ -149,6 +149,8 @@ def map_figure(
                 },
             )
         )
+    if instance.visits is not None:  # optional visits (issue 29): who was left out
+        fig.add_trace(_skipped_trace(go, instance, xy, schedules))
     fig.add_trace(_depot_trace(go, instance, xy))
     fig.update_layout(
         **_layout(
@@ -160,6 +162,35 @@ def map_figure(
         )
     )
     return fig
+
+
+def _skipped_trace(go: Any, instance: Instance, xy: Any, schedules: Sequence[RouteSchedule]) -> Any:
+    """The clients left out (no copy served), as grey rings, each with its prize."""
+    from hqts.model.windows import left_out_nodes
+
+    routes = [[s.node for s in sch.customers] for sch in schedules]
+    visits = instance.visits
+    assert visits is not None
+    nodes = left_out_nodes(instance, routes)
+    if visits.copies is not None:  # one ring per client, at its first copy
+        first: dict[int, int] = {}
+        for m in nodes:
+            first.setdefault(int(visits.copies.client[m]), m)
+        nodes = sorted(first.values())
+    return go.Scatter(
+        x=xy[nodes, 0],
+        y=xy[nodes, 1],
+        mode="markers",
+        marker={"symbol": "circle-open", "size": 7, "color": "#999"},
+        name=f"left out ({len(nodes)})",
+        hovertext=[
+            f"<b>{stop_name(m, instance.num_depots)}</b> left out<br>prize "
+            f"{float(visits.prize[m]):g}<br>window [{instance.ready[m]:g}, {instance.due[m]:g}]"
+            for m in nodes
+        ],
+        hovertemplate="%{hovertext}<extra></extra>",
+        meta={"role": "skipped", "nodes": [int(m) for m in nodes]},
+    )
 
 
 def _depot_trace(go: Any, instance: Instance, xy: Any) -> Any:

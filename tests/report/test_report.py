@@ -818,3 +818,22 @@ def test_report_strict_json_is_one_line(
     out = tmp_path / "o.html"
     err = _bad(capsys, ["report", str(bad), "-o", str(out)])
     assert err.startswith(f"hqts: {bad}{phrase}") and not out.exists()
+
+
+def test_map_shows_the_clients_left_out_with_their_prize() -> None:
+    pytest.importorskip("plotly")
+    from hqts.pipeline.solver import solve
+    from hqts.pipeline.solver_visits import tiny_visits_instance
+    from hqts.pipeline.stop import MaxIterations
+    from hqts.report.schedule import route_schedule
+    from hqts.report.solve import map_figure
+
+    inst = tiny_visits_instance()
+    res = solve(inst, MaxIterations(300), seed=0)
+    schedules = [route_schedule(inst, r, k) for k, r in enumerate(res.routes, start=1)]
+    fig = map_figure(inst, schedules)
+    skipped = [t for t in fig.data if (t.meta or {}).get("role") == "skipped"]
+    served = {c for r in res.routes for c in r}
+    assert len(skipped) == 1
+    assert skipped[0].meta["nodes"] == [c for c in range(1, inst.num_nodes) if c not in served]
+    assert skipped[0].meta["nodes"] and all("prize" in h for h in skipped[0].hovertext)
