@@ -27,7 +27,6 @@ required group and at most one of each optional group.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -288,7 +287,3 @@ class VisitsEngine(FleetEngine):
             total += self._pending
             self._pending = 0
         return total
-
-    @property
-    def best_feasible(self) -> bool:
-        return math.isfinite(float(self._best_cost[0]))
