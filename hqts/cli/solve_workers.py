@@ -36,6 +36,14 @@ def refuse_unsupported(args: argparse.Namespace, instance: Instance, path: str) 
         raise InputError(
             "a fleet instance is searched in one process only; drop the option", path, None, option
         )
+    from hqts.cli.solve_visits import has_visits
+
+    if has_visits(instance):
+        raise InputError(
+            "optional visits (prizes, groups, several windows) are searched in one process "
+            "only; drop the option",
+            path, None, option,
+        )  # fmt: skip
     if args.router != "classical" or args.sampler or args.formulation or args.fallback:
         raise InputError(
             "the parallel search routes with the classical router only; drop --router, "

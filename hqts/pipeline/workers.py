@@ -105,6 +105,11 @@ def unsupported(
         return f"workers must be >= 1, got {workers}"
     if instance.fleet is not None:
         return "a fleet instance is searched in one process only (drop --workers/--scheduler)"
+    if instance.visits is not None and not instance.visits.is_trivial:
+        return (
+            "optional visits (prizes, groups, several windows) are searched in one process "
+            "only (drop --workers/--scheduler)"
+        )
     if router is not None and type(router) is not ClassicalRouter:
         name = getattr(router, "name", type(router).__name__)
         return (

@@ -19,19 +19,34 @@ def files(tmp_path: Path, text: str, sol: str) -> tuple[Path, Path]:
     return vrp, s
 
 
-@pytest.mark.parametrize(
-    ("text", "field"), [(PC, "PRIZE_SECTION"), (GV, "MUTUALLY_EXCLUSIVE_GROUP_SECTION")]
-)
-def test_solve_refuses_optional_visits_in_one_line(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, field: str
+@pytest.mark.parametrize("text", [PC, GV])
+def test_solve_serves_prizes_and_groups_and_check_passes_its_answer(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str
 ) -> None:
     vrp, _ = files(tmp_path, text, "")
-    at = f"{text.splitlines().index(field) + 1}: {field}"
-    assert main(["solve", str(vrp), "--time-limit", "1"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0
-    assert err.startswith(f"hqts: {vrp}:{at}: ")
-    assert "not handled by the search yet" in err and "hqts check" in err
+    sol, doc = tmp_path / "a.sol", tmp_path / "a.json"
+    rc = main(["solve", str(vrp), "--iterations", "300", "--quiet", "--sol", str(sol),
+               "--json", str(doc)])  # fmt: skip
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert "= distance" in out and "uncollected prizes" in out and "feasible" in out
+    assert "Unserved:" in sol.read_text()
+    d = json.loads(doc.read_text())
+    assert d["cost"] == pytest.approx(d["distance"] + d["uncollected_prizes"])
+    assert main(["check", str(vrp), str(sol)]) == 0
+    assert capsys.readouterr().out.rstrip().endswith("FEASIBLE")
+
+
+def test_solve_pc_leaves_out_the_client_not_worth_its_detour(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # PC: clients on a line at 10, 20, 30, 40; 1 (prize 15) and 3 (prize 25) optional, 2 and
+    # 4 required. Serving all: 0-40-0 = 80, nothing uncollected: cheaper than leaving any out.
+    vrp, _ = files(tmp_path, PC, "")
+    doc = tmp_path / "a.json"
+    assert main(["solve", str(vrp), "--iterations", "300", "--quiet", "--json", str(doc)]) == 0
+    d = json.loads(doc.read_text())
+    assert d["cost"] == pytest.approx(80.0) and d["unserved"] == []
 
 
 def test_check_judges_a_pcvrptw_bks_with_its_cost_line(
@@ -118,3 +133,42 @@ def test_windows_lines_for_an_instance_of_one_window_per_client_are_refused_as_a
     assert "the Windows #1 line (line 2) names clients' windows, but every client" in (
         capsys.readouterr().out
     )
+
+
+@pytest.mark.parametrize(
+    ("text", "old", "new", "words"),
+    [
+        (PC, "4 25\n", "4 -25\n", "prize -25 is negative"),
+        (GV, "1 2 3\n", "1 1 2 3\n", "node 1 is a depot"),
+        (GV, "2 4 5\n", "2 4 5 3\n", "client 3 is also in the group on line"),
+    ],
+)
+def test_solve_refuses_bad_visits_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, old: str, new: str, words: str
+) -> None:
+    vrp, _ = files(tmp_path, text.replace(old, new, 1), "")
+    assert main(["solve", str(vrp), "--iterations", "10", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and err.startswith(f"hqts: {vrp}:") and words in err
+
+
+@pytest.mark.parametrize(
+    ("windows", "field", "words"),
+    [
+        ([], "jobs[2].time_windows", "is empty"),
+        ([[0, 50], [40, 60]], "jobs[2].time_windows[1]", "starts inside time_windows[0]"),
+        ([[40, 60], [0, 5]], "jobs[2].time_windows[1]", "starts before time_windows[0]"),
+    ],
+)
+def test_solve_refuses_bad_windows_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], windows: object, field: str, words: str
+) -> None:
+    from tests.io.test_vroom_visits import PRIORITY_JOBS, tight_problem
+
+    jobs = [dict(j) for j in PRIORITY_JOBS]
+    jobs[2]["time_windows"] = windows
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(tight_problem(jobs)))
+    assert main(["solve", str(path), "--iterations", "10", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and err.startswith(f"hqts: {path}: {field}: ") and words in err

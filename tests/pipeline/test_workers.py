@@ -64,6 +64,15 @@ def test_what_it_does_not_support_is_refused(demo: Instance) -> None:
         workers.solve(demo, NoImprovement(5), workers=2)
 
 
+def test_optional_visits_are_refused_not_searched_in_one_process_silently() -> None:
+    from hqts.pipeline.solver_visits import tiny_visits_instance
+
+    inst = tiny_visits_instance()
+    assert "optional visits" in str(workers.unsupported(inst, None, MaxIterations(5), 2))
+    with pytest.raises(ValueError, match="optional visits"):
+        workers.solve(inst, MaxIterations(5), workers=2)
+
+
 class _OtherRouter(ClassicalRouter):
     name: str = "other"
 
