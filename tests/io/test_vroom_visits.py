@@ -254,15 +254,17 @@ def test_a_negative_priority_is_refused_by_path(tmp_path: Path) -> None:
     assert exc.value.field == "jobs[0].priority" and "must be >= 0" in exc.value.message
 
 
-def test_solve_refuses_several_windows_in_one_line_naming_the_job(
+def test_solve_serves_every_job_and_says_so_when_they_do_not_fit(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    # Several windows per job are solved now (issue 29), but `hqts solve` still reads every
+    # job as required: it does not leave jobs unassigned by priority as VROOM does (only
+    # `hqts check` reads them so). The answer is then judged INFEASIBLE, never passed off.
     path = tmp_path / "p.json"
     path.write_text(json.dumps(tight_problem(PRIORITY_JOBS)))
-    assert main(["solve", str(path), "--time-limit", "1"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0
-    assert err.startswith(f"hqts: {path}: jobs[2].time_windows: several windows per job")
+    assert main(["solve", str(path), "--iterations", "200"]) == 1
+    captured = capsys.readouterr()
+    assert "INFEASIBLE" in captured.out and "exceeds capacity" in captured.err
 
 
 def test_a_fleet_refuses_an_empty_window_list_too(tmp_path: Path) -> None:
