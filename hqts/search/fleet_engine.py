@@ -169,7 +169,8 @@ class FleetEngine:
             else:
                 update_route(self.problem, sol, r)
 
-    def _start(self, initial: Sequence[Sequence[int]] | None) -> None:
+    def _place_initial(self, initial: Sequence[Sequence[int]] | None) -> set[int]:
+        """Put the user's routes into their vehicles' slots; the instance clients placed."""
         st, lay = self.state, self.layout
         placed: set[int] = set()
         for vehicle, route in enumerate(initial or ()):
@@ -182,6 +183,11 @@ class FleetEngine:
             st.routes[s, len(nodes) + 1] = lay.end[s]
             st.rlen[s] = len(nodes)
         self._refresh_all(st)
+        return placed
+
+    def _start(self, initial: Sequence[Sequence[int]] | None) -> None:
+        lay = self.layout
+        placed = self._place_initial(initial)
         rest = [c for c in range(lay.first, self.problem.cost.shape[0])
                 if lay.to_instance(c) not in placed]  # fmt: skip
         if rest:

@@ -154,18 +154,8 @@ class VisitsEngine(FleetEngine):
     # --- construction and the optional moves --------------------------------------------
 
     def _start(self, initial: Sequence[Sequence[int]] | None) -> None:
-        st, lay = self.state, self.layout
-        placed: set[int] = set()
-        for vehicle, route in enumerate(initial or ()):
-            s = self._vslot.get(vehicle)
-            if s is None or not len(route):
-                continue
-            nodes = [lay.to_search(c) for c in route if int(c) not in placed]
-            placed.update(int(c) for c in route)
-            st.routes[s, 1 : len(nodes) + 1] = nodes
-            st.routes[s, len(nodes) + 1] = lay.end[s]
-            st.rlen[s] = len(nodes)
-        self._refresh_all(st)
+        st = self.state
+        self._place_initial(initial)
         if initial is None:
             # Every optional client in where it fits (a route of optional clients only pays
             # as a whole, which no insertion into an empty solution sees); the walk's sweeps
