@@ -380,3 +380,19 @@ def travel_time_view(instance: Instance) -> Instance:
         capacity=instance.capacity, num_vehicles=instance.num_vehicles, rounding="exact",
         distance=instance.duration, source=instance.source,
     )  # fmt: skip
+
+
+def tiny_instance(name: str = "warmup") -> Instance:
+    """Twelve random clients on a 10 x 10 grid: the warm-up's instance (seed 0)."""
+    rng = np.random.default_rng(0)
+    n = 12
+    return Instance(
+        name=name,
+        coords=rng.integers(0, 10, size=(n + 1, 2)).astype(float),
+        demand=np.r_[0.0, np.ones(n)],
+        ready=np.zeros(n + 1),
+        due=np.r_[1000.0, np.full(n, 500.0)],
+        service=np.r_[0.0, np.ones(n)],
+        capacity=5,
+        num_vehicles=4,
+    )

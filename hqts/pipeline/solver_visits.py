@@ -64,20 +64,11 @@ def tiny_visits_instance() -> Instance:
     group of two (what :func:`warmup_visits` runs, and the tests' smallest case)."""
     import numpy as np
 
+    from hqts.model.generator import tiny_instance
     from hqts.model.visits import ClientGroup, make_visits
 
-    rng = np.random.default_rng(0)
     n = 12
-    inst = Instance(
-        name="warmup-visits",
-        coords=rng.integers(0, 10, size=(n + 1, 2)).astype(float),
-        demand=np.r_[0.0, np.ones(n)],
-        ready=np.zeros(n + 1),
-        due=np.r_[1000.0, np.full(n, 500.0)],
-        service=np.r_[0.0, np.ones(n)],
-        capacity=5,
-        num_vehicles=4,
-    )
+    inst = tiny_instance("warmup-visits")
     prize = np.r_[0.0, np.zeros(5), [3.0, 30.0, 1.0, 25.0], np.zeros(3)]
     groups = (ClientGroup((6, 7, 8), required=False), ClientGroup((10, 11, 12)))
     prize[[10, 11, 12]] = 0.0

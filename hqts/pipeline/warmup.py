@@ -16,22 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from hqts.model.generator import tiny_instance
 from hqts.model.instance import Instance
-
-
-def _tiny() -> Instance:
-    rng = np.random.default_rng(0)
-    n = 12
-    return Instance(
-        name="warmup",
-        coords=rng.integers(0, 10, size=(n + 1, 2)).astype(float),
-        demand=np.r_[0.0, np.ones(n)],
-        ready=np.zeros(n + 1),
-        due=np.r_[1000.0, np.full(n, 500.0)],
-        service=np.r_[0.0, np.ones(n)],
-        capacity=5,
-        num_vehicles=4,
-    )
 
 
 def _tiny_fleet() -> Instance:
@@ -74,7 +60,7 @@ def _tabu_engine(swap_star: bool):  # type: ignore[no-untyped-def]
 
     # The fixed schedule, not the adaptive draw, so that both perturbations surely run.
     params = TabuParams(adaptive_dissolve=False, swap_star=swap_star)
-    return TabuEngine(_tiny(), [tuple(range(1, 13))], params, np.random.default_rng(0), 4)
+    return TabuEngine(tiny_instance(), [tuple(range(1, 13))], params, np.random.default_rng(0), 4)
 
 
 def warm_tabu_half(fleet: bool = False) -> None:
@@ -101,7 +87,7 @@ def _warm_other_half(fleet: bool) -> None:
     from hqts.routing.classical import ClassicalRouter
     from hqts.search.construction import clarke_wright
 
-    inst = _tiny()
+    inst = tiny_instance()
     clarke_wright(inst)
     clarke_wright(inst, neighbours=3)
     engine = _tabu_engine(swap_star=False)
@@ -205,7 +191,7 @@ def _warm_all(fleet: bool) -> None:
     from hqts.routing.classical import ClassicalRouter
     from hqts.search.construction import clarke_wright
 
-    inst = _tiny()
+    inst = tiny_instance()
     if solve(inst, MaxIterations(3), seed=0).interrupted:
         # solve() turns Ctrl-C into an early return; here it must reach the caller, or a
         # Ctrl-C during the one-time compile would be lost and the real run go on.
