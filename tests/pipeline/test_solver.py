@@ -304,13 +304,16 @@ def test_fleet_routing_phase_shares_the_cache_within_a_type_only() -> None:
 def test_fleet_routing_phase_sends_each_vehicle_with_its_route_when_concurrent() -> None:
     """The remote path (the leap-sim latency double: HiGHS behind a delay, SIMULATED): the
     routes go at once, each with its vehicle, and each answer goes back to a slot of its
-    vehicle's type."""
+    vehicle's type.
+
+    HiGHS gets the simulated latency as its time limit, so the latency here is 1 s, not
+    the 0.05 s that left HiGHS short of TIGHT's optimum one run in six."""
     from hqts.routing.cqm_router import CQMRouter
 
     inst = fleet_instance()
     sets = {ACROSS: (2, 3, 4), OPEN: (5, 6, 7), TIGHT: CLIENTS}
     engine = _FleetEngine({k: feasible_order(inst, k, s) for k, s in sets.items()})
-    router = CQMRouter(sampler="leap-sim", sim_latency_s=0.05, mode="concurrent", time_limit_s=20)
+    router = CQMRouter(sampler="leap-sim", sim_latency_s=1.0, mode="concurrent", time_limit_s=20)
     phase = RoutingPhase(inst, router, np.random.default_rng(0))
     assert phase.dispatcher is not None
     phase.improve(engine, 60.0)  # type: ignore[arg-type]

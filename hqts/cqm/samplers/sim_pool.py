@@ -26,6 +26,7 @@ import queue
 import subprocess
 import sys
 import threading
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -72,6 +73,7 @@ def worker_count() -> int:
 @dataclass
 class _Worker:
     proc: subprocess.Popen[bytes]
+    ready: bool = False
 
     @classmethod
     def spawn(cls) -> _Worker:
@@ -82,6 +84,18 @@ class _Worker:
         cmd = [sys.executable, "-m", "hqts.cqm.samplers.sim_worker", str(WORKER_NICENESS)]
         proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
         return cls(proc)
+
+    def wait_ready(self) -> float:
+        """Wait until the worker has imported HiGHS; the seconds waited (0 once it has)."""
+        if self.ready:
+            return 0.0
+        assert self.proc.stdout is not None
+        t0 = time.time()
+        hello = read_frame(self.proc.stdout)  # type: ignore[arg-type]
+        if not (isinstance(hello, tuple) and hello[:1] == ("ready",)):
+            raise RuntimeError(f"leap-sim worker {self.proc.pid} did not start")
+        self.ready = True
+        return time.time() - t0
 
     def ask(self, request: tuple[bytes, float, int | None]) -> Any:
         """Send one request and wait for its answer (the GIL is free meanwhile)."""
@@ -195,6 +209,9 @@ def solve_in_worker(
         return None
     ok = False
     try:
+        # Leap has no start-up: a worker still importing HiGHS does not take the problem's
+        # time, its answer is late by that wait instead (and ``runtime_s`` says so).
+        due_wall += worker.wait_ready()
         status, body = worker.ask((payload, due_wall, seed))
         ok = True
     finally:

@@ -5,7 +5,8 @@ Run as ``python -m hqts.cqm.samplers.sim_worker NICENESS`` by
 requests from stdin and writes answers to stdout, each a pickle behind its length (8 bytes,
 little-endian): a request is ``(cqm_bytes, due_wall, seed)``, an answer
 ``("ok", (serialized_sampleset, pid))`` or ``("error", message)``. It ends at end of input
-(its parent closed the pipe, or died). Its priority is lowered once HiGHS is imported.
+(its parent closed the pipe, or died). Its priority is lowered once HiGHS is imported; it
+then writes ``("ready", pid)``.
 """
 
 from __future__ import annotations
@@ -43,6 +44,8 @@ def main(argv: list[str]) -> int:
     niceness = int(argv[0]) if argv else 0
     if niceness and hasattr(os, "nice"):
         os.nice(niceness)
+    # Ready: the pool does not count this start in the first problem's latency.
+    write_frame(out, ("ready", os.getpid()))
     while (request := read_frame(inp)) is not None:
         try:
             answer: tuple[str, object] = ("ok", solve(*request))
