@@ -81,7 +81,7 @@ def test_a_signal_to_the_parent_ends_every_child(tmp_path: Path, sig: int) -> No
             time.sleep(0.2)
         kids = _children(proc.pid)
         assert len(kids) >= 2, "the workers never started"
-        time.sleep(8)  # the workers are searching
+        time.sleep(4)  # the workers are searching
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=20)
     finally:

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-LIMIT_S = 40.0
+LIMIT_S = 20.0
 
 
 def _env() -> dict[str, str]:
@@ -55,7 +55,7 @@ def cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Popen[bytes]]
                 p.send_signal(signal.SIGTERM)
         for p in procs:
             try:
-                p.wait(timeout=15)
+                p.wait(timeout=3)  # a dask worker may linger 15 s on SIGTERM: then killed
             except subprocess.TimeoutExpired:
                 p.kill()
                 p.wait(timeout=10)
