@@ -12,21 +12,16 @@ import pytest
 
 from hqts.pipeline import warmup as warmup_module
 
-# Run in a fresh interpreter with an empty cache folder: the helper compiles its half, then
-# this process runs the tabu kernel, and counts what it compiled itself (cache misses) and
-# what it loaded from the helper's cache entries (hits). Only the helper's half is waited
-# for, not the whole warm-up (which would compile the other half too: 30 s more of CI).
+# Run in a fresh interpreter with an empty cache folder: what the main process compiled
+# itself (cache misses) and what it loaded from the helper's cache entries (hits).
 _CHILD = """
 import json
-from hqts.pipeline.warmup import _start_helper, _tabu_engine, _wait, tabu_kernel_cached
+from hqts.pipeline.warmup import tabu_kernel_cached, warmup
 from hqts.search.kernels import evaluate_moves, tabu_iterations
 cold = not tabu_kernel_cached()
-helper = _start_helper()
-_wait(helper, interrupted=False)
-_tabu_engine(swap_star=False).run(5)
+warmup()
 print(json.dumps({
     "cold": cold,
-    "helper": helper is not None and helper.returncode == 0,
     "warm_after": tabu_kernel_cached(),
     "tabu_hits": sum(tabu_iterations.stats.cache_hits.values()),
     "tabu_misses": sum(tabu_iterations.stats.cache_misses.values()),
@@ -48,7 +43,7 @@ def _cold_warmup(tmp_path: Path, helper: str = "1") -> dict[str, object]:
 @pytest.mark.skipif(warmup_module._cores() < 2, reason="the helper needs a second core")
 def test_a_cold_warmup_loads_the_tabu_kernel_its_helper_compiled(tmp_path: Path) -> None:
     r = _cold_warmup(tmp_path, helper="1")
-    assert r["cold"] and r["helper"] and r["warm_after"]
+    assert r["cold"] and r["warm_after"]
     # The main process did not compile the tabu kernel: it loaded the helper's.
     assert r["tabu_hits"] >= 1 and r["tabu_misses"] == 0
     # One specialisation of the move evaluation: a literal argument (``False``) made two,
