@@ -64,17 +64,14 @@ def _tabu_engine(swap_star: bool):  # type: ignore[no-untyped-def]
 
 
 def warm_tabu_half(fleet: bool = False) -> None:
-    """The helper process's half of a cold compile: the tabu kernel and SWAP*.
+    """The helper process's half of a cold compile: the tabu kernel.
 
-    About half of the compile (the tabu iterations with their inlined move evaluation, and
-    the SWAP* descent; with ``fleet``, the fleet search's tabu iterations too), and little
-    of the other half, so that two processes compile at once.
+    About half of the compile (the tabu iterations with their inlined move evaluation; with
+    ``fleet``, the fleet search's tabu iterations too), and little of the other half, so
+    that two processes compile at once.
     """
-    from hqts.search.swapstar import swap_star_descent
-
     engine = _tabu_engine(swap_star=False)
     engine.run(5)  # well under restart_after: no restart, no perturbation
-    swap_star_descent(engine.problem, engine.nbrs, engine.state.arrays(), 2)
     if fleet:
         from hqts.search.fleet_engine import FleetEngine
         from hqts.search.tabu import TabuParams
@@ -83,9 +80,14 @@ def warm_tabu_half(fleet: bool = False) -> None:
 
 
 def _warm_other_half(fleet: bool) -> None:
-    """The main process's half: construction, routers, restarts' perturbations."""
+    """The main process's half: construction, routers, restarts' perturbations, SWAP*.
+
+    SWAP* was the helper's until the helper's half, measured alone, took twice as long as
+    this one (about 42 s against 19 s of a 43 s cold warm-up; ``benchmarks/results/first-run/``).
+    """
     from hqts.routing.classical import ClassicalRouter
     from hqts.search.construction import clarke_wright
+    from hqts.search.swapstar import swap_star_descent
 
     inst = tiny_instance()
     clarke_wright(inst)
@@ -96,6 +98,7 @@ def _warm_other_half(fleet: bool) -> None:
     rng = np.random.default_rng(0)
     ClassicalRouter().route(inst, list(range(1, 6)), rng)
     ClassicalRouter().route(inst, list(range(1, 13)), rng)
+    swap_star_descent(engine.problem, engine.nbrs, engine.state.arrays(), 2)
     if fleet:
         from hqts.search.fleet_engine import FleetEngine
         from hqts.search.tabu import TabuParams

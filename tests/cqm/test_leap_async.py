@@ -22,7 +22,6 @@ from hqts.cqm.samplers.ledger import LeapBudgetSpent, LeapLedger
 from tests.cqm._leap_cli import solve_cli
 
 
-
 def test_the_budget_counts_pending_problems() -> None:
     ledger = LeapLedger(budget_s=3.0)
     ledger.reserve(2.0)  # pending: not charged yet, but it may be
