@@ -26,6 +26,7 @@ from hqts.experiments.runs import RunRow
 
 __all__ = [
     "ArmSummary",
+    "arm_label",
     "InstanceArm",
     "instance_rows",
     "instance_table",
@@ -56,7 +57,12 @@ class ArmSummary:
     @property
     def label(self) -> str:
         """The router, with "simulated latency" for the double."""
-        return f"{self.router} (simulated latency)" if self.simulated else self.router
+        return arm_label(self.router, self.simulated)
+
+
+def arm_label(router: str, simulated: bool) -> str:
+    """``router``, with "simulated latency" when its answers came from the latency double."""
+    return f"{router} (simulated latency)" if simulated else router
 
 
 def _mean(values: Sequence[float]) -> float | None:
@@ -188,7 +194,7 @@ class InstanceArm:
     @property
     def label(self) -> str:
         """The router, with "simulated latency" for the double."""
-        return f"{self.router} (simulated latency)" if self.simulated else self.router
+        return arm_label(self.router, self.simulated)
 
 
 def instance_rows(rows: Sequence[RunRow]) -> list[InstanceArm]:

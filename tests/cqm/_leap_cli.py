@@ -13,6 +13,14 @@ import pytest
 LEAP = ["--router", "cqm", "--sampler", "leap", "--time-limit"]
 
 
+def leap_config(monkeypatch: pytest.MonkeyPatch, tmp_path: Path, token: str) -> None:
+    """An empty dwave config file and ``token`` in the environment, for this test only."""
+    conf = tmp_path / "dwave.conf"
+    conf.write_text("")
+    monkeypatch.setenv("DWAVE_CONFIG_FILE", str(conf))
+    monkeypatch.setenv("DWAVE_API_TOKEN", token)
+
+
 def solve_cli(
     argv: list[str], out: Path, capsys: pytest.CaptureFixture[str]
 ) -> tuple[int, float, dict[str, Any], str]:

@@ -34,7 +34,7 @@ from dwave.cloud.client import Client  # noqa: E402
 from dwave.cloud.testing.mocks import hybrid_cqm_solver_data  # noqa: E402
 
 from hqts.cqm.samplers import HighsSampler  # noqa: E402
-from tests.cqm._leap_cli import LEAP, solve_cli  # noqa: E402
+from tests.cqm._leap_cli import LEAP, leap_config, solve_cli  # noqa: E402
 
 SECRET = "DEV-a1b2c3d4e5f60718-not-a-real-token"
 
@@ -124,10 +124,7 @@ class FakeSapi:
 
 @pytest.fixture
 def sapi(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Iterator[type[FakeSapi]]:
-    conf = tmp_path / "dwave.conf"
-    conf.write_text("")
-    monkeypatch.setenv("DWAVE_CONFIG_FILE", str(conf))
-    monkeypatch.setenv("DWAVE_API_TOKEN", SECRET)
+    leap_config(monkeypatch, tmp_path, SECRET)
     # Nothing may leave the machine: an endpoint that refuses at once, were a request made.
     monkeypatch.setenv("DWAVE_API_ENDPOINT", "http://127.0.0.1:9/sapi/v2/")
     FakeSapi.reset()

@@ -32,6 +32,7 @@ from hqts.cqm.samplers import HighsSampler, LeapSampler
 from hqts.cqm.samplers.cloud import DeadlineReached, with_retries
 from hqts.model.instance import Instance
 from hqts.routing.cqm_router import CQMRouter
+from tests.cqm._leap_cli import leap_config
 
 SECRET = "DEV-fedcba9876543210-not-a-real-token"
 ROOT = Path(__file__).resolve().parents[2]
@@ -90,10 +91,7 @@ class FakeLeap:
 def fake_leap(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Iterator[type[FakeLeap]]:
     import dwave.system
 
-    conf = tmp_path / "dwave.conf"
-    conf.write_text("")
-    monkeypatch.setenv("DWAVE_CONFIG_FILE", str(conf))
-    monkeypatch.setenv("DWAVE_API_TOKEN", SECRET)
+    leap_config(monkeypatch, tmp_path, SECRET)
     FakeLeap.mode, FakeLeap.min_limit = "ok", 5.0
     FakeLeap.made, FakeLeap.submitted = [], []
     FakeLeap.release = threading.Event()
